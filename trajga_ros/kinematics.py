@@ -1,0 +1,265 @@
+"""
+Kinematics of planar serial arms, vectorised over any leading array shape.
+
+The planner only talks to an arm through :class:`PlanarArm`: forward kinematics of every joint,
+inverse kinematics of the end-effector, joint limits and link lengths. :class:`TwoLinkArm` is the
+arm of Tian & Collins (2004), Fig. 1: ``theta1`` is the angle of link 1 from +X, ``theta2`` the
+angle of link 2 from the extension of link 1. Angles are in radians, lengths in metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+class PlanarArm(Protocol):
+    """
+    What the planner needs of an arm whose links all move in the XY plane.
+
+    A link ``j`` is the segment from joint ``j`` to joint ``j + 1`` (the last one ends at the
+    end-effector); its absolute angle is the sum of the first ``j + 1`` joint angles.
+    """
+
+    link_lengths: FloatArray
+    joint_limits: FloatArray
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+
+    def joint_positions(self, q: ArrayLike) -> FloatArray:
+        """Positions of the base, every joint and the end-effector, shape ``(..., dof + 1, 2)``."""
+
+    def forward(self, q: ArrayLike) -> FloatArray:
+        """End-effector position, shape ``(..., 2)``."""
+
+    def inverse(self, xy: ArrayLike) -> FloatArray:
+        """Joint angles reaching ``xy`` (NaN where unreachable), shape ``(..., dof)``."""
+
+    def inverse_axis_first(self, xy: ArrayLike) -> FloatArray:
+        """:meth:`inverse` with the coordinate axis first: ``(2, ...)`` to ``(dof, ...)``."""
+
+    def inverse_polar(self, psi: ArrayLike, rho: ArrayLike) -> FloatArray:
+        """Joint angles reaching the polar position ``(psi, rho)``, shape ``(dof, ...)``."""
+
+    def within_limits(self, q: ArrayLike) -> NDArray[np.bool_]:
+        """True where every joint is inside its limits."""
+
+    def within_limits_axis_first(self, q: ArrayLike) -> NDArray[np.bool_]:
+        """:meth:`within_limits` with the joint axis first: ``(dof, ...)``."""
+
+
+def absolute_angles(q: ArrayLike) -> FloatArray:
+    """
+    Absolute angle of each link: the cumulative sum of the joint angles.
+
+    :param q: joint angles (rad), shape ``(..., dof)``.
+    :return: link angles from +X (rad), shape ``(..., dof)``.
+    """
+    return np.cumsum(np.asarray(q, dtype=float), axis=-1)
+
+
+@dataclass(frozen=True)
+class TwoLinkArm:
+    """
+    The two-link planar arm of the paper (Fig. 1), base at the origin.
+
+    :param link_lengths: ``(L1, L2)`` in metres, both positive.
+    :param joint_limits: ``[[lo1, hi1], [lo2, hi2]]`` in radians, ``lo < hi``.
+    :param elbow: ``'down'`` selects ``theta2 >= 0`` in the inverse kinematics (the upper half of
+        the paper's joint space, Fig. 2), ``'up'`` selects ``theta2 <= 0``.
+    """
+
+    link_lengths: FloatArray = field(default_factory=lambda: np.array([1.0, 1.0]))
+    joint_limits: FloatArray = field(
+        default_factory=lambda: np.array([[0.0, np.pi], [0.0, np.pi]]))
+    elbow: str = 'down'
+
+    def __post_init__(self) -> None:
+        lengths = np.asarray(self.link_lengths, dtype=float)
+        limits = np.asarray(self.joint_limits, dtype=float)
+        if lengths.shape != (2,) or not np.all(np.isfinite(lengths)) or np.any(lengths <= 0):
+            raise ValueError(f'link_lengths must be two positive finite numbers, got {lengths}')
+        if limits.shape != (2, 2) or not np.all(np.isfinite(limits)):
+            raise ValueError(f'joint_limits must be two finite [lower, upper] pairs, got {limits}')
+        if np.any(limits[:, 0] >= limits[:, 1]):
+            raise ValueError(f'joint_limits must have lower < upper for every joint, got {limits}')
+        if self.elbow not in ('down', 'up'):
+            raise ValueError(f"elbow must be 'down' or 'up', got {self.elbow!r}")
+        object.__setattr__(self, 'link_lengths', lengths)
+        object.__setattr__(self, 'joint_limits', limits)
+
+    @property
+    def dof(self) -> int:
+        """Number of joints (2)."""
+        return 2
+
+    @property
+    def outer_radius(self) -> float:
+        """Radius R1 = L1 + L2 of the reachable annulus (m)."""
+        return float(self.link_lengths.sum())
+
+    @property
+    def inner_radius(self) -> float:
+        """Radius R3 = |L1 - L2| of the reachable annulus (m)."""
+        return float(abs(self.link_lengths[0] - self.link_lengths[1]))
+
+    def joint_positions(self, q: ArrayLike) -> FloatArray:
+        """
+        Base, elbow and end-effector positions (forward kinematics of every joint).
+
+        :param q: joint angles (rad), shape ``(..., 2)``.
+        :return: positions (m), shape ``(..., 3, 2)``; index 0 is the base at the origin.
+        """
+        phi = absolute_angles(q)
+        steps = self.link_lengths[:, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+        points = np.cumsum(steps, axis=-2)
+        base = np.zeros(points.shape[:-2] + (1, 2))
+        return np.concatenate([base, points], axis=-2)
+
+    def forward(self, q: ArrayLike) -> FloatArray:
+        """
+        End-effector position, ``x = L1 cos t1 + L2 cos(t1 + t2)`` and likewise for ``y``.
+
+        :param q: joint angles (rad), shape ``(..., 2)``.
+        :return: end-effector position (m), shape ``(..., 2)``.
+        """
+        q = np.asarray(q, dtype=float)
+        l1, l2 = self.link_lengths
+        t1 = q[..., 0]
+        t12 = t1 + q[..., 1]
+        return np.stack([l1 * np.cos(t1) + l2 * np.cos(t12),
+                         l1 * np.sin(t1) + l2 * np.sin(t12)], axis=-1)
+
+    def inverse(self, xy: ArrayLike) -> FloatArray:
+        """
+        Closed-form inverse kinematics on the configured elbow branch.
+
+        :param xy: end-effector positions (m), shape ``(..., 2)``.
+        :return: joint angles (rad), shape ``(..., 2)``; see :meth:`inverse_axis_first`.
+        """
+        xy = np.moveaxis(np.asarray(xy, dtype=float), -1, 0)
+        return np.moveaxis(self.inverse_axis_first(xy), 0, -1)
+
+    def inverse_axis_first(self, xy: ArrayLike) -> FloatArray:
+        """
+        Inverse kinematics with the coordinate axis first (the planner's hot path).
+
+        ``theta2 = +-acos((r^2 - L1^2 - L2^2) / (2 L1 L2))`` and
+        ``theta1 = atan2(y, x) - atan2(L2 sin theta2, L1 + L2 cos theta2)``.
+
+        :param xy: end-effector positions (m), shape ``(2, ...)``.
+        :return: joint angles (rad), shape ``(2, ...)``; see :meth:`inverse_polar`.
+        """
+        x, y = np.asarray(xy, dtype=float)
+        return self.inverse_polar(np.arctan2(y, x), np.sqrt(x * x + y * y))
+
+    def inverse_polar(self, psi: ArrayLike, rho: ArrayLike) -> FloatArray:
+        """
+        Inverse kinematics of an end-effector given in polar coordinates about the base.
+
+        ``theta2 = +-acos((rho^2 - L1^2 - L2^2) / (2 L1 L2))``,
+        ``theta1 = psi - atan2(L2 sin theta2, L1 + L2 cos theta2)``; ``theta1`` is shifted by a
+        multiple of 2 pi into the joint-1 limits when such a shift exists.
+
+        :param psi: polar angle of the end-effector (rad), any shape.
+        :param rho: its distance from the base (m), same shape.
+        :return: joint angles (rad), shape ``(2,) + shape``; NaN where the point is outside
+            the annulus ``R3 <= rho <= R1`` (the limits are not applied: see
+            :meth:`within_limits`).
+        """
+        rho = np.asarray(rho, dtype=float)
+        l1, l2 = self.link_lengths
+        cos2 = (rho * rho - (l1 * l1 + l2 * l2)) / (2.0 * l1 * l2)
+        # Points within rounding of the annulus' edges are reachable (stretched or folded arm).
+        outside = np.abs(cos2) > 1.0 + 1e-12
+        cos2 = np.minimum(np.maximum(cos2, -1.0), 1.0)
+        theta2 = np.arccos(cos2)
+        sin2 = np.sqrt(1.0 - cos2 * cos2)
+        if self.elbow == 'up':
+            theta2, sin2 = -theta2, -sin2
+        theta1 = psi - np.arctan2(l2 * sin2, l1 + l2 * cos2)
+        lower, upper = self.joint_limits[0]
+        if lower < -np.pi or upper > np.pi or np.any(np.abs(psi) > np.pi):
+            theta1 = wrap_into(theta1, self.joint_limits[0])
+        else:
+            # theta1 lies in (-2 pi, 2 pi): one shift brings it into (-pi, pi], which holds the
+            # limits, and puts any angle outside them outside them in that window too.
+            theta1 = theta1 + np.where(theta1 <= -np.pi, 2.0 * np.pi, 0.0) \
+                - np.where(theta1 > np.pi, 2.0 * np.pi, 0.0)
+        if outside.any():
+            theta1[outside] = np.nan
+            theta2[outside] = np.nan
+        return np.stack([theta1, theta2])
+
+    def within_limits(self, q: ArrayLike) -> NDArray[np.bool_]:
+        """
+        True where every joint angle lies within its limits (bounds included).
+
+        :param q: joint angles (rad), shape ``(..., 2)``.
+        :return: boolean array of shape ``(...)``; False for NaN.
+        """
+        return self.within_limits_axis_first(np.moveaxis(np.asarray(q, dtype=float), -1, 0))
+
+    def within_limits_axis_first(self, q: ArrayLike) -> NDArray[np.bool_]:
+        """
+        :meth:`within_limits` with the joint axis first: ``q`` of shape ``(2, ...)``.
+        """
+        q = np.asarray(q, dtype=float)
+        inside = np.ones(q.shape[1:], dtype=bool)
+        for angle, (lower, upper) in zip(q, self.joint_limits):
+            inside &= (angle >= lower) & (angle <= upper)
+        return inside
+
+    def reachable(self, xy: ArrayLike) -> NDArray[np.bool_]:
+        """
+        True where the inverse kinematics has a solution inside the joint limits.
+
+        :param xy: end-effector positions (m), shape ``(..., 2)``.
+        """
+        return self.within_limits(self.inverse(xy))
+
+    def workspace_bounds(self, resolution: int = 181) -> FloatArray:
+        """
+        Bounding box of the end-effector positions reachable within the joint limits.
+
+        The box is sampled on a ``resolution x resolution`` joint grid and padded by one grid
+        cell of end-effector motion, so it contains the reachable set.
+
+        :return: ``[[x_min, x_max], [y_min, y_max]]`` in metres.
+        """
+        grids = [np.linspace(lo, hi, resolution) for lo, hi in self.joint_limits]
+        q = np.stack(np.meshgrid(*grids, indexing='ij'), axis=-1).reshape(-1, 2)
+        xy = self.forward(q)
+        cell = float(np.max(self.joint_limits[:, 1] - self.joint_limits[:, 0])) / (resolution - 1)
+        pad = cell * self.outer_radius
+        lo = np.maximum(xy.min(axis=0) - pad, -self.outer_radius)
+        hi = np.minimum(xy.max(axis=0) + pad, self.outer_radius)
+        return np.stack([lo, hi], axis=-1)
+
+
+def wrap_into(angle: ArrayLike, limits: ArrayLike) -> FloatArray:
+    """
+    Shift angles by multiples of 2 pi so that they fall inside ``[lower, upper]`` when possible.
+
+    Where no shift fits (the limits span less than 2 pi and the angle is outside them), the angle
+    is mapped to the shift closest to the middle of the limits, so that it stays outside.
+
+    :param angle: angles (rad), any shape.
+    :param limits: ``(lower, upper)`` (rad).
+    :return: shifted angles (rad), same shape; NaN stays NaN.
+    """
+    lower, upper = (float(v) for v in limits)
+    angle = np.asarray(angle, dtype=float)
+    shifted = lower + np.mod(angle - lower, 2.0 * np.pi)
+    middle = 0.5 * (lower + upper)
+    alternative = shifted - 2.0 * np.pi
+    fits = shifted <= upper
+    closer = np.abs(alternative - middle) < np.abs(shifted - middle)
+    return np.where(fits | ~closer, shifted, alternative)

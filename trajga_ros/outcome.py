@@ -1,0 +1,35 @@
+"""
+The one vocabulary of planning outcomes, shared by the core, the command line and the nodes.
+
+Modelled on MoveIt's error codes and Nav2's planner errors: a request ends in exactly one of
+these, with a human-readable reason beside it.
+"""
+
+from __future__ import annotations
+
+import enum
+
+
+class Outcome(enum.Enum):
+    """How a planning request ended."""
+
+    SUCCEEDED = 'succeeded'
+    INVALID_INPUT = 'invalid_input'
+    START_UNREACHABLE = 'start_unreachable'
+    GOAL_UNREACHABLE = 'goal_unreachable'
+    START_IN_COLLISION = 'start_in_collision'
+    GOAL_IN_COLLISION = 'goal_in_collision'
+    NO_VALID_PATH = 'no_valid_path'
+    TIMED_OUT = 'timed_out'
+    PREEMPTED = 'preempted'
+
+    @property
+    def is_input_error(self) -> bool:
+        """True for outcomes caused by the request itself rather than by the search."""
+        return self in _INPUT_ERRORS
+
+
+_INPUT_ERRORS = frozenset({
+    Outcome.INVALID_INPUT, Outcome.START_UNREACHABLE, Outcome.GOAL_UNREACHABLE,
+    Outcome.START_IN_COLLISION, Outcome.GOAL_IN_COLLISION,
+})
