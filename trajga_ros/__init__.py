@@ -1,0 +1,1 @@
+"""Genetic-algorithm trajectory planning for a planar two-link arm (Tian & Collins 2004)."""

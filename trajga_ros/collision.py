@@ -28,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
 from trajga_ros.kinematics import absolute_angles
 
 FloatArray = NDArray[np.float64]
@@ -60,7 +59,7 @@ class Scene:
 
     def relevant_to(self, reach: float) -> 'Scene':
         """
-        The scene without the obstacles that no link can come near.
+        Return the scene without the obstacles that no link can come near.
 
         :param reach: radius (m) of the disc the arm can sweep (``R1 = L1 + L2``).
         :return: a scene with only the obstacles closer than ``reach + clearance`` to the base.
@@ -110,7 +109,7 @@ def link_distances(q: ArrayLike, link_lengths: ArrayLike, obstacles: ArrayLike) 
 
 def in_collision(q: ArrayLike, link_lengths: ArrayLike, scene: Scene) -> BoolArray:
     """
-    True where some link is within the clearance of some obstacle (at the configuration only).
+    Tell where some link is within the clearance of an obstacle (at the configuration).
 
     :param q: joint angles (rad), shape ``(..., n)``.
     :return: boolean array of shape ``(...)``.

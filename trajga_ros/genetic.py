@@ -153,7 +153,7 @@ def gray_to_binary(bits: ArrayLike) -> BitArray:
 
 def gene_integers(bits: ArrayLike, bits_per_gene: int, gray_code: bool = False) -> IntArray:
     """
-    The decimal value ``B`` of every gene (most significant bit first).
+    Read the decimal value ``B`` of every gene (most significant bit first).
 
     :param bits: chromosomes, shape ``(n, genes * bits_per_gene)``.
     :return: integers in ``0 .. 2^L - 1``, shape ``(n, genes)``.
@@ -184,7 +184,7 @@ def decode(bits: ArrayLike, bits_per_gene: int, lower: ArrayLike, upper: ArrayLi
 
 def rank_order(cost: ArrayLike, violation: ArrayLike) -> IntArray:
     """
-    Indices from best to worst: feasible (violation 0) by cost, then by violation and cost.
+    Order indices best first: feasible (violation 0) by cost, then by violation and cost.
 
     :param cost: costs, shape ``(n,)``.
     :param violation: constraint violations (>= 0), shape ``(n,)``.

@@ -24,9 +24,10 @@ from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 
+
 def hermite_basis(u: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """
-    The cubic Hermite cardinal functions on one segment, in the local coordinate ``u``.
+    Evaluate the cubic Hermite cardinal functions on one segment at local coordinate ``u``.
 
     On ``x_i <= x < x_{i+1}`` with ``w = x_{i+1} - x_i`` and ``u = (x - x_i) / w``, eq. 8 and 9
     reduce to ``phi_i = 2u^3 - 3u^2 + 1``, ``phi_{i+1} = -2u^3 + 3u^2`` (values) and
@@ -77,7 +78,7 @@ PATH_SPACES = ('cartesian', 'polar')
 @functools.lru_cache(maxsize=64)
 def tangent_matrix(knot_count: int) -> FloatArray:
     """
-    The matrix ``D`` with ``tangents = D @ knots`` (the finite-difference rule).
+    Build the matrix ``D`` with ``tangents = D @ knots`` (the finite-difference rule).
 
     :param knot_count: number of knots ``n + 1 >= 2``.
     :return: read-only array of shape ``(knot_count, knot_count)``.
@@ -109,7 +110,7 @@ def knot_tangents(knots: ArrayLike) -> FloatArray:
 @functools.lru_cache(maxsize=64)
 def sampling_matrix(knot_count: int, steps: int) -> FloatArray:
     """
-    The matrix ``W`` with ``samples = W @ knots`` for the rule of the module docstring.
+    Build the matrix ``W`` with ``samples = W @ knots`` (the rule of the module docstring).
 
     Sample ``j`` sits at ``t_j = j (n) / steps`` for ``n = knot_count - 1`` segments; on segment
     ``i`` with ``u = t_j - i`` it is ``h00 P_i + h10 m_i + h01 P_{i+1} + h11 m_{i+1}`` (eq. 2
@@ -160,8 +161,10 @@ def sample_path(knots: ArrayLike, steps: int, space: str = 'cartesian',
 def sample_path_axis_first(knots: ArrayLike, steps: int, space: str = 'cartesian',
                            reference_radius: float = 1.0) -> FloatArray:
     """
-    :func:`sample_path` with the coordinate axis first: ``(2, ..., k + 2)`` to
-    ``(2, ..., steps + 1)`` (one matrix product for a whole population).
+    Sample like :func:`sample_path`, with the coordinate axis first.
+
+    Knots of shape ``(2, ..., k + 2)`` give samples of shape ``(2, ..., steps + 1)``: one matrix
+    product for a whole population.
     """
     if space not in PATH_SPACES:
         raise ValueError(f'space must be one of {PATH_SPACES}, got {space!r}')

@@ -49,7 +49,7 @@ class PlanarArm(Protocol):
         """Joint angles reaching the polar position ``(psi, rho)``, shape ``(dof, ...)``."""
 
     def within_limits(self, q: ArrayLike) -> NDArray[np.bool_]:
-        """True where every joint is inside its limits."""
+        """Tell where every joint is inside its limits."""
 
     def within_limits_axis_first(self, q: ArrayLike) -> NDArray[np.bool_]:
         """:meth:`within_limits` with the joint axis first: ``(dof, ...)``."""
@@ -112,7 +112,7 @@ class TwoLinkArm:
 
     def joint_positions(self, q: ArrayLike) -> FloatArray:
         """
-        Base, elbow and end-effector positions (forward kinematics of every joint).
+        Compute base, elbow and end-effector positions (forward kinematics of every joint).
 
         :param q: joint angles (rad), shape ``(..., 2)``.
         :return: positions (m), shape ``(..., 3, 2)``; index 0 is the base at the origin.
@@ -186,21 +186,20 @@ class TwoLinkArm:
             theta2, sin2 = -theta2, -sin2
         theta1 = psi - np.arctan2(l2 * sin2, l1 + l2 * cos2)
         lower, upper = self.joint_limits[0]
-        if lower < -np.pi or upper > np.pi or np.any(np.abs(psi) > np.pi):
+        if lower < -np.pi or upper > np.pi:
             theta1 = wrap_into(theta1, self.joint_limits[0])
         else:
-            # theta1 lies in (-2 pi, 2 pi): one shift brings it into (-pi, pi], which holds the
-            # limits, and puts any angle outside them outside them in that window too.
-            theta1 = theta1 + np.where(theta1 <= -np.pi, 2.0 * np.pi, 0.0) \
-                - np.where(theta1 > np.pi, 2.0 * np.pi, 0.0)
-        if outside.any():
-            theta1[outside] = np.nan
-            theta2[outside] = np.nan
+            # The limits lie within [-pi, pi]: the representative in [-pi, pi] is inside them
+            # if any is, and outside them otherwise.
+            theta1 = theta1 - 2.0 * np.pi * np.round(theta1 / (2.0 * np.pi))
+        if np.any(outside):
+            theta1 = np.where(outside, np.nan, theta1)
+            theta2 = np.where(outside, np.nan, theta2)
         return np.stack([theta1, theta2])
 
     def within_limits(self, q: ArrayLike) -> NDArray[np.bool_]:
         """
-        True where every joint angle lies within its limits (bounds included).
+        Tell where every joint angle lies within its limits (bounds included).
 
         :param q: joint angles (rad), shape ``(..., 2)``.
         :return: boolean array of shape ``(...)``; False for NaN.
@@ -208,9 +207,7 @@ class TwoLinkArm:
         return self.within_limits_axis_first(np.moveaxis(np.asarray(q, dtype=float), -1, 0))
 
     def within_limits_axis_first(self, q: ArrayLike) -> NDArray[np.bool_]:
-        """
-        :meth:`within_limits` with the joint axis first: ``q`` of shape ``(2, ...)``.
-        """
+        """Tell like :meth:`within_limits`, with the joint axis first: ``q`` is ``(2, ...)``."""
         q = np.asarray(q, dtype=float)
         inside = np.ones(q.shape[1:], dtype=bool)
         for angle, (lower, upper) in zip(q, self.joint_limits):
@@ -219,7 +216,7 @@ class TwoLinkArm:
 
     def reachable(self, xy: ArrayLike) -> NDArray[np.bool_]:
         """
-        True where the inverse kinematics has a solution inside the joint limits.
+        Tell where the inverse kinematics has a solution inside the joint limits.
 
         :param xy: end-effector positions (m), shape ``(..., 2)``.
         """

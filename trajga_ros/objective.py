@@ -1,6 +1,4 @@
-"""
-The objective of Tian & Collins (2004): total weighted joint rotation along a path (eq. 6, 7).
-"""
+"""The objective of Tian & Collins (2004): weighted joint rotation along a path (eq. 6, 7)."""
 
 from __future__ import annotations
 
@@ -28,11 +26,26 @@ def joint_weights(mu: float, dof: int = 2) -> FloatArray:
 
 def joint_motion_cost(q_path: ArrayLike, weights: ArrayLike) -> FloatArray:
     """
-    ``T = mu T1 + (1 - mu) T2`` with ``Tj = sum_i |theta_i^(j) - theta_(i-1)^(j)|`` (eq. 6, 7).
+    Compute ``T = mu T1 + (1 - mu) T2``, ``Tj = sum_i |theta_i^(j) - theta_(i-1)^(j)|`` (eq. 6, 7).
 
     :param q_path: joint angles (rad) at the steps, shape ``(..., steps + 1, dof)``.
     :param weights: joint weights, shape ``(dof,)``.
     :return: T (rad), shape ``(...)``.
     """
-    rotation = np.sum(np.abs(np.diff(np.asarray(q_path, dtype=float), axis=-2)), axis=-2)
-    return rotation @ np.asarray(weights, dtype=float)
+    q_path = np.moveaxis(np.asarray(q_path, dtype=float), -1, 0)
+    return joint_motion_cost_axis_first(q_path, weights)
+
+
+def joint_motion_cost_axis_first(q_path: ArrayLike, weights: ArrayLike) -> FloatArray:
+    """
+    Compute ``T`` like :func:`joint_motion_cost`, with the joint axis first.
+
+    :param q_path: joint angles (rad), shape ``(dof, ..., steps + 1)``.
+    :param weights: joint weights, shape ``(dof,)``.
+    :return: T (rad), shape ``(...)``.
+    """
+    q_path = np.asarray(q_path, dtype=float)
+    total = np.zeros(q_path.shape[1:-1])
+    for weight, angle in zip(np.asarray(weights, dtype=float), q_path):
+        total = total + weight * np.sum(np.abs(np.diff(angle, axis=-1)), axis=-1)
+    return total

@@ -21,12 +21,11 @@ from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
 from trajga_ros.collision import in_collision, interval_safety_axis_first, Scene
 from trajga_ros.genetic import GAConfig, PRESETS, run_ga
 from trajga_ros.hermite import sample_curve, to_polar
 from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.objective import joint_motion_cost, joint_weights
+from trajga_ros.objective import joint_motion_cost, joint_motion_cost_axis_first, joint_weights
 from trajga_ros.outcome import Outcome
 from trajga_ros.timing import time_parameterise, Trajectory
 
@@ -113,6 +112,7 @@ class PlanResult:
     :ivar ee_path: end-effector positions of the joint path, shape ``(n, 2)``.
     :ivar interior_points: the interior points of the best candidate, shape ``(k, 2)``.
     :ivar trajectory: the time-parameterised joint path (None when infeasible).
+    :ivar note: a remark on a success, e.g. that the time budget ended the search early.
     """
 
     outcome: Outcome
@@ -122,6 +122,7 @@ class PlanResult:
     ee_path: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     interior_points: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     trajectory: Trajectory | None = None
+    note: str = ''
     best_history: list[float] = field(default_factory=list)
     mean_history: list[float] = field(default_factory=list)
     generations: int = 0
@@ -229,12 +230,7 @@ class PathModel:
         _, q, valid = self.joint_paths(values, steps or self.problem.steps, with_xy=False)
         safe = interval_safety_axis_first(q, self.arm.link_lengths, self.scene, margin)
         violation = np.sum(~valid, axis=-1) + np.sum(~safe, axis=-1)
-        return self.cost(q), violation.astype(float)
-
-    def cost(self, q: FloatArray) -> FloatArray:
-        """``T`` (eq. 6, 7) of joint paths given joint axis first, ``(dof, n, steps + 1)``."""
-        return sum(w * np.sum(np.abs(np.diff(angle, axis=-1)), axis=-1)
-                   for w, angle in zip(self.weights, q))
+        return joint_motion_cost_axis_first(q, self.weights), violation.astype(float)
 
 
 def check_endpoint(arm: TwoLinkArm, scene: Scene, xy: FloatArray,
@@ -340,13 +336,13 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
     result.timing_time_s = time.perf_counter() - timing_started
     if ga.stop_reason in ('time', 'cancelled'):
         why = 'time budget reached' if ga.stop_reason == 'time' else 'preempted'
-        result.reason = f'stopped early ({why}); returning the best collision-free path so far'
+        result.note = f'stopped early ({why}); this is the best collision-free path found so far'
     return result
 
 
 def _first_dense_feasible(model: PathModel, candidates: FloatArray
                           ) -> tuple[FloatArray, FloatArray, FloatArray] | None:
-    """The first candidate whose dense path passes every check, with that path."""
+    """Find the first candidate whose dense path passes every check, with that path."""
     if len(candidates) == 0:
         return None
     problem = model.problem

@@ -1,0 +1,224 @@
+"""
+The ``trajga`` command line: plan a scenario offline, or benchmark the paper's cases.
+
+``trajga plan SCENARIO.yaml [--seed N] [--preset paper|default] [--json] [--plot FILE.png]``
+plans without a ROS graph (``INTERFACES.md``). Exit status: 0 when a collision-free path was
+found, 1 when none was (no valid path, timed out, preempted), 2 on bad input (a bad scenario, a
+missing file, an unreachable start or target, a start or target in collision), with one line
+``trajga: error: <reason>`` on stderr and nothing on stdout.
+
+``trajga bench [--seeds N] [--cases CASE ...] [--presets PRESET ...] [--json]`` runs the paper's
+case studies (:mod:`trajga_ros.bench`); exit status 1 when a case that has no collision-free
+path was reported feasible.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+import json
+import math
+import sys
+from typing import Any, NoReturn
+
+from trajga_ros import bench
+from trajga_ros.genetic import PRESETS
+from trajga_ros.planner import plan, PlanResult
+from trajga_ros.plotting import plot_plan, PlottingUnavailable, require_matplotlib
+from trajga_ros.scenario import load_scenario, Scenario
+
+EXIT_FEASIBLE = 0
+EXIT_INFEASIBLE = 1
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are the one-line ``trajga: error:`` too."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f'trajga: error: {message} (see {self.prog} --help)\n')
+
+
+def _non_negative_int(text: str) -> int:
+    value = int(text) if text.lstrip('-').isdigit() else None
+    if value is None or value < 0:
+        raise argparse.ArgumentTypeError(f'must be an integer >= 0, got {text!r}')
+    return value
+
+
+def _positive_int(text: str) -> int:
+    value = _non_negative_int(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError(f'must be an integer >= 1, got {text!r}')
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """
+    Build the parser of ``trajga`` and its subcommands.
+
+    :return: a parser whose result has a ``command`` callable taking the parsed arguments.
+    """
+    parser = _Parser(prog='trajga', description='Collision-free trajectories for a planar '
+                     'two-link arm with a genetic algorithm (Tian & Collins 2004).')
+    commands = parser.add_subparsers(title='commands', required=True, metavar='COMMAND')
+
+    planning = commands.add_parser('plan', help='plan one scenario file offline',
+                                   description='Plan one scenario offline. Exit status 0: '
+                                   'feasible, 1: no feasible path, 2: bad input.')
+    planning.add_argument('scenario', metavar='SCENARIO.yaml', help='the scenario file')
+    planning.add_argument('--seed', type=_non_negative_int,
+                          help="GA seed (overrides the scenario's ga.seed)")
+    planning.add_argument('--preset', choices=sorted(PRESETS), default='default',
+                          help='GA preset the scenario overrides apply to (default: default)')
+    planning.add_argument('--json', action='store_true',
+                          help='print the result as one JSON object')
+    planning.add_argument('--plot', metavar='FILE.png',
+                          help='also draw the path and joint angles (needs matplotlib)')
+    planning.set_defaults(command=_plan_command)
+
+    benchmark = commands.add_parser('bench', help="benchmark the paper's case studies",
+                                    description="Plan the paper's cases with seeds 0..N-1 "
+                                    'under each preset and tabulate cost and time.')
+    benchmark.add_argument('--seeds', type=_positive_int, default=10,
+                           help='seeds per case and preset (default: 10)')
+    benchmark.add_argument('--cases', nargs='+', choices=bench.ALL_CASES,
+                           default=list(bench.ALL_CASES), metavar='CASE',
+                           help=f'cases to run (default: all: {", ".join(bench.ALL_CASES)})')
+    benchmark.add_argument('--presets', nargs='+', choices=sorted(PRESETS),
+                           default=sorted(PRESETS), metavar='PRESET',
+                           help='presets to run (default: all)')
+    benchmark.add_argument('--json', action='store_true',
+                           help='print the statistics and every run as JSON')
+    benchmark.set_defaults(command=_bench_command)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """
+    Run ``trajga`` (the console script).
+
+    :param argv: the arguments after the program name (default: ``sys.argv[1:]``).
+    :return: the exit status.
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, or a usage error already reported on stderr
+        return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
+    return args.command(args)
+
+
+def _error(message: str) -> int:
+    print(f'trajga: error: {" ".join(message.splitlines())}', file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _plan_command(args: argparse.Namespace) -> int:
+    try:
+        if args.plot is not None:
+            require_matplotlib()  # before planning, not after
+        scenario = load_scenario(args.scenario)
+        config = scenario.ga_config(args.preset,
+                                    **({} if args.seed is None else {'seed': args.seed}))
+    except (ValueError, PlottingUnavailable) as exc:  # ScenarioError is a ValueError
+        return _error(str(exc))
+    result = plan(scenario.problem, config)
+    if result.outcome.is_input_error:
+        return _error(f'{scenario.source}: {result.outcome.value}: {result.reason}')
+    if args.plot is not None:
+        try:
+            plot_plan(scenario, result, args.plot)
+        except (OSError, ValueError) as exc:
+            return _error(f'cannot write the plot {args.plot}: {exc}')
+    if args.json:
+        print(json.dumps(plan_to_json(scenario, result, args.preset), allow_nan=False))
+    else:
+        print(format_summary(scenario, result, args.preset))
+    return EXIT_FEASIBLE if result.feasible else EXIT_INFEASIBLE
+
+
+def _finite(value: float) -> float | None:
+    """JSON has no inf or NaN: they become null."""
+    return float(value) if math.isfinite(value) else None
+
+
+def plan_to_json(scenario: Scenario, result: PlanResult, preset: str) -> dict[str, Any]:
+    """
+    Convert a plan to the JSON object of ``trajga plan --json`` (rad, m, s; INTERFACES.md).
+
+    :param scenario: the scenario planned.
+    :param result: its result.
+    :param preset: the GA preset used.
+    :return: JSON-ready data with finite floats only (inf and NaN become null).
+    """
+    trajectory = result.trajectory
+    points = [] if trajectory is None else [
+        {'t': float(t), 'positions': q.tolist(), 'velocities': qd.tolist(),
+         'accelerations': qdd.tolist()}
+        for t, q, qd, qdd in zip(trajectory.t, trajectory.q, trajectory.qd, trajectory.qdd)]
+    return {
+        'scenario': scenario.name,
+        'preset': preset,
+        'outcome': result.outcome.value,
+        'feasible': result.feasible,
+        'reason': result.reason,
+        'cost': _finite(result.cost),
+        'cost_deg': _finite(result.cost_deg),
+        'joint_path': result.joint_path.tolist(),
+        'ee_path': result.ee_path.tolist(),
+        'interior_points': result.interior_points.tolist(),
+        'trajectory': points,
+        'duration_s': None if trajectory is None else trajectory.duration,
+        'generations': result.generations,
+        'evaluations': result.evaluations,
+        'unique_evaluations': result.unique_evaluations,
+        'stop_reason': result.stop_reason,
+        'plan_time_s': result.plan_time_s,
+        'timing_time_s': result.timing_time_s,
+        'seed': result.seed,
+        'best_history': [_finite(cost) for cost in result.best_history],
+    }
+
+
+def format_summary(scenario: Scenario, result: PlanResult, preset: str) -> str:
+    """
+    Describe a plan in a few human-readable lines (angles in degrees).
+
+    :param scenario: the scenario planned.
+    :param result: its result.
+    :param preset: the GA preset used.
+    """
+    lines = [f'{scenario.name}: {result.outcome.value} (preset {preset}, seed {result.seed})']
+    if result.feasible:
+        lines.append(f'  T = {result.cost_deg:.2f} deg ({result.cost:.4f} rad)')
+    if result.reason:
+        lines.append(f'  {result.reason}')
+    points = ', '.join(f'({x:.3f}, {y:.3f})' for x, y in result.interior_points)
+    which = '' if result.feasible else ' of the best (colliding) candidate'
+    lines.append(f'  interior points{which} (m): {points or "none"}')
+    lines.append(f'  plan time {result.plan_time_s:.3f} s: {result.generations} generations, '
+                 f'{result.evaluations} evaluations ({result.unique_evaluations} unique), '
+                 f'stopped by {result.stop_reason or "-"}')
+    if result.trajectory is not None:
+        lines.append(f'  trajectory: {len(result.trajectory.t)} points, '
+                     f'{result.trajectory.duration:.2f} s')
+    return '\n'.join(lines)
+
+
+def _bench_command(args: argparse.Namespace) -> int:
+    def progress(result: bench.CaseResult) -> None:
+        summary = result.summary()
+        print(f'trajga bench: {result.case} ({result.preset}): {summary["successes"]}/'
+              f'{summary["run_count"]} feasible, {result.wall_time_s:.1f} s', file=sys.stderr)
+
+    results = bench.run_bench(args.cases, args.presets, args.seeds, progress)
+    if args.json:
+        print(json.dumps(bench.bench_json(results, args.seeds), allow_nan=False))
+    else:
+        print(bench.format_table(results))
+    return EXIT_INFEASIBLE if bench.bench_failed(results) else EXIT_FEASIBLE
+
+
+if __name__ == '__main__':
+    sys.exit(main())

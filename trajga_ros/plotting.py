@@ -1,0 +1,116 @@
+"""
+A picture of one plan: the world-space path and the joint angles over time.
+
+matplotlib is an optional dependency, imported only when a plot is asked for. The figure is
+drawn on an Agg canvas without ``pyplot``, so nothing global (backend, open figures) changes.
+Angles are shown in degrees, lengths in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from trajga_ros.planner import PlanResult
+from trajga_ros.scenario import Scenario
+
+
+class PlottingUnavailable(RuntimeError):
+    """matplotlib is not installed."""
+
+
+def _matplotlib() -> tuple[Any, Any, Any]:
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+        from matplotlib.patches import Circle
+    except ImportError as exc:
+        raise PlottingUnavailable(f'plotting needs matplotlib ({exc}); install it with '
+                                  f"'pip install matplotlib'") from None
+    return Figure, FigureCanvasAgg, Circle
+
+
+def require_matplotlib() -> None:
+    """
+    Check that a plot can be drawn, before spending time on a plan.
+
+    :raises PlottingUnavailable: when matplotlib cannot be imported.
+    """
+    _matplotlib()
+
+
+def plot_plan(scenario: Scenario, result: PlanResult, path: str | Path) -> Path:
+    """
+    Draw a plan and save it as an image (the format follows the file name, e.g. ``.png``).
+
+    Left: the workspace with the reachable annulus, the obstacles (and their clearance), the
+    start, the target, the interior points and the end-effector path, with the arm drawn at
+    the start and at the target. Right: both joint angles (deg) against time (s), or against
+    the step index when the plan has no trajectory.
+
+    :param scenario: the scenario planned.
+    :param result: its result (an infeasible one shows the scene only).
+    :param path: the image file to write.
+    :return: the path written.
+    :raises PlottingUnavailable: when matplotlib cannot be imported.
+    :raises OSError: when the file cannot be written.
+    """
+    figure_class, canvas_class, circle = _matplotlib()
+    problem = scenario.problem
+    arm = problem.arm
+    figure = figure_class(figsize=(11.0, 5.0), layout='constrained')
+    canvas_class(figure)
+    world, joints = figure.subplots(1, 2)
+
+    for radius, label in ((arm.outer_radius, 'reach'), (arm.inner_radius, None)):
+        if radius > 0.0:
+            world.add_patch(circle((0.0, 0.0), radius, fill=False, linestyle='--',
+                                   color='0.6', label=label))
+    obstacles = problem.scene.obstacles
+    if len(obstacles):
+        world.plot(obstacles[:, 0], obstacles[:, 1], 'kx', markersize=8, label='obstacles')
+    if problem.scene.clearance > 0.0:
+        for point in obstacles:
+            world.add_patch(circle(tuple(point), problem.scene.clearance, color='0.3',
+                                   alpha=0.25))
+    if len(result.joint_path):
+        ends = ((result.joint_path[0], 'tab:green'), (result.joint_path[-1], 'tab:red'))
+        for q, color in ends:
+            joints_xy = arm.joint_positions(q)
+            world.plot(joints_xy[:, 0], joints_xy[:, 1], '-o', color=color, alpha=0.4,
+                       linewidth=3, markersize=4)
+        world.plot(result.ee_path[:, 0], result.ee_path[:, 1], '-', color='tab:blue',
+                   label='end-effector path')
+    if len(result.interior_points):
+        world.plot(result.interior_points[:, 0], result.interior_points[:, 1], 's',
+                   color='tab:orange', label='interior points')
+    world.plot(*problem.start, 'o', color='tab:green', label='start')
+    world.plot(*problem.target, '*', color='tab:red', markersize=12, label='target')
+    world.plot(0.0, 0.0, 'k+', markersize=10)
+    world.set_aspect('equal')
+    world.set_xlabel('x (m)')
+    world.set_ylabel('y (m)')
+    world.set_title('workspace')
+    world.legend(loc='lower left', fontsize='small')
+
+    trajectory = result.trajectory
+    if trajectory is not None:
+        time, angles, xlabel = trajectory.t, trajectory.q, 'time (s)'
+    else:
+        time, angles, xlabel = np.arange(len(result.joint_path)), result.joint_path, 'step'
+    if len(angles):
+        for j in range(angles.shape[1]):
+            joints.plot(time, np.degrees(angles[:, j]), label=f'theta{j + 1}')
+        joints.legend(loc='best', fontsize='small')
+    joints.set_xlabel(xlabel)
+    joints.set_ylabel('joint angle (deg)')
+    joints.set_title('joint angles')
+    joints.grid(True, alpha=0.3)
+
+    summary = f'T = {result.cost_deg:.2f} deg' if math.isfinite(result.cost) else result.reason
+    figure.suptitle(f'{scenario.name}: {result.outcome.value}, {summary}')
+    path = Path(path)
+    figure.savefig(path, dpi=120)
+    return path
