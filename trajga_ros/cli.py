@@ -163,6 +163,7 @@ def plan_to_json(scenario: Scenario, result: PlanResult, preset: str) -> dict[st
         'outcome': result.outcome.value,
         'feasible': result.feasible,
         'reason': result.reason,
+        'note': result.note,
         'cost': _finite(result.cost),
         'cost_deg': _finite(result.cost_deg),
         'joint_path': result.joint_path.tolist(),
@@ -192,8 +193,9 @@ def format_summary(scenario: Scenario, result: PlanResult, preset: str) -> str:
     lines = [f'{scenario.name}: {result.outcome.value} (preset {preset}, seed {result.seed})']
     if result.feasible:
         lines.append(f'  T = {result.cost_deg:.2f} deg ({result.cost:.4f} rad)')
-    if result.reason:
-        lines.append(f'  {result.reason}')
+    for remark in (result.reason, result.note):
+        if remark:
+            lines.append(f'  {remark}')
     points = ', '.join(f'({x:.3f}, {y:.3f})' for x, y in result.interior_points)
     which = '' if result.feasible else ' of the best (colliding) candidate'
     lines.append(f'  interior points{which} (m): {points or "none"}')

@@ -1,0 +1,117 @@
+"""Both links against point obstacles, with a clearance, continuously between samples."""
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from independent_check import path_violations
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
+from trajga_ros.collision import (
+    curvature_bound,
+    in_collision,
+    interval_safety,
+    link_coordinates,
+    link_distances,
+    Scene,
+)
+
+LENGTHS = np.array([1.0, 1.0])
+
+
+def test_distances_by_hand():
+    q = np.array([0.0, np.pi / 2])        # link 1 along +x to (1, 0), link 2 up to (1, 1)
+    obstacles = np.array([[0.5, 0.2], [1.3, 0.5], [2.0, 2.0], [-0.3, 0.4]])
+    distances = link_distances(q, LENGTHS, obstacles)
+    assert_allclose(distances[0], [0.2, np.hypot(0.3, 0.5), np.hypot(1.0, 2.0), 0.5])
+    assert_allclose(distances[1], [0.5, 0.3, np.hypot(1.0, 1.0), 1.3])
+    s, f = link_coordinates(q, LENGTHS, obstacles[:1])
+    assert_allclose(s[:, 0], [0.5, 0.2])
+    assert_allclose(f[:, 0], [0.2, 0.5])
+
+
+def test_in_collision_uses_the_clearance_for_both_links():
+    q = np.array([0.0, np.pi / 2])
+    assert in_collision(q, LENGTHS, Scene(np.array([[0.5, 0.05]]), clearance=0.1))
+    assert not in_collision(q, LENGTHS, Scene(np.array([[0.5, 0.15]]), clearance=0.1))
+    assert in_collision(q, LENGTHS, Scene(np.array([[1.05, 0.5]]), clearance=0.1))   # link 2
+    assert not in_collision(q, LENGTHS, Scene(np.zeros((0, 2))))
+
+
+def test_a_link_that_jumps_over_a_point_between_samples_is_caught():
+    """Both samples are 5 cm from the point, but link 1 sweeps over it in between."""
+    obstacle = np.array([[0.5 * np.cos(0.1), 0.5 * np.sin(0.1)]])
+    q_path = np.array([[0.0, 0.0], [0.2, 0.0]])
+    scene = Scene(obstacle, clearance=0.01)
+    assert not in_collision(q_path, LENGTHS, scene).any()
+    assert not interval_safety(q_path, LENGTHS, scene)[0]
+
+
+def test_link_two_sweeping_over_a_point_is_caught():
+    """The elbow stays put; link 2 swings through the point (1.5, 0.0) between samples."""
+    q_path = np.array([[0.0, -0.3], [0.0, 0.3]])
+    scene = Scene(np.array([[1.5, 0.0]]), clearance=0.0)
+    assert not in_collision(q_path, LENGTHS, scene).any()
+    assert not interval_safety(q_path, LENGTHS, scene)[0]
+
+
+def test_motion_well_away_from_obstacles_is_certified():
+    q_path = np.stack([np.linspace(0.0, 0.5, 11), np.full(11, 0.5)], axis=1)
+    scene = Scene(np.array([[-1.5, 0.5], [0.0, -1.2]]), clearance=0.05)
+    assert interval_safety(q_path, LENGTHS, scene).all()
+
+
+def test_unreachable_obstacles_are_ignored():
+    scene = Scene(np.array([[3.0, 0.0], [0.0, 1.5]]), clearance=0.1)
+    assert_allclose(scene.relevant_to(2.0).obstacles, [[0.0, 1.5]])
+
+
+def test_curvature_bound_bounds_the_second_derivative():
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        q0, dq = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-0.5, 0.5, 2)
+        obstacle = rng.uniform(-2, 2, (1, 2))
+        t = np.linspace(0, 1, 2001)
+        s, f = link_coordinates(q0 + t[:, None] * dq, LENGTHS, obstacle)
+        dphi = np.array([dq[0], dq[0] + dq[1]])
+        bound = curvature_bound(dphi, LENGTHS, np.hypot(*obstacle.T))[:, 0]
+        for values in (s, f):
+            second = np.gradient(np.gradient(values[:, :, 0], t, axis=0), t, axis=0)[5:-5]
+            assert np.all(np.abs(second).max(axis=0) <= bound + 1e-6)
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), clearance=st.sampled_from([0.0, 0.01, 0.1]))
+def test_certified_intervals_pass_a_dense_independent_check(seed, clearance):
+    """The certificate is conservative: never certify a motion that collides."""
+    rng = np.random.default_rng(seed)
+    q0 = rng.uniform(-np.pi, np.pi, 2)
+    q_path = np.stack([q0, q0 + rng.uniform(-0.3, 0.3, 2)])
+    obstacles = rng.uniform(-2, 2, (3, 2))
+    safe = interval_safety(q_path, LENGTHS, Scene(obstacles, clearance))[0]
+    if safe:
+        assert path_violations(q_path, LENGTHS, obstacles, clearance) == (0, 0)
+
+
+@pytest.mark.parametrize('clearance', [0.0, 0.005])
+def test_certificate_is_not_much_more_cautious_than_needed(clearance):
+    """A straight arm that stops 1 cm short of a point is certified; one that passes it is not."""
+    scene = Scene(np.array([[0.0, 1.5]]), clearance=clearance)
+    stop = np.pi / 2 - np.radians(0.4)            # 1.5 m * sin(0.4 deg) = 1.05 cm short
+    short = np.stack([np.linspace(0.0, stop, 81), np.zeros(81)], axis=1)
+    assert interval_safety(short, LENGTHS, scene).all()
+    through = np.stack([np.linspace(0.0, np.pi / 2 + np.radians(0.4), 81), np.zeros(81)],
+                       axis=1)
+    assert not interval_safety(through, LENGTHS, scene).all()
+
+
+def test_nan_is_never_certified():
+    q_path = np.array([[0.0, 0.5], [np.nan, 0.5]])
+    assert not interval_safety(q_path, LENGTHS, Scene(np.array([[0.0, -1.5]])))[0]
+    assert not interval_safety(q_path, LENGTHS, Scene(np.zeros((0, 2))))[0]
+
+
+@pytest.mark.parametrize('kwargs', [{'obstacles': [[np.nan, 0.0]]},
+                                    {'obstacles': [[0.0, 0.0]], 'clearance': -0.1}])
+def test_bad_scenes_are_refused(kwargs):
+    with pytest.raises(ValueError):
+        Scene(**kwargs)

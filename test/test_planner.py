@@ -1,0 +1,185 @@
+"""
+The planner on the paper's case studies and on random scenes.
+
+The quality thresholds come from PAPER_NOTES.md: T of the paper's own interior points (158.4 deg
+for case 1, 111.73 deg for case 2) for the ``paper`` preset, and the C-space grid optimum
+(108.39, 104.89 and 131.14 deg) for the ``default`` preset; "within 5 %" means at most 5 %
+above. Every feasible plan is re-checked by the independent checker of the tests.
+"""
+
+from hypothesis import given, HealthCheck, settings
+from hypothesis import strategies as st
+from independent_check import path_violations
+import numpy as np
+from numpy.testing import assert_allclose, assert_array_equal
+import pytest
+from trajga_ros.collision import Scene
+from trajga_ros.genetic import PRESETS
+from trajga_ros.kinematics import TwoLinkArm
+from trajga_ros.outcome import Outcome
+from trajga_ros.paths import config_path
+from trajga_ros.planner import plan, PlanningProblem
+from trajga_ros.scenario import load_scenario
+
+SEEDS = range(10)
+PAPER_T = {'paper_one_obstacle_neg': 158.4, 'paper_one_obstacle_pos': 158.4,
+           'paper_four_obstacles': 111.73}
+OPTIMUM_T = {'paper_one_obstacle_neg': 108.39, 'paper_one_obstacle_pos': 108.39,
+             'paper_four_obstacles': 104.89, 'paper_near_start': 131.14}
+
+
+def _scenario(name):
+    return load_scenario(config_path('scenarios', f'{name}.yaml'))
+
+
+def _assert_valid_plan(problem, result):
+    """Check a feasible result from scratch: ends, limits, collisions, timing."""
+    assert result.outcome is Outcome.SUCCEEDED and result.reason == ''
+    arm = problem.arm
+    q = result.joint_path
+    assert_allclose(arm.forward(q[0]), problem.start, atol=1e-9)
+    assert_allclose(arm.forward(q[-1]), problem.target, atol=1e-9)
+    assert_allclose(arm.forward(q), result.ee_path, atol=1e-9)
+    assert np.all(q >= arm.joint_limits[:, 0] - 1e-12)
+    assert np.all(q <= arm.joint_limits[:, 1] + 1e-12)
+    assert path_violations(q, arm.link_lengths, problem.scene.obstacles,
+                           problem.scene.clearance) == (0, 0)
+    cost = 0.5 * np.abs(np.diff(q, axis=0)).sum(axis=0) @ [2 * problem.mu, 2 * (1 - problem.mu)]
+    assert result.cost == pytest.approx(cost)
+    trajectory = result.trajectory
+    assert_allclose(trajectory.q, q, atol=1e-9)
+    assert np.all(np.diff(trajectory.t) > 0)
+    assert_allclose(trajectory.qd[[0, -1]], 0.0)
+    assert np.all(np.abs(trajectory.qd) <= problem.max_velocity * (1 + 1e-3))
+
+
+def _run(name, preset):
+    scenario = _scenario(name)
+    results = [plan(scenario.problem, scenario.ga_config(preset, seed=seed)) for seed in SEEDS]
+    for result in results:
+        if result.feasible:
+            _assert_valid_plan(scenario.problem, result)
+    return results
+
+
+@pytest.mark.parametrize('name', sorted(PAPER_T) + ['paper_near_start'])
+def test_paper_preset_on_the_paper_cases(name):
+    results = _run(name, 'paper')
+    feasible = [r.cost_deg for r in results if r.feasible]
+    assert len(feasible) >= 9
+    if name in PAPER_T:
+        assert np.median(feasible) <= 1.05 * PAPER_T[name]
+
+
+@pytest.mark.parametrize('name', sorted(OPTIMUM_T))
+def test_default_preset_is_near_the_optimum(name):
+    results = _run(name, 'default')
+    costs = [r.cost_deg for r in results if r.feasible]
+    assert len(costs) == len(SEEDS)
+    assert np.median(costs) <= 1.05 * OPTIMUM_T[name]
+    assert min(costs) >= OPTIMUM_T[name] - 0.5         # the grid optimum is a lower bound
+
+
+@pytest.mark.parametrize('preset', ['paper', 'default'])
+def test_the_strict_near_start_case_is_always_infeasible(preset):
+    scenario = _scenario('paper_near_start_strict')
+    for seed in range(5):
+        result = plan(scenario.problem, scenario.ga_config(preset, seed=seed))
+        assert result.outcome is Outcome.NO_VALID_PATH
+        assert not result.feasible and result.reason
+        assert len(result.joint_path) == 0 and result.trajectory is None
+
+
+def test_equal_seeds_give_equal_plans():
+    scenario = _scenario('paper_four_obstacles')
+    first, second = (plan(scenario.problem, scenario.ga_config('default', seed=5))
+                     for _ in range(2))
+    assert_array_equal(first.joint_path, second.joint_path)
+    assert first.best_history == second.best_history
+    third = plan(scenario.problem, scenario.ga_config('default', seed=6))
+    assert third.best_history != first.best_history
+
+
+PAPER_ARM = TwoLinkArm()
+
+
+def _problem(start=(1.7, 0.8), target=(-1.8, 0.2), obstacles=((-0.2, 1.5),), clearance=0.0,
+             arm=PAPER_ARM, **kwargs):
+    return PlanningProblem(arm, Scene(np.array(obstacles, dtype=float).reshape(-1, 2), clearance),
+                           np.array(start), np.array(target), **kwargs)
+
+
+@pytest.mark.parametrize('kwargs, outcome', [
+    ({'start': (2.5, 0.0)}, Outcome.START_UNREACHABLE),
+    ({'target': (0.0, 2.5)}, Outcome.GOAL_UNREACHABLE),
+    ({'start': (1.7, -0.8)}, Outcome.START_UNREACHABLE),            # outside the joint limits
+    ({'target': (-0.2, 1.45), 'clearance': 0.1}, Outcome.GOAL_IN_COLLISION),
+    ({'obstacles': ((1.348, 0.445),), 'clearance': 0.01}, Outcome.START_IN_COLLISION),
+    ({'start': (np.nan, 0.8)}, Outcome.INVALID_INPUT),
+])
+def test_bad_endpoints_are_reported_with_a_reason(kwargs, outcome):
+    result = plan(_problem(**kwargs), 'default')
+    assert result.outcome is outcome and result.outcome.is_input_error
+    assert result.reason and not result.feasible and result.generations == 0
+
+
+def test_no_interior_points_plans_the_direct_path():
+    arm = TwoLinkArm(joint_limits=np.array([[-np.pi, np.pi], [0.0, np.pi]]))
+    result = plan(_problem(obstacles=(), interior_points=0, arm=arm), 'paper')
+    assert result.feasible and result.generations == 1 and len(result.interior_points) == 0
+    # Without obstacles, the Hermite path through two knots is the straight line.
+    xy = result.ee_path
+    direction = (xy[-1] - xy[0]) / np.linalg.norm(xy[-1] - xy[0])
+    offset = xy - xy[0]
+    assert_allclose(offset[:, 0] * direction[1] - offset[:, 1] * direction[0], 0.0, atol=1e-9)
+
+
+def test_start_equal_to_target_is_a_trivial_plan():
+    result = plan(_problem(target=(1.7, 0.8)), 'default')
+    assert result.feasible and result.cost == 0.0 and len(result.joint_path) == 1
+
+
+def test_preemption_and_time_budget():
+    problem = _problem()
+    preempted = plan(problem, PRESETS['paper'].with_overrides(seed=1), should_stop=lambda: True)
+    assert preempted.generations == 1
+    assert preempted.outcome in (Outcome.PREEMPTED, Outcome.SUCCEEDED)
+    if preempted.feasible:
+        assert 'preempted' in preempted.note
+    timed = plan(problem, PRESETS['paper'].with_overrides(seed=1, max_planning_time=1e-6))
+    assert timed.generations == 1 and timed.stop_reason == 'time'
+    assert timed.outcome in (Outcome.TIMED_OUT, Outcome.SUCCEEDED)
+
+
+_RANDOM_SETTINGS = dict(population_size=24, generations=25, stagnation_generations=0)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(0, 12),
+       clearance=st.sampled_from([0.0, 0.02, 0.1]), k=st.integers(0, 4),
+       space=st.sampled_from(['cartesian', 'polar']))
+def test_every_feasible_plan_passes_the_independent_check(seed, count, clearance, k, space):
+    rng = np.random.default_rng(seed)
+    arm = TwoLinkArm(link_lengths=rng.uniform(0.5, 1.2, 2),
+                     joint_limits=np.array([[-np.pi, np.pi], [0.0, np.pi]]))
+    radii = rng.uniform(arm.inner_radius + 0.05, arm.outer_radius - 0.05, count + 2)
+    angles = rng.uniform(-np.pi, np.pi, count + 2)
+    points = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
+    problem = PlanningProblem(arm, Scene(points[2:], clearance), points[0], points[1],
+                              interior_points=k, steps=30)
+    config = PRESETS['default'].with_overrides(seed=seed % 2**31, path_space=space,
+                                               **_RANDOM_SETTINGS)
+    result = plan(problem, config)
+    if result.feasible:
+        _assert_valid_plan(problem, result)
+    else:
+        assert result.reason and len(result.joint_path) == 0
+
+
+def test_dozens_of_obstacles_with_clearance():
+    rng = np.random.default_rng(8)
+    angles = rng.uniform(np.radians(200), np.radians(340), 40)   # all below the x axis
+    obstacles = np.stack([1.5 * np.cos(angles), 1.5 * np.sin(angles)], axis=1)
+    problem = _problem(obstacles=obstacles, clearance=0.05, interior_points=3)
+    result = plan(problem, 'default')
+    _assert_valid_plan(problem, result)
