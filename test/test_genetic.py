@@ -101,7 +101,7 @@ def test_mutation_rate_matches_its_probability():
 
 
 def _sphere(values):
-    """A bowl with its minimum at (0.3, -0.2); points with x > 0.8 are 'infeasible'."""
+    """Score a bowl with its minimum at (0.3, -0.2); points with x > 0.8 are 'infeasible'."""
     cost = np.sum((values - [0.3, -0.2]) ** 2, axis=1)
     return cost, (values[:, 0] > 0.8).astype(float)
 

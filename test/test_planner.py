@@ -151,7 +151,7 @@ def test_preemption_and_time_budget():
     assert timed.outcome in (Outcome.TIMED_OUT, Outcome.SUCCEEDED)
 
 
-_RANDOM_SETTINGS = dict(population_size=24, generations=25, stagnation_generations=0)
+_RANDOM_SETTINGS = {'population_size': 24, 'generations': 25, 'stagnation_generations': 0}
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
