@@ -169,7 +169,11 @@ def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene
     :return: boolean array of shape ``(..., steps)``.
     """
     q_path = np.asarray(q_path, dtype=float)
-    phi = np.cumsum(q_path, axis=0)
+    # The absolute link angles; a running sum over a short first axis, unrolled, is several
+    # times faster than np.cumsum along it.
+    phi = q_path.copy()
+    for j in range(1, len(phi)):
+        phi[j] += phi[j - 1]
     safe = np.isfinite(phi[-1, ..., 1:] + phi[-1, ..., :-1])
     if len(scene.obstacles) == 0:
         return safe

@@ -30,6 +30,14 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BitArray = NDArray[np.uint8]
 
+#: An improvement of the best cost smaller than this fraction does not reset the stagnation
+#: count: the GA would otherwise polish the last digits for many generations.
+STAGNATION_TOLERANCE = 1e-3
+
+# The first Generator of a process costs about 10 ms (lazy initialisation inside numpy); pay
+# it at import rather than inside the first plan's time budget.
+np.random.default_rng(0)
+
 #: ``evaluate(values) -> (cost, violation)``: values ``(n, genes)``, both outputs ``(n,)``.
 Evaluator = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
 
@@ -51,8 +59,8 @@ class GAConfig:
     :param crossover: ``'single_point'`` (the paper) or ``'uniform'`` (a mask of fair coins).
     :param elitism: best individuals copied unchanged into the next generation (>= 0).
     :param gray_code: read genes as Gray code, so that neighbouring values differ by one bit.
-    :param stagnation_generations: stop when the best feasible cost has not improved for this
-        many generations (0: never).
+    :param stagnation_generations: stop when the best feasible cost has not improved by more
+        than :data:`STAGNATION_TOLERANCE` for this many generations (0: never).
     :param max_planning_time: wall-time budget (s) for the whole run, checked every generation.
     :param seed: seed of the random generator (None: fresh entropy).
     :param path_space: read by the planner, not by this engine: the coordinates in which a
@@ -135,9 +143,9 @@ def _is_probability(value: object) -> bool:
 PRESETS: dict[str, GAConfig] = {
     'paper': GAConfig(max_planning_time=60.0),
     'default': GAConfig(
-        population_size=48, bits=12, crossover_rate=0.9, mutation_rate=0.03,
-        generations=150, selection='tournament', tournament_size=2, crossover='uniform',
-        elitism=2, gray_code=True, stagnation_generations=40, max_planning_time=5.0,
+        population_size=32, bits=12, crossover_rate=0.9, mutation_rate=0.03,
+        generations=100, selection='tournament', tournament_size=2, crossover='uniform',
+        elitism=2, gray_code=True, stagnation_generations=20, max_planning_time=5.0,
         path_space='polar'),
 }
 
@@ -399,7 +407,7 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
         best = order[0]
         key = (float(violation[best]), float(cost[best]))
         if key < best_key:
-            improved = best_key[0] > 0 or key[1] < best_key[1] * (1.0 - 1e-6)
+            improved = best_key[0] > 0 or key[1] < best_key[1] * (1.0 - STAGNATION_TOLERANCE)
             best_key = key
             if improved:
                 last_improvement = generation
