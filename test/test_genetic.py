@@ -95,7 +95,7 @@ def test_uniform_crossover_swaps_about_half_the_bits():
 
 def test_mutation_rate_matches_its_probability():
     rng = np.random.default_rng(4)
-    population = np.zeros((1000, 72), dtype=np.uint8)
+    population = np.zeros((5000, 72), dtype=np.uint8)
     assert bit_flip_mutation(rng, population, 0.005).mean() == pytest.approx(0.005, rel=0.1)
     assert bit_flip_mutation(rng, population, 0.0).sum() == 0
 

@@ -288,11 +288,24 @@ def bit_flip_mutation(rng: np.random.Generator, population: ArrayLike, rate: flo
     """
     Flip every bit independently with probability ``rate``.
 
+    The number of flips is drawn from the binomial distribution and their positions uniformly
+    without repetition, which is the same distribution as one coin per bit but draws a few
+    dozen numbers instead of one per bit at the paper's rate.
+
     :param population: chromosomes, shape ``(n, length)``.
     :return: mutated copy, same shape.
     """
-    population = np.asarray(population, dtype=np.uint8)
-    return population ^ (rng.random(population.shape) < rate).astype(np.uint8)
+    mutated = np.array(population, dtype=np.uint8, copy=True)
+    size = mutated.size
+    flips = int(rng.binomial(size, rate)) if size else 0
+    if flips > size // 4:
+        return mutated ^ (rng.random(mutated.shape) < rate).astype(np.uint8)
+    positions = np.unique(rng.integers(0, size, flips))
+    while len(positions) < flips:
+        extra = rng.integers(0, size, flips - len(positions))
+        positions = np.unique(np.concatenate([positions, extra]))
+    mutated.reshape(-1)[positions] ^= 1
+    return mutated
 
 
 @dataclass
@@ -462,26 +475,34 @@ class _CachedEvaluator:
         self.evaluate = evaluate
         self.decode_population = decode_population
         self.max_entries = max_entries
-        self.scores: dict[bytes, tuple[float, float]] = {}
+        self.index: dict[bytes, int] = {}
+        self.costs: list[float] = []
+        self.violations: list[float] = []
         self.unique = 0
 
     def __call__(self, population: BitArray) -> tuple[FloatArray, FloatArray]:
-        packed = np.packbits(population, axis=1)
-        keys = [row.tobytes() for row in packed]
+        packed = np.ascontiguousarray(np.packbits(population, axis=1))
+        # One C call turns every packed row into a hashable bytes key.
+        keys = packed.view(np.dtype((np.void, packed.shape[1]))).ravel().tolist() \
+            if packed.shape[1] else [b''] * len(packed)
         fresh: dict[bytes, int] = {}
         for i, key in enumerate(keys):
-            if key not in self.scores and key not in fresh:
+            if key not in self.index and key not in fresh:
                 fresh[key] = i
         if fresh:
+            if len(self.index) + len(fresh) > self.max_entries:
+                self.index.clear()
+                self.costs.clear()
+                self.violations.clear()
             rows = np.fromiter(fresh.values(), dtype=np.int64, count=len(fresh))
             cost, violation = self.evaluate(self.decode_population(population[rows]))
-            if len(self.scores) + len(fresh) > self.max_entries:
-                self.scores.clear()
-            self.scores.update(zip(fresh, zip(np.asarray(cost, float).tolist(),
-                                              np.asarray(violation, float).tolist())))
+            start = len(self.costs)
+            self.index.update(zip(fresh, range(start, start + len(fresh))))
+            self.costs.extend(np.asarray(cost, dtype=float).tolist())
+            self.violations.extend(np.asarray(violation, dtype=float).tolist())
             self.unique += len(fresh)
-        scores = np.array([self.scores[key] for key in keys], dtype=float).reshape(-1, 2)
-        return scores[:, 0], scores[:, 1]
+        where = np.fromiter(map(self.index.__getitem__, keys), dtype=np.int64, count=len(keys))
+        return np.asarray(self.costs)[where], np.asarray(self.violations)[where]
 
 
 def _next_generation(rng: np.random.Generator, population: BitArray, order: IntArray,
