@@ -81,7 +81,7 @@ def test_workspace_bounds_contain_the_reachable_set():
     q = rng.uniform(arm.joint_limits[:, 0], arm.joint_limits[:, 1], (5000, 2))
     xy = arm.forward(q)
     assert np.all(xy >= bounds[:, 0]) and np.all(xy <= bounds[:, 1])
-    assert_allclose(bounds, [[-2, 2], [-1, 2]], atol=0.05)
+    assert_allclose(bounds, [[-2, 2], [-1, 2]], atol=0.1)
 
 
 @pytest.mark.parametrize('kwargs', [

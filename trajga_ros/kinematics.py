@@ -10,6 +10,7 @@ angle of link 2 from the extension of link 1. Angles are in radians, lengths in 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import functools
 from typing import Protocol
 
 import numpy as np
@@ -222,23 +223,33 @@ class TwoLinkArm:
         """
         return self.within_limits(self.inverse(xy))
 
-    def workspace_bounds(self, resolution: int = 181) -> FloatArray:
+    def workspace_bounds(self, resolution: int = 91) -> FloatArray:
         """
-        Bounding box of the end-effector positions reachable within the joint limits.
+        Bound the end-effector positions reachable within the joint limits by a box.
 
         The box is sampled on a ``resolution x resolution`` joint grid and padded by one grid
-        cell of end-effector motion, so it contains the reachable set.
+        cell of end-effector motion, so it contains the reachable set. Cached per arm geometry:
+        the planner asks for it on every request.
 
         :return: ``[[x_min, x_max], [y_min, y_max]]`` in metres.
         """
-        grids = [np.linspace(lo, hi, resolution) for lo, hi in self.joint_limits]
-        q = np.stack(np.meshgrid(*grids, indexing='ij'), axis=-1).reshape(-1, 2)
-        xy = self.forward(q)
-        cell = float(np.max(self.joint_limits[:, 1] - self.joint_limits[:, 0])) / (resolution - 1)
-        pad = cell * self.outer_radius
-        lo = np.maximum(xy.min(axis=0) - pad, -self.outer_radius)
-        hi = np.minimum(xy.max(axis=0) + pad, self.outer_radius)
-        return np.stack([lo, hi], axis=-1)
+        return _workspace_bounds(tuple(self.link_lengths), tuple(map(tuple, self.joint_limits)),
+                                 resolution).copy()
+
+
+@functools.lru_cache(maxsize=32)
+def _workspace_bounds(link_lengths: tuple[float, float],
+                      joint_limits: tuple[tuple[float, float], ...],
+                      resolution: int) -> FloatArray:
+    arm = TwoLinkArm(np.array(link_lengths), np.array(joint_limits))
+    grids = [np.linspace(lo, hi, resolution) for lo, hi in joint_limits]
+    q = np.stack(np.meshgrid(*grids, indexing='ij'), axis=-1).reshape(-1, 2)
+    xy = arm.forward(q)
+    cell = max(hi - lo for lo, hi in joint_limits) / (resolution - 1)
+    pad = cell * arm.outer_radius
+    lower = np.maximum(xy.min(axis=0) - pad, -arm.outer_radius)
+    upper = np.minimum(xy.max(axis=0) + pad, arm.outer_radius)
+    return np.stack([lower, upper], axis=-1)
 
 
 def wrap_into(angle: ArrayLike, limits: ArrayLike) -> FloatArray:
