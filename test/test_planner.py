@@ -154,7 +154,9 @@ def test_preemption_and_time_budget():
 _RANDOM_SETTINGS = {'population_size': 24, 'generations': 25, 'stagnation_generations': 0}
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Derandomized: CI must be reproducible; the examples still cover hundreds of obstacles.
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(0, 12),
        clearance=st.sampled_from([0.0, 0.02, 0.1]), k=st.integers(0, 4),
        space=st.sampled_from(['cartesian', 'polar']))
@@ -174,6 +176,18 @@ def test_every_feasible_plan_passes_the_independent_check(seed, count, clearance
         _assert_valid_plan(problem, result)
     else:
         assert result.reason and len(result.joint_path) == 0
+
+
+def test_a_path_through_the_unreachable_hole_is_never_feasible():
+    """Regression: with a full-turn joint 1, unreachable samples once counted as valid."""
+    arm = TwoLinkArm(link_lengths=np.array([1.0, 0.5]),
+                     joint_limits=np.array([[-np.pi, np.pi], [0.0, np.pi]]))
+    problem = _problem(start=(1.0, 0.3), target=(-0.3, -1.0), obstacles=(), arm=arm,
+                       interior_points=0)
+    # The paper preset's Cartesian line from start to target passes 0.49 m from the base,
+    # inside the hole of radius 0.5 m.
+    result = plan(problem, 'paper')
+    assert result.outcome is Outcome.NO_VALID_PATH
 
 
 def test_dozens_of_obstacles_with_clearance():

@@ -210,12 +210,13 @@ class PathModel:
         else:
             xy = sample_curve(knots, steps)
             q = self.arm.inverse_axis_first(xy)
+        reachable = ~np.isnan(q[0])
         if self.unwrap:
-            q = np.unwrap(np.where(np.isnan(q), self.q_start[:, None, None], q), axis=-1)
+            # Unwrapping needs finite angles; the unreachable samples stay invalid below.
+            q = np.unwrap(np.where(reachable, q, self.q_start[:, None, None]), axis=-1)
             # Every path starts at the start configuration, whatever shift the unwrap chose.
             q += self.q_start[:, None, None] - q[..., :1]
-        # NaN (unreachable) compares False, so it fails the limits too.
-        valid = self.arm.within_limits_axis_first(q)
+        valid = reachable & self.arm.within_limits_axis_first(q)
         return xy, q, valid
 
     def evaluate(self, values: ArrayLike, margin: float | None = None,
