@@ -31,8 +31,10 @@ from trajga_ros.timing import time_parameterise, Trajectory
 
 FloatArray = NDArray[np.float64]
 
-#: Extra distance (m) from the obstacles in the final check, against rounding.
-NUMERICAL_MARGIN = 1e-6
+#: Extra distance (m) from the obstacles in the final, dense check. A controller interpolates
+#: between the trajectory's points with splines, not straight lines: on the paper's cases that
+#: strays up to 0.5 mm (end-effector) from the checked polyline; this margin covers it.
+EXECUTION_MARGIN = 1e-3
 
 
 @dataclass(frozen=True)
@@ -48,7 +50,8 @@ class PlanningProblem:
     :param interior_points: number ``k >= 0`` of interior points searched.
     :param steps: number ``m`` of steps the GA samples along a path.
     :param dense_factor: the reported path has ``steps * dense_factor`` steps.
-    :param path_tolerance: extra distance (m) from obstacles while the GA scores coarse paths.
+    :param path_tolerance: extra distance (m) from obstacles while the GA scores coarse paths,
+        so that the dense path reported later still keeps :data:`EXECUTION_MARGIN` (m).
     :param max_velocity: joint velocity limits (rad/s) for the trajectory.
     :param max_acceleration: joint acceleration limits (rad/s^2) for the trajectory.
     :param search_bounds: ``[[x_min, x_max], [y_min, y_max]]`` (m) of the interior points
@@ -234,12 +237,14 @@ class PathModel:
         return joint_motion_cost_axis_first(q, self.weights), violation.astype(float)
 
 
-def check_endpoint(arm: TwoLinkArm, scene: Scene, xy: FloatArray,
-                   which: str) -> tuple[Outcome, str, FloatArray | None]:
+def check_endpoint(arm: TwoLinkArm, scene: Scene, xy: FloatArray, which: str,
+                   margin: float = 0.0) -> tuple[Outcome, str, FloatArray | None]:
     """
     Validate a start or target: finite, reachable within the limits, not in collision.
 
     :param which: ``'start'`` or ``'target'`` (names the outcome and the message).
+    :param margin: extra distance (m) the planner keeps beyond the clearance: an end closer
+        than that could never be left or reached by a path the planner accepts.
     :return: ``(outcome, reason, joint angles)``; the outcome is SUCCEEDED when valid.
     """
     is_start = which == 'start'
@@ -256,10 +261,11 @@ def check_endpoint(arm: TwoLinkArm, scene: Scene, xy: FloatArray,
         return unreachable, (f'{which} ({xy[0]:.3f}, {xy[1]:.3f}) needs joint angles '
                              f'{np.degrees(q).round(1).tolist()} deg, outside the joint '
                              f'limits'), None
-    if in_collision(q, arm.link_lengths, scene):
+    if in_collision(q, arm.link_lengths, Scene(scene.obstacles, scene.clearance + margin)):
         outcome = Outcome.START_IN_COLLISION if is_start else Outcome.GOAL_IN_COLLISION
+        extra = f' plus the planning margin {margin * 1000:.0f} mm' if margin else ''
         return outcome, (f'{which} ({xy[0]:.3f}, {xy[1]:.3f}) puts the arm within the '
-                         f'clearance {scene.clearance:.3f} m of an obstacle'), None
+                         f'clearance {scene.clearance:.3f} m{extra} of an obstacle'), None
     return Outcome.SUCCEEDED, '', q
 
 
@@ -285,7 +291,8 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
 
     q_ends = []
     for which, xy in (('start', problem.start), ('target', problem.target)):
-        outcome, reason, q = check_endpoint(arm, scene, xy, which)
+        margin = max(problem.path_tolerance, EXECUTION_MARGIN)
+        outcome, reason, q = check_endpoint(arm, scene, xy, which, margin)
         if outcome is not Outcome.SUCCEEDED:
             return _finish(result, outcome, reason, started)
         q_ends.append(q)
@@ -348,7 +355,7 @@ def _first_dense_feasible(model: PathModel, candidates: FloatArray
         return None
     problem = model.problem
     xy, q, valid = model.joint_paths(candidates, problem.steps * problem.dense_factor)
-    safe = interval_safety_axis_first(q, model.arm.link_lengths, model.scene, NUMERICAL_MARGIN)
+    safe = interval_safety_axis_first(q, model.arm.link_lengths, model.scene, EXECUTION_MARGIN)
     ok = valid.all(axis=-1) & safe.all(axis=-1)
     if not ok.any():
         return None
