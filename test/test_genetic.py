@@ -167,3 +167,12 @@ def test_paper_preset_matches_the_paper():
     assert (paper.population_size, paper.bits, paper.crossover_rate, paper.mutation_rate,
             paper.generations, paper.elitism, paper.selection, paper.crossover) == \
         (120, 12, 0.3, 0.005, 500, 0, 'roulette', 'single_point')
+
+
+def test_snapshots_record_the_best_so_far():
+    config = PRESETS['paper'].with_overrides(seed=3, generations=30)
+    result = run_ga(_sphere, [-1.0, -1.0], [1.0, 1.0], config, snapshot_generations=(1, 10, 30))
+    assert sorted(result.snapshots) == [1, 10, 30]
+    assert_array_equal(result.snapshots[30], result.best)
+    cost = [_sphere(result.snapshots[g][None, :])[0][0] for g in (1, 10, 30)]
+    assert cost[0] >= cost[1] >= cost[2]

@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields, replace
 import math
 import time
-from typing import Callable
+from typing import Callable, Collection
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -324,6 +324,7 @@ class GAResult:
     :ivar generations: generations evaluated.
     :ivar evaluations: individuals scored (population x generations).
     :ivar unique_evaluations: distinct chromosomes evaluated (a repeat reuses its score).
+    :ivar snapshots: the best parameters so far after the generations asked for.
     :ivar stop_reason: ``'generations'``, ``'stagnation'``, ``'time'`` or ``'cancelled'``.
     :ivar elapsed: wall time (s).
     """
@@ -340,6 +341,7 @@ class GAResult:
     generations: int = 0
     evaluations: int = 0
     unique_evaluations: int = 0
+    snapshots: dict[int, FloatArray] = field(default_factory=dict)
     stop_reason: str = 'generations'
     elapsed: float = 0.0
 
@@ -369,12 +371,15 @@ class _HallOfFame:
     def ranked(self) -> list[tuple[float, float, BitArray]]:
         return sorted(self.entries.values(), key=lambda entry: entry[:2])
 
+    def best(self) -> BitArray:
+        return min(self.entries.values(), key=lambda entry: entry[:2])[2]
+
 
 def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GAConfig,
            rng: np.random.Generator | None = None, *,
            should_stop: Callable[[], bool] | None = None,
            on_generation: Callable[[int, float, bool, float], None] | None = None,
-           hall_of_fame: int = 8) -> GAResult:
+           hall_of_fame: int = 8, snapshot_generations: Collection[int] = ()) -> GAResult:
     """
     Minimise ``evaluate`` over the box ``[lower, upper]`` with a binary-coded GA (Fig. 5).
 
@@ -387,6 +392,8 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
     :param on_generation: called after every generation with ``(generation, best cost,
         best is feasible, elapsed seconds)``.
     :param hall_of_fame: how many distinct best individuals to return as candidates.
+    :param snapshot_generations: generations after which to record the best individual so far
+        (``GAResult.snapshots``), e.g. ``(5, 100, 500)`` for the paper's Fig. 9.
     :return: the best individual ever seen and the run's history.
     """
     started = time.perf_counter()
@@ -430,6 +437,8 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
                                    else math.nan)
         result.feasible_history.append(float(np.mean(feasible)))
         result.generations = generation
+        if generation in snapshot_generations:
+            result.snapshots[generation] = decode_population(fame.best()[None, :])[0]
         elapsed = time.perf_counter() - started
         if on_generation is not None:
             on_generation(generation, result.best_history[-1], best_key[0] == 0, elapsed)

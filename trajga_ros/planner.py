@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 import time
-from typing import Callable
+from typing import Callable, Collection
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -116,6 +116,8 @@ class PlanResult:
     :ivar interior_points: the interior points of the best candidate, shape ``(k, 2)``.
     :ivar trajectory: the time-parameterised joint path (None when infeasible).
     :ivar note: a remark on a success, e.g. that the time budget ended the search early.
+    :ivar snapshots: best end-effector path so far (``(steps + 1, 2)``, m) after the
+        generations asked for.
     """
 
     outcome: Outcome
@@ -126,6 +128,7 @@ class PlanResult:
     interior_points: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     trajectory: Trajectory | None = None
     note: str = ''
+    snapshots: dict[int, FloatArray] = field(default_factory=dict)
     best_history: list[float] = field(default_factory=list)
     mean_history: list[float] = field(default_factory=list)
     generations: int = 0
@@ -271,8 +274,8 @@ def check_endpoint(arm: TwoLinkArm, scene: Scene, xy: FloatArray, which: str,
 
 def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
          should_stop: Callable[[], bool] | None = None,
-         on_generation: Callable[[int, float, bool, float], None] | None = None
-         ) -> PlanResult:
+         on_generation: Callable[[int, float, bool, float], None] | None = None,
+         snapshot_generations: Collection[int] = ()) -> PlanResult:
     """
     Plan a collision-free, time-parameterised trajectory for ``problem``.
 
@@ -280,6 +283,8 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
     :param config: GA settings, or the name of a preset in :data:`PRESETS`.
     :param should_stop: polled once per generation; True preempts the plan.
     :param on_generation: progress callback, see :func:`trajga_ros.genetic.run_ga`.
+    :param snapshot_generations: generations after which to record the best end-effector path
+        so far in ``PlanResult.snapshots`` (the paper's Fig. 9 shows 5, 100 and 500).
     :return: the result; never raises for an infeasible or invalid request.
     """
     started = time.perf_counter()
@@ -306,7 +311,8 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
     lower = np.tile(bounds[:, 0], k)
     upper = np.tile(bounds[:, 1], k)
     ga = run_ga(model.evaluate, lower, upper, config.with_overrides(seed=seed),
-                should_stop=should_stop, on_generation=on_generation)
+                should_stop=should_stop, on_generation=on_generation,
+                snapshot_generations=snapshot_generations)
     result.best_history = ga.best_history
     result.mean_history = ga.mean_history
     result.generations = ga.generations
@@ -314,6 +320,9 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
     result.unique_evaluations = ga.unique_evaluations
     result.stop_reason = ga.stop_reason
     result.interior_points = ga.best.reshape(-1, 2)
+    for generation, values in ga.snapshots.items():
+        xy, _, _ = model.joint_paths(values[None, :], problem.steps)
+        result.snapshots[generation] = xy[:, 0].T.copy()
 
     chosen = _first_dense_feasible(model, ga.candidates[ga.candidate_violations == 0])
     if chosen is None:
