@@ -302,3 +302,28 @@ def test_bench_statistics_and_table() -> None:
     assert '115.00' in table and '104.89' in table and 'no_valid_path x1' in table
     strict.runs.append(_run(1, Outcome.SUCCEEDED, 140.0, 0.3))
     assert bench.bench_failed([solvable, strict])
+
+
+def test_progress_bar_draws_generation_and_cost_and_erases_itself():
+    import io
+
+    from trajga_ros.cli import ProgressBar
+
+    stream = io.StringIO()
+    bar = ProgressBar(100, stream)
+    bar(1, math.inf, False, 0.0)
+    bar(2, 1.9, True, 0.01)                  # throttled: within 0.1 s of the last draw
+    bar(50, math.radians(110.0), True, 0.5)
+    bar.close()
+    text = stream.getvalue()
+    assert 'generation 1/100, no feasible path yet' in text
+    assert 'generation 2/' not in text
+    assert 'generation 50/100, best T  110.00 deg' in text
+    assert text.endswith('\r\033[K')
+
+
+def test_no_progress_bar_when_not_on_a_terminal(tmp_path, capsys):
+    path = tmp_path / 'fast.yaml'
+    path.write_text(yaml.safe_dump(FAST))
+    main(['plan', str(path)])
+    assert 'generation' not in capsys.readouterr().err

@@ -197,3 +197,15 @@ def test_dozens_of_obstacles_with_clearance():
     problem = _problem(obstacles=obstacles, clearance=0.05, interior_points=3)
     result = plan(problem, 'default')
     _assert_valid_plan(problem, result)
+
+
+def test_interior_points_are_reported_in_the_order_the_path_visits_them():
+    scenario = _scenario('paper_four_obstacles')
+    result = plan(scenario.problem, scenario.ga_config('paper', seed=2))
+    points = result.interior_points
+    direction = scenario.problem.target - scenario.problem.start
+    assert points.shape == (3, 2) and np.all(np.diff(points @ direction) >= 0)
+    # The path passes through each of them, in that order.
+    distance = np.linalg.norm(result.ee_path[:, None, :] - points[None, :, :], axis=-1)
+    visits = np.argmin(distance, axis=0)
+    assert np.all(distance[visits, np.arange(3)] < 1e-9) and np.all(np.diff(visits) > 0)

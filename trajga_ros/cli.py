@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import json
 import math
 import sys
-from typing import Any, NoReturn
+from typing import Any, NoReturn, TextIO
 
 from trajga_ros import bench
 from trajga_ros.genetic import PRESETS
@@ -123,7 +123,11 @@ def _plan_command(args: argparse.Namespace) -> int:
                                     **({} if args.seed is None else {'seed': args.seed}))
     except (ValueError, PlottingUnavailable) as exc:  # ScenarioError is a ValueError
         return _error(str(exc))
-    result = plan(scenario.problem, config)
+    progress = ProgressBar(config.generations, sys.stderr) \
+        if not args.json and sys.stderr.isatty() else None
+    result = plan(scenario.problem, config, on_generation=progress)
+    if progress is not None:
+        progress.close()
     if result.outcome.is_input_error:
         return _error(f'{scenario.source}: {result.outcome.value}: {result.reason}')
     if args.plot is not None:
@@ -136,6 +140,41 @@ def _plan_command(args: argparse.Namespace) -> int:
     else:
         print(format_summary(scenario, result, args.preset))
     return EXIT_FEASIBLE if result.feasible else EXIT_INFEASIBLE
+
+
+class ProgressBar:
+    """
+    A one-line progress bar on a terminal: generation and best T while the GA runs.
+
+    Used as the planner's ``on_generation`` callback; redraws at most ten times a second, and
+    :meth:`close` erases the line so that the summary that follows starts clean.
+
+    :param generations: the most generations the run may take.
+    :param stream: where to draw (a terminal).
+    """
+
+    width = 30
+
+    def __init__(self, generations: int, stream: TextIO) -> None:
+        self.generations = max(1, generations)
+        self.stream = stream
+        self.last_draw = -math.inf
+
+    def __call__(self, generation: int, best: float, feasible: bool, elapsed: float) -> None:
+        """Redraw the bar after a generation (throttled)."""
+        if elapsed - self.last_draw < 0.1 and generation < self.generations:
+            return
+        self.last_draw = elapsed
+        done = int(self.width * generation / self.generations)
+        cost = f'best T {math.degrees(best):7.2f} deg' if feasible else 'no feasible path yet'
+        self.stream.write(f'\r[{"#" * done}{"." * (self.width - done)}] generation '
+                          f'{generation}/{self.generations}, {cost}, {elapsed:5.2f} s')
+        self.stream.flush()
+
+    def close(self) -> None:
+        """Erase the bar."""
+        self.stream.write('\r\033[K')
+        self.stream.flush()
 
 
 def _finite(value: float) -> float | None:

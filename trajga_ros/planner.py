@@ -194,6 +194,10 @@ class PathModel:
         knots[:, :, -1] = self.problem.target[:, None]
         return knots
 
+    def interior_points(self, values: ArrayLike) -> FloatArray:
+        """Return one candidate's interior points in the order the path visits them, ``(k, 2)``."""
+        return self.knots(np.asarray(values, dtype=float)[None, :])[:, 0, 1:-1].T.copy()
+
     def joint_paths(self, values: ArrayLike, steps: int, with_xy: bool = True
                     ) -> tuple[FloatArray | None, FloatArray, NDArray[np.bool_]]:
         """
@@ -319,7 +323,7 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
     result.evaluations = ga.evaluations
     result.unique_evaluations = ga.unique_evaluations
     result.stop_reason = ga.stop_reason
-    result.interior_points = ga.best.reshape(-1, 2)
+    result.interior_points = model.interior_points(ga.best)
     for generation, values in ga.snapshots.items():
         xy, _, _ = model.joint_paths(values[None, :], problem.steps)
         result.snapshots[generation] = xy[:, 0].T.copy()
@@ -343,7 +347,7 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
         return _finish(result, Outcome.NO_VALID_PATH, reason, started)
 
     values, xy, q = chosen
-    result.interior_points = values.reshape(-1, 2)
+    result.interior_points = model.interior_points(values)
     result.joint_path = q
     result.ee_path = xy
     result.cost = float(joint_motion_cost(q, model.weights))
