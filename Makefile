@@ -5,6 +5,7 @@
 #   make venv    build .venv (again only when setup.py, setup.cfg or package.xml change)
 #   make test    lint, then the test suite (what CI runs: .ci/run)
 #   make demo    plan one of the paper's scenarios with the command line
+#   make figures redraw the README's figures of the paper's three cases into docs/figures
 #   make lint    ruff, and package.xml is well-formed
 #   make colcon  build the package with colcon into build/ and install/, as on a robot
 #   make clean   remove colcon's output and the venv's install stamp (sources stay)
@@ -63,6 +64,18 @@ test: lint
 
 demo: $(STAMP)
 	$(BIN)/trajga plan config/scenarios/paper_one_obstacle_neg.yaml
+
+# The paper's three cases under the paper's GA (Fig. 9 shows generations 5, 100 and 500), with a
+# fixed seed so that the committed PNGs only change when the planner or the drawing does. Run as
+# a module, the same code as `trajga plot`; a case without a feasible path fails the target.
+FIGURE_CASES := paper_one_obstacle_neg paper_four_obstacles paper_near_start
+FIGURE_SEED := 0
+.PHONY: figures
+figures: $(STAMP)
+	for case in $(FIGURE_CASES); do \
+		$(BIN)/python -m trajga_ros.figures config/scenarios/$$case.yaml --preset paper \
+			--seed $(FIGURE_SEED) -o docs/figures; \
+	done
 
 # --paths . builds exactly this package: plain discovery would recurse into .venv, which holds
 # the package.xml files of the ROS wheels.

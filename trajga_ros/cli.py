@@ -22,6 +22,7 @@ import sys
 from typing import Any, NoReturn, TextIO
 
 from trajga_ros import bench
+from trajga_ros.figures import add_plot_command
 from trajga_ros.genetic import PRESETS
 from trajga_ros.planner import plan, PlanResult
 from trajga_ros.plotting import plot_plan, PlottingUnavailable, require_matplotlib
@@ -76,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     planning.add_argument('--plot', metavar='FILE.png',
                           help='also draw the path and joint angles (needs matplotlib)')
     planning.set_defaults(command=_plan_command)
+    add_plot_command(commands)
 
     benchmark = commands.add_parser('bench', help="benchmark the paper's case studies",
                                     description="Plan the paper's cases with seeds 0..N-1 "

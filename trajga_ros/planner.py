@@ -118,6 +118,9 @@ class PlanResult:
     :ivar note: a remark on a success, e.g. that the time budget ended the search early.
     :ivar snapshots: best end-effector path so far (``(steps + 1, 2)``, m) after the
         generations asked for.
+    :ivar best_history: best feasible T so far (rad) after each generation, inf before any.
+    :ivar mean_history: mean T (rad) of each generation's feasible individuals (nan if none).
+    :ivar feasible_history: fraction of feasible individuals in each generation.
     """
 
     outcome: Outcome
@@ -131,6 +134,7 @@ class PlanResult:
     snapshots: dict[int, FloatArray] = field(default_factory=dict)
     best_history: list[float] = field(default_factory=list)
     mean_history: list[float] = field(default_factory=list)
+    feasible_history: list[float] = field(default_factory=list)
     generations: int = 0
     evaluations: int = 0
     unique_evaluations: int = 0
@@ -319,6 +323,7 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
                 snapshot_generations=snapshot_generations)
     result.best_history = ga.best_history
     result.mean_history = ga.mean_history
+    result.feasible_history = ga.feasible_history
     result.generations = ga.generations
     result.evaluations = ga.evaluations
     result.unique_evaluations = ga.unique_evaluations
