@@ -4,7 +4,7 @@
 #
 #   make venv    build .venv (again only when setup.py, setup.cfg or package.xml change)
 #   make test    lint, then the test suite (what CI runs: .ci/run)
-#   make demo    plan one of the paper's scenarios with the command line
+#   make demo    run the planner and fake-arm nodes; the arm executes the paper's case 1
 #   make figures redraw the README's figures of the paper's three cases into docs/figures
 #   make lint    ruff, and package.xml is well-formed
 #   make colcon  build the package with colcon into build/ and install/, as on a robot
@@ -62,8 +62,11 @@ lint: $(STAMP)
 test: lint
 	$(BIN)/pytest -p no:cacheprovider --timeout=300 --timeout-method=thread
 
+# planner_node and fake_arm_node as processes (--params-file config/*.yaml), the paper's
+# one-obstacle case planned and executed; the nodes are stopped with SIGINT at the end. The
+# demo bounds every wait itself (90 s in all); timeout is the safety net.
 demo: $(STAMP)
-	$(BIN)/trajga plan config/scenarios/paper_one_obstacle_neg.yaml
+	timeout --signal=INT --kill-after=15 150 $(BIN)/trajga demo
 
 # The paper's three cases under the paper's GA (Fig. 9 shows generations 5, 100 and 500), with a
 # fixed seed so that the committed PNGs only change when the planner or the drawing does. Run as

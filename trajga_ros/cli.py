@@ -10,6 +10,11 @@ missing file, an unreachable start or target, a start or target in collision), w
 ``trajga bench [--seeds N] [--cases CASE ...] [--presets PRESET ...] [--json]`` runs the paper's
 case studies (:mod:`trajga_ros.bench`); exit status 1 when a case that has no collision-free
 path was reported feasible.
+
+``trajga request`` is a ROS client of a running planner node (:mod:`trajga_ros.ros.request`,
+exit status as ``trajga plan``) and ``trajga demo`` starts both nodes, plans the paper's
+one-obstacle case and executes it on the fake arm (:mod:`trajga_ros.ros.demo`). Both import
+rclpy only when they run, so the offline commands work without ROS.
 """
 
 from __future__ import annotations
@@ -93,6 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
     benchmark.add_argument('--json', action='store_true',
                            help='print the statistics and every run as JSON')
     benchmark.set_defaults(command=_bench_command)
+    _add_ros_commands(commands)
     return parser
 
 
@@ -261,6 +267,76 @@ def _bench_command(args: argparse.Namespace) -> int:
     else:
         print(bench.format_table(results))
     return EXIT_INFEASIBLE if bench.bench_failed(results) else EXIT_FEASIBLE
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f'must be a finite number, got {text!r}')
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = _finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f'must be a positive number, got {text!r}')
+    return value
+
+
+def _add_ros_commands(commands: Any) -> None:
+    """Add ``request`` and ``demo``, the commands that join a ROS graph."""
+    request = commands.add_parser(
+        'request', help='ask a running planner node for a plan (ROS client)',
+        description="Set the obstacles, then call the planner node's plan service (or, with "
+        '--latest, publish start_pose/target_pose and call plan_latest) and print the outcome. '
+        'Exit status 0: success, 1: no collision-free path, 2: bad input or no planner.')
+    request.add_argument('--scenario', metavar='SCENARIO.yaml',
+                         help='take obstacles, start and target from a scenario file (the '
+                         "planner's own parameters give the arm and the clearance)")
+    request.add_argument('--obstacle', nargs=2, type=float, action='append', metavar=('X', 'Y'),
+                         help='a point obstacle (m); repeat for more')
+    request.add_argument('--no-obstacles', action='store_true', help='clear the obstacles')
+    request.add_argument('--start', nargs=2, type=float, metavar=('X', 'Y'),
+                         help="end-effector start (m) (default: the arm's current state)")
+    request.add_argument('--from-current', action='store_true',
+                         help="start from the arm's current state even with --scenario")
+    request.add_argument('--target', nargs=2, type=float, metavar=('X', 'Y'),
+                         help='end-effector target (m)')
+    request.add_argument('--latest', action='store_true',
+                         help='publish start/target on the topics and call plan_latest')
+    request.add_argument('--frame-id', default='base_link',
+                         help='frame of the poses sent (default: base_link)')
+    request.add_argument('--namespace', default='', help="the planner's namespace")
+    request.add_argument('--wait', type=_positive_float, default=10.0, metavar='SECONDS',
+                         help="how long to wait for the planner's topics and services "
+                         '(default: 10)')
+    request.add_argument('--timeout', type=_positive_float, default=120.0, metavar='SECONDS',
+                         help='how long to wait for the answer (default: 120)')
+    request.add_argument('--json', action='store_true', help='print the result as JSON')
+    request.set_defaults(command=_request_command)
+
+    demo = commands.add_parser(
+        'demo', help='run the planner and the fake arm and execute one plan',
+        description="Start planner_node and fake_arm_node, plan the paper's one-obstacle case, "
+        'wait until the fake arm reaches the target, stop both. Exit status 0 on success.')
+    demo.add_argument('--scenario', metavar='SCENARIO.yaml',
+                      help="the case to run (default: the paper's one-obstacle case)")
+    demo.add_argument('--seed', type=_non_negative_int, help='GA seed of the planner')
+    demo.add_argument('--time-scale', type=_positive_float, default=1.0,
+                      help='playback speed of the fake arm (default: 1.0, real time)')
+    demo.add_argument('--timeout', type=_positive_float, default=90.0, metavar='SECONDS',
+                      help='give up after this long (default: 90)')
+    demo.set_defaults(command=_demo_command)
+
+
+def _request_command(args: argparse.Namespace) -> int:
+    from trajga_ros.ros import request  # rclpy only for the commands that need it
+    return request.run(args)
+
+
+def _demo_command(args: argparse.Namespace) -> int:
+    from trajga_ros.ros import demo  # rclpy only for the commands that need it
+    return demo.run(args)
 
 
 if __name__ == '__main__':

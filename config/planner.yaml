@@ -1,0 +1,40 @@
+# Parameters of the planner node trajga_planner (planner_node), for
+#   planner_node --ros-args --params-file config/planner.yaml
+# SI units (REP 103): metres, radians, seconds. Doubles must be written with a decimal point
+# (1.0, not 1): ROS parameters are typed and an integer is refused for a double.
+# The arm is the paper's (Tian & Collins 2004): L = 1, 1 m, both joints limited to 0..pi.
+trajga_planner:
+  ros__parameters:
+    # --- arm
+    joint_names: [joint1, joint2]          # base first; as in joint_states and the trajectory
+    link_lengths: [1.0, 1.0]               # L1, L2 (m)
+    joint_limits_lower: [0.0, 0.0]         # rad
+    joint_limits_upper: [3.141592653589793, 3.141592653589793]   # rad
+    elbow: down                            # down: theta2 >= 0; up: theta2 <= 0
+    # --- scene
+    clearance: 0.02                        # m kept between every link and every obstacle
+    frame_id: base_link                    # poses in another frame are refused (no tf)
+    # --- objective and sampling
+    mu: 0.5                                # weight of joint 1 in T = mu T1 + (1 - mu) T2
+    interior_points: 2                     # k: interior points of the Hermite path
+    steps: 40                              # m: samples along a candidate path
+    # --- time parameterisation (one value for all joints, or one per joint)
+    max_velocity: [1.0, 1.0]               # rad/s
+    max_acceleration: [2.0, 2.0]           # rad/s^2
+    # --- GA: a preset, then the overrides below (0, -1 or '' keep the preset's value)
+    preset: default                        # default (tuned) or paper (the paper's settings)
+    seed: -1                               # -1: a fresh seed for every plan
+    max_planning_time: 5.0                 # s, enforced by the GA and a watchdog
+    population_size: 0                     # 0: preset's (default 48, paper 120)
+    generations: 0                         # 0: preset's (default 150, paper 500)
+    bits: 0                                # 0: preset's (12)
+    selection: ''                          # '': preset's; roulette or tournament
+    selection_pressure: -1.0               # -1: preset's; roulette pressure 0..20
+    tournament_size: 0                     # 0: preset's (2)
+    crossover: ''                          # '': preset's; single_point or uniform
+    crossover_rate: -1.0                   # -1: preset's; 0..1
+    mutation_rate: -1.0                    # -1: preset's; 0..1 per bit
+    elitism: -1                            # -1: preset's; best individuals kept
+    stagnation_generations: -1             # -1: preset's; 0 never stops early
+    # --- behaviour
+    auto_plan: false                       # plan whenever a new target_pose arrives

@@ -1,0 +1,183 @@
+"""Tests of the fake arm node: playback like joint_trajectory_controller, refusals, parameters."""
+
+from __future__ import annotations
+
+import math
+import time
+
+from conftest import RosGraph, TestClient, wait_for
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
+from rclpy.parameter import Parameter
+from trajectory_msgs.msg import JointTrajectory
+from trajga_ros.ros import conversions
+from trajga_ros.ros.fake_arm_node import ConfigurationError, FakeArmNode
+from trajga_ros.timing import time_parameterise
+
+pytestmark = pytest.mark.timeout(60)
+
+NAMES = ['joint1', 'joint2']
+#: initial_positions of config/fake_arm.yaml: the paper's start.
+Q0 = np.array([0.08996508463129005, 0.6997549963688924])
+
+
+def command(q_from: np.ndarray, q_to: np.ndarray, names: list[str] = NAMES,
+            max_velocity: float = 1.0) -> JointTrajectory:
+    """Build a rest-to-rest trajectory along a straight joint-space line."""
+    path = np.linspace(q_from, q_to, 12)
+    return conversions.trajectory_to_msg(time_parameterise(path, max_velocity, 2.0), names)
+
+
+def positions(client: TestClient) -> np.ndarray:
+    state = client.latest_state()
+    return np.array(state.position)
+
+
+def send(client: TestClient, msg: JointTrajectory) -> None:
+    # The client records joint_trajectory too: wait for its own subscription and the arm's.
+    client.publish(client.trajectory_publisher, msg, subscribers=2)
+
+
+def test_the_arm_plays_a_trajectory_and_holds_the_last_point(ros_graph: RosGraph) -> None:
+    arm = ros_graph.fake_arm(time_scale=10.0, publish_rate=100.0)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    assert_allclose(positions(client), Q0)
+    target = np.array([0.9, 1.4])
+    msg = command(Q0, target)
+    duration = conversions.seconds_from_duration(msg.points[-1].time_from_start)
+    started = time.monotonic()
+    send(client, msg)
+    assert wait_for(lambda: np.max(np.abs(positions(client) - target)) < 1e-9)
+    elapsed = time.monotonic() - started - 0.2  # publish() waits 0.2 s after sending
+    assert duration / 10.0 * 0.5 < elapsed + 0.2 and elapsed < duration / 10.0 + 0.5
+    with client.lock:
+        states = [msg for _, msg in client.joint_states]
+    speeds = np.array([np.abs(s.velocity).max() for s in states])
+    assert speeds.max() <= 1.0 * 1.02  # trajectory-time velocities, within the plan's limit
+    assert speeds.max() > 0.5
+    assert list(states[-1].name) == NAMES
+    time.sleep(0.2)
+    final = client.latest_state()
+    assert_allclose(final.position, target, atol=1e-12)
+    assert_allclose(final.velocity, [0.0, 0.0])
+    assert arm.accepted_count == 1 and arm.rejected_count == 0 and not arm.playing
+
+
+def test_a_new_trajectory_replaces_the_playing_one_from_the_current_state(
+        ros_graph: RosGraph) -> None:
+    # The replacement's first point is 0.2 s ahead, so the arm moves there from wherever it is
+    # when the message arrives (as joint_trajectory_controller does); the tolerance is wide
+    # because the arm keeps moving while the test builds the message.
+    arm = ros_graph.fake_arm(time_scale=1.0, publish_rate=100.0, start_tolerance=0.5)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    send(client, command(Q0, np.array([1.2, 1.6]), max_velocity=1.0))
+    assert arm.playing
+    time.sleep(0.2)
+    current = arm.state.q
+    assert np.max(np.abs(current - Q0)) > 0.05  # it is moving
+    second = np.array([0.2, 0.3])
+    replacement = command(current, second)
+    for point in replacement.points:
+        point.time_from_start = conversions.duration_from_seconds(
+            conversions.seconds_from_duration(point.time_from_start) + 0.2)
+    send(client, replacement)
+    assert arm.accepted_count == 2, arm.last_rejection
+    assert wait_for(lambda: np.max(np.abs(positions(client) - second)) < 1e-9, timeout=10.0)
+    with client.lock:
+        samples = [(msg.header.stamp, np.array(msg.position)) for _, msg in client.joint_states]
+    steps = []
+    for (stamp_a, q_a), (stamp_b, q_b) in zip(samples, samples[1:]):
+        dt = (conversions.nanoseconds_from_time(stamp_b)
+              - conversions.nanoseconds_from_time(stamp_a)) * 1e-9
+        steps.append(np.max(np.abs(q_b - q_a)) / dt)
+    # No jump: switching to the first point at once would move ~0.1 rad in one 10 ms sample.
+    assert max(steps) < 4.0
+
+
+def bad_commands() -> list[tuple[str, JointTrajectory, str]]:
+    good = command(Q0, Q0 + 0.3)
+    unknown = command(Q0, Q0 + 0.3, names=['joint1', 'elbow'])
+    missing = JointTrajectory(joint_names=['joint1'], points=good.points[:2])
+    for point in missing.points:
+        point.positions = point.positions[:1]
+        point.velocities, point.accelerations = [], []
+    short = command(Q0, Q0 + 0.3)
+    short.points[3].velocities = [0.0]
+    unordered = command(Q0, Q0 + 0.3)
+    unordered.points[4].time_from_start = unordered.points[2].time_from_start
+    nan = command(Q0, Q0 + 0.3)
+    nan.points[5].positions = [math.nan, 0.0]
+    far = command(Q0 + 0.1, Q0 + 0.3)
+    past = command(Q0, Q0 + 0.3)
+    past.header.stamp.sec = 1  # 1970: it ended long ago
+    return [('unknown joint', unknown, 'unknown joint'), ('missing joint', missing, 'lacks'),
+            ('size', short, '1 velocities for 2 joints'),
+            ('times', unordered, 'not strictly increasing'),
+            ('nan', nan, 'non-finite positions'), ('far start', far, 'start_tolerance'),
+            ('past', past, 'ended')]
+
+
+def test_malformed_trajectories_are_refused_and_the_arm_keeps_its_state(
+        ros_graph: RosGraph) -> None:
+    arm = ros_graph.fake_arm(time_scale=10.0, publish_rate=100.0)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    for rejected, (what, msg, words) in enumerate(bad_commands(), start=1):
+        send(client, msg)
+        assert wait_for(lambda: arm.rejected_count == rejected), what
+        assert words in arm.last_rejection, (what, arm.last_rejection)
+        assert not arm.playing
+        assert_allclose(positions(client), Q0, atol=0.0, err_msg=what)
+    assert arm.accepted_count == 0
+    target = Q0 + 0.3
+    send(client, command(Q0, target))
+    assert wait_for(lambda: np.max(np.abs(positions(client) - target)) < 1e-9)
+
+
+def test_permuted_joint_names_are_reordered(ros_graph: RosGraph) -> None:
+    ros_graph.fake_arm(time_scale=10.0, publish_rate=100.0)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    target = np.array([0.5, 1.0])
+    send(client, command(Q0[::-1], target[::-1], names=NAMES[::-1]))
+    assert wait_for(lambda: np.max(np.abs(positions(client) - target)) < 1e-9)
+
+
+def test_an_empty_trajectory_stops_the_arm_where_it_is(ros_graph: RosGraph) -> None:
+    arm = ros_graph.fake_arm(time_scale=1.0, publish_rate=100.0)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    send(client, command(Q0, np.array([1.5, 1.5])))
+    send(client, JointTrajectory(joint_names=NAMES))
+    assert not arm.playing
+    stopped = positions(client)
+    assert np.max(np.abs(stopped - Q0)) > 0.01
+    time.sleep(0.2)
+    assert_allclose(positions(client), stopped, atol=1e-3)  # at most one sample in flight
+    assert_allclose(client.latest_state().velocity, [0.0, 0.0])
+
+
+def test_parameters_are_validated(ros_graph: RosGraph) -> None:
+    with pytest.raises(ConfigurationError):
+        FakeArmNode(context=ros_graph.context,
+                    parameter_overrides=[Parameter('initial_positions', value=[math.nan, 0.0])])
+    with pytest.raises(ConfigurationError):
+        FakeArmNode(context=ros_graph.context,
+                    parameter_overrides=[Parameter('initial_positions', value=[0.0])])
+    arm = ros_graph.fake_arm()
+    assert_allclose(arm.state.q, Q0)  # from config/fake_arm.yaml
+    [result] = arm.set_parameters([Parameter('joint_names', value=['a', 'b'])])
+    assert not result.successful and 'read-only' in result.reason
+    [result] = arm.set_parameters([Parameter('time_scale', value=0.0)])
+    assert not result.successful
+    [result] = arm.set_parameters([Parameter('publish_rate', value=200.0)])
+    assert result.successful
+    client = ros_graph.client()
+    assert wait_for(lambda: len(client.joint_states) > 40, timeout=5.0)
+    with client.lock:
+        first, last = client.joint_states[0][0], client.joint_states[-1][0]
+        count = len(client.joint_states)
+    assert count / (last - first) > 100.0  # the new rate is in force

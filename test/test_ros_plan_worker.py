@@ -1,0 +1,214 @@
+"""Tests of trajga_ros.ros.plan_worker: one owned thread, preemption, watchdog, no ROS graph."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+import threading
+import time
+from typing import Any
+
+import numpy as np
+import pytest
+from trajga_ros.genetic import PRESETS
+from trajga_ros.outcome import Outcome
+from trajga_ros.paths import config_path
+from trajga_ros.planner import PlanResult
+from trajga_ros.ros.plan_worker import CancelReason, PlanJob, PlanRequest, PlanWorker
+from trajga_ros.scenario import load_scenario
+
+pytestmark = pytest.mark.timeout(60)
+
+PROBLEM = load_scenario(config_path('scenarios', 'paper_one_obstacle_neg.yaml')).problem
+QUICK = PRESETS['default'].with_overrides(seed=1, generations=20)
+#: Runs until cancelled (no stagnation stop, a budget far away).
+ENDLESS = PRESETS['default'].with_overrides(seed=1, generations=10**8, stagnation_generations=0,
+                                            max_planning_time=30.0)
+
+
+def request(config: Any = QUICK, **info: Any) -> PlanRequest:
+    return PlanRequest(PROBLEM, config, dict(info))
+
+
+def polling_plan(result_when_stopped: Outcome = Outcome.PREEMPTED,
+                 hold: threading.Event | None = None) -> Any:
+    """Return a fake planner that works until ``should_stop``, then (after ``hold``) ends so."""
+    def plan(problem: Any, config: Any, should_stop: Any) -> PlanResult:
+        generations = 0
+        while not should_stop():
+            generations += 1
+            time.sleep(0.001)
+        if hold is not None:
+            hold.wait(5.0)
+        return PlanResult(result_when_stopped, generations=generations, plan_time_s=0.1)
+    return plan
+
+
+class Recorder:
+    """Collect finished jobs, noting whether their waiters were still asleep."""
+
+    def __init__(self) -> None:
+        self.jobs: list[PlanJob] = []
+        self.errors: list[str] = []
+        self.woken_early = False
+
+    def __call__(self, job: PlanJob) -> None:
+        self.woken_early |= job.done
+        self.jobs.append(job)
+
+
+@pytest.fixture
+def recorder() -> Recorder:
+    return Recorder()
+
+
+@pytest.fixture
+def make_worker(recorder: Recorder) -> Iterator[Any]:
+    workers: list[PlanWorker] = []
+
+    def make(**kwargs: Any) -> PlanWorker:
+        worker = PlanWorker(recorder, log_error=recorder.errors.append, **kwargs)
+        worker.start()
+        workers.append(worker)
+        return worker
+
+    yield make
+    for worker in workers:
+        assert worker.stop(10.0), 'the worker thread did not end'
+
+
+def test_a_request_is_planned_and_reported_before_the_caller_wakes(
+        make_worker: Any, recorder: Recorder) -> None:
+    worker = make_worker()
+    job = worker.submit(request(tag='a'))
+    result = job.wait(20.0)
+    assert result is not None and result.outcome is Outcome.SUCCEEDED
+    assert len(result.joint_path) > 1
+    assert recorder.jobs == [job] and not recorder.woken_early
+    assert job.request.info == {'tag': 'a'}
+    assert job.number == 1 and worker.next_number() == 2
+
+
+def test_a_newer_request_preempts_the_running_plan(make_worker: Any) -> None:
+    worker = make_worker()
+    first = worker.submit(request(ENDLESS))
+    assert wait_running(worker, first)
+    started = time.monotonic()
+    second = worker.submit(request(QUICK))
+    result = first.wait(5.0)
+    assert result is not None and time.monotonic() - started < 2.0
+    assert result.outcome is Outcome.PREEMPTED
+    assert 'preempted by a newer request' in result.reason
+    assert result.trajectory is None and len(result.joint_path) == 0
+    assert first.cancel_reason is CancelReason.PREEMPTED
+    second_result = second.wait(20.0)
+    assert second_result is not None and second_result.outcome is Outcome.SUCCEEDED
+
+
+def test_a_waiting_request_replaced_before_it_starts_is_preempted(make_worker: Any) -> None:
+    hold = threading.Event()
+    worker = make_worker(plan_function=polling_plan(hold=hold))
+    running = worker.submit(request())
+    assert wait_running(worker, running)
+    waiting = worker.submit(request())
+    newest = worker.submit(request())
+    hold.set()
+    result = waiting.wait(1.0)
+    assert result is not None and result.outcome is Outcome.PREEMPTED
+    assert 'before it started' in result.reason
+    assert running.wait(5.0).outcome is Outcome.PREEMPTED
+    assert wait_running(worker, newest)
+
+
+def test_the_watchdog_turns_an_overrunning_search_into_timed_out(make_worker: Any) -> None:
+    worker = make_worker(plan_function=polling_plan(Outcome.PREEMPTED))
+    job = worker.submit(request(QUICK.with_overrides(max_planning_time=0.2)))
+    assert wait_running(worker, job)
+    assert worker.enforce_deadline(grace=0.1) is None  # not yet
+    cancelled = None
+    deadline = time.monotonic() + 5.0
+    while cancelled is None and time.monotonic() < deadline:
+        cancelled = worker.enforce_deadline(grace=0.1)
+        time.sleep(0.01)
+    assert cancelled is job
+    assert time.monotonic() - job.started_at >= 0.3
+    result = job.wait(5.0)
+    assert result.outcome is Outcome.TIMED_OUT
+    assert 'max_planning_time 0.2 s' in result.reason and 'watchdog' in result.reason
+
+
+def test_a_feasible_path_stopped_by_the_watchdog_is_a_success_that_says_so(
+        make_worker: Any) -> None:
+    worker = make_worker(plan_function=polling_plan(Outcome.SUCCEEDED))
+    job = worker.submit(request(QUICK.with_overrides(max_planning_time=0.05)))
+    assert wait_running(worker, job)
+    time.sleep(0.1)
+    assert worker.enforce_deadline() is job
+    result = job.wait(5.0)
+    assert result.outcome is Outcome.SUCCEEDED
+    assert 'watchdog' in result.note and 'best collision-free path found so far' in result.note
+
+
+def test_an_abandoned_result_is_marked_for_the_reporter(make_worker: Any,
+                                                        recorder: Recorder) -> None:
+    release = threading.Event()
+
+    def stuck(problem: Any, config: Any, should_stop: Any) -> PlanResult:
+        release.wait(5.0)  # ignores should_stop, like code outside the GA loop
+        return PlanResult(Outcome.SUCCEEDED, generations=1)
+
+    worker = make_worker(plan_function=stuck)
+    job = worker.submit(request())
+    assert job.wait(0.05) is None
+    job.cancel(CancelReason.TIMEOUT)
+    assert job.abandon()
+    release.set()
+    assert job.wait(5.0) is not None
+    assert recorder.jobs == [job] and job.abandoned
+
+
+def test_stop_cancels_the_running_plan_and_joins(recorder: Recorder) -> None:
+    worker = PlanWorker(recorder, plan_function=polling_plan())
+    worker.start()
+    job = worker.submit(request())
+    assert wait_running(worker, job)
+    assert worker.stop(5.0)
+    assert not worker.alive
+    result = job.wait(0.0)
+    assert result.outcome is Outcome.PREEMPTED and 'shutting down' in result.reason
+    late = worker.submit(request())
+    assert late.wait(1.0).outcome is Outcome.PREEMPTED
+
+
+def test_a_failing_planner_is_reported_and_the_worker_goes_on(make_worker: Any,
+                                                              recorder: Recorder) -> None:
+    calls = []
+
+    def flaky(problem: Any, config: Any, should_stop: Any) -> PlanResult:
+        calls.append(1)
+        if len(calls) == 1:
+            raise RuntimeError('boom')
+        return PlanResult(Outcome.SUCCEEDED, cost=1.0, joint_path=np.zeros((2, 2)))
+
+    worker = make_worker(plan_function=flaky)
+    result = worker.submit(request()).wait(5.0)
+    assert result.outcome is Outcome.NO_VALID_PATH and 'internal error' in result.reason
+    assert any('boom' in error for error in recorder.errors)
+    assert worker.submit(request()).wait(5.0).outcome is Outcome.SUCCEEDED
+
+
+def test_warm_up_runs_before_the_first_job(make_worker: Any) -> None:
+    order = []
+    worker = make_worker(warm_up=lambda: order.append('warm'),
+                         plan_function=lambda *a, **k: order.append('plan') or PlanResult(
+                             Outcome.SUCCEEDED))
+    worker.submit(request()).wait(5.0)
+    assert order == ['warm', 'plan']
+
+
+def wait_running(worker: PlanWorker, job: PlanJob, timeout: float = 5.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while worker.running is not job:
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.002)
+    return True

@@ -1,0 +1,216 @@
+"""
+The fake arm node ``fake_arm``: a simulated arm that plays JointTrajectory commands.
+
+It holds the joint state of an arm (from ``initial_positions``), subscribes ``joint_trajectory``
+and publishes ``joint_states`` (positions, and velocities in trajectory time) at
+``publish_rate`` Hz. Trajectories are played like ros2_controllers' joint_trajectory_controller
+plays them (:mod:`trajga_ros.ros.playback`): interpolated in time, a new trajectory replacing
+the one playing from the current state, the last point held at the end; ``time_scale`` speeds
+the playback clock up for tests. A malformed trajectory, or one whose first point is farther
+than ``start_tolerance`` from the current state (MoveIt's check), is refused with a logged
+reason and the arm keeps its state. Nothing blocks here: all callbacks share the node's default
+mutually exclusive group, and the single-threaded executor is enough.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+from typing import Any
+
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
+from trajga_ros.ros import conversions
+from trajga_ros.ros.parameters import FAKE_ARM_PARAMETERS, FakeArmSettings
+from trajga_ros.ros.playback import JointSample, Playback
+
+#: Like joint_state_broadcaster: reliable, volatile.
+STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+#: Matches the planner's command publisher.
+COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+
+
+class ConfigurationError(ValueError):
+    """The node's parameters cannot be used; the node refuses to start."""
+
+
+class FakeArmNode(Node):
+    """
+    Simulate an arm that executes joint trajectories (see the module docstring).
+
+    :param node_name: the node's name.
+    :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``...).
+    :raises ConfigurationError: when a parameter is refused; the error is logged first.
+    """
+
+    def __init__(self, node_name: str = 'fake_arm', **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        try:
+            for spec in FAKE_ARM_PARAMETERS:
+                self.declare_parameter(spec.name, spec.default, spec.descriptor())
+            self._settings = FakeArmSettings.from_values(self._parameter_values())
+        except (ParameterException, ValueError) as exc:
+            self.get_logger().fatal(f'refusing to start: {exc}')
+            self.destroy_node()
+            raise ConfigurationError(str(exc)) from None
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+
+        self._lock = threading.Lock()
+        self._state = JointSample.at_rest(self._settings.initial_positions)
+        self._playback: Playback | None = None
+        self._playback_time = 0.0
+        self._last_update = self.get_clock().now()
+        self.accepted_count = 0
+        self.rejected_count = 0
+        self.last_rejection = ''
+
+        self._publisher = self.create_publisher(JointState, 'joint_states', STATE_QOS)
+        self.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
+                                 COMMAND_QOS)
+        self._timer = self.create_timer(1.0 / self._settings.publish_rate, self._on_timer)
+        self.get_logger().info(
+            f'ready: joints {list(self._settings.joint_names)} at '
+            f'{self._settings.initial_positions.tolist()} rad, {self._settings.publish_rate:g} '
+            f'Hz, time_scale {self._settings.time_scale:g}')
+
+    @property
+    def state(self) -> JointSample:
+        """The current joint state (rad, rad/s, rad/s^2), advanced to now."""
+        with self._lock:
+            self._advance(self.get_clock().now())
+            return self._state
+
+    @property
+    def playing(self) -> bool:
+        """True while a trajectory is being played."""
+        with self._lock:
+            return self._playback is not None
+
+    # --- parameters ---------------------------------------------------------------------------
+
+    def _parameter_values(self) -> dict[str, Any]:
+        return {spec.name: self.get_parameter(spec.name).value for spec in FAKE_ARM_PARAMETERS}
+
+    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        values = self._parameter_values()
+        values.update({p.name: p.value for p in parameters if p.name in values})
+        try:
+            FakeArmSettings.from_values(values)
+        except ValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _after_set_parameters(self, parameters: list[Parameter]) -> None:
+        settings = FakeArmSettings.from_values(self._parameter_values())
+        with self._lock:
+            # The time played so far is counted at the old speed.
+            self._advance(self.get_clock().now())
+            old, self._settings = self._settings, settings
+        if settings.publish_rate != old.publish_rate:
+            # Changed in place: destroying a timer the executor may be waiting on is unsafe.
+            self._timer.timer_period_ns = int(round(1e9 / settings.publish_rate))
+
+    # --- playback -----------------------------------------------------------------------------
+
+    def _advance(self, now: Time) -> None:
+        """Move the playback clock and the state to ``now`` (the lock is held)."""
+        elapsed = (now - self._last_update).nanoseconds * 1e-9
+        self._last_update = now
+        if self._playback is None:
+            return
+        self._playback_time += max(elapsed, 0.0) * self._settings.time_scale
+        self._state, finished = self._playback.sample(self._playback_time)
+        if finished:
+            self._playback = None
+            self.get_logger().info(f'trajectory done: holding {self._state.q.tolist()} rad')
+
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        now = self.get_clock().now()
+        with self._lock:
+            self._advance(now)
+            reason = self._start(msg, now)
+        if reason:
+            self.rejected_count += 1
+            self.last_rejection = reason
+            self.get_logger().error(f'trajectory refused, keeping the current state: {reason}')
+        else:
+            self.accepted_count += 1
+
+    def _start(self, msg: JointTrajectory, now: Time) -> str:
+        """Replace the trajectory playing with ``msg``; return why it is refused, or ''."""
+        settings = self._settings
+        try:
+            trajectory = conversions.trajectory_from_msg(msg, settings.joint_names)
+        except ValueError as exc:
+            return str(exc)
+        if len(trajectory) == 0:
+            self._playback = None
+            self._state = JointSample.at_rest(self._state.q)
+            self.get_logger().info('empty trajectory: stopping where the arm is')
+            return ''
+        deviation = float(np.max(np.abs(trajectory.q[0] - self._state.q)))
+        if settings.start_tolerance > 0 and deviation > settings.start_tolerance:
+            return (f'its first point {trajectory.q[0].tolist()} rad is {deviation:.4f} rad '
+                    f'from the current state {self._state.q.tolist()} rad (start_tolerance '
+                    f'{settings.start_tolerance:g} rad)')
+        stamp = conversions.nanoseconds_from_time(msg.header.stamp)
+        # A zero stamp starts now; another starts at that time (in the past: part played).
+        before_time = 0.0 if stamp == 0 \
+            else (now.nanoseconds - stamp) * 1e-9 * settings.time_scale
+        if stamp != 0 and before_time >= trajectory.duration:
+            return f'it ended {before_time - trajectory.duration:.3f} s ago (header.stamp)'
+        self._playback = Playback(trajectory, self._state, before_time)
+        self._playback_time = before_time
+        self.get_logger().info(
+            f'playing a trajectory of {len(trajectory)} points over {trajectory.duration:.3f} '
+            f's (time_scale {settings.time_scale:g})')
+        return ''
+
+    def _on_timer(self) -> None:
+        now = self.get_clock().now()
+        with self._lock:
+            self._advance(now)
+            state = self._state
+            names = self._settings.joint_names
+        self._publisher.publish(conversions.joint_state(names, state.q, state.qd, now.to_msg()))
+
+
+def main(args: list[str] | None = None) -> int:
+    """
+    Run the fake arm until interrupted (the ``fake_arm_node`` executable).
+
+    :param args: command-line arguments (default: ``sys.argv``), e.g. ``--ros-args
+        --params-file config/fake_arm.yaml``.
+    :return: the exit status: 0, or 1 when a parameter was refused at start-up.
+    """
+    rclpy.init(args=args)
+    node = None
+    status = 0
+    try:
+        node = FakeArmNode()
+        rclpy.spin(node)
+    except ConfigurationError:
+        status = 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())
