@@ -6,6 +6,7 @@
 #   make test    lint, then the test suite (what CI runs: .ci/run)
 #   make demo    run the planner and fake-arm nodes; the arm executes the paper's case 1
 #   make figures redraw the README's figures of the paper's three cases into docs/figures
+#   make bench   trajga bench, then the comparison with OMPL, a grid optimum, DE, CMA-ES, DEAP
 #   make lint    ruff, and package.xml is well-formed
 #   make colcon  build the package with colcon into build/ and install/, as on a robot
 #   make clean   remove colcon's output and the venv's install stamp (sources stay)
@@ -79,6 +80,13 @@ figures: $(STAMP)
 		$(BIN)/python -m trajga_ros.figures config/scenarios/$$case.yaml --preset paper \
 			--seed $(FIGURE_SEED) -o docs/figures; \
 	done
+
+# The peers (the bench extra) are installed only here: they are never needed to run or test.
+.PHONY: bench
+bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet --use-pep517 -e '.[$(EXTRAS),bench]'
+	$(BIN)/trajga bench --seeds 10
+	$(BIN)/python -m benchmarks.compare
 
 # --paths . builds exactly this package: plain discovery would recurse into .venv, which holds
 # the package.xml files of the ROS wheels.

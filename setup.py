@@ -64,6 +64,9 @@ setup(
         # Pinned ruff: its rule set changes between releases, and lint is part of `make test`.
         'test': ['pytest', 'pytest-timeout', 'hypothesis', 'ruff==0.17.7'],
         'plot': ['matplotlib'],
+        # Peers of the comparison benchmark (benchmarks/compare.py), never run-time needs.
+        # ompl 2.x: the 1.x Python bindings have another API.
+        'bench': ['ompl>=2.0', 'cma', 'deap', 'matplotlib'],
     },
     maintainer='trajga_ros maintainers',
     maintainer_email='trajga@example.com',
