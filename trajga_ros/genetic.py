@@ -485,8 +485,9 @@ class _CachedEvaluator:
         self.decode_population = decode_population
         self.max_entries = max_entries
         self.index: dict[bytes, int] = {}
-        self.costs: list[float] = []
-        self.violations: list[float] = []
+        # Scores in arrays that double when full: converting a growing list every generation
+        # would cost time quadratic in the run's length.
+        self.scores = np.empty((1024, 2))
         self.unique = 0
 
     def __call__(self, population: BitArray) -> tuple[FloatArray, FloatArray]:
@@ -501,17 +502,21 @@ class _CachedEvaluator:
         if fresh:
             if len(self.index) + len(fresh) > self.max_entries:
                 self.index.clear()
-                self.costs.clear()
-                self.violations.clear()
             rows = np.fromiter(fresh.values(), dtype=np.int64, count=len(fresh))
             cost, violation = self.evaluate(self.decode_population(population[rows]))
-            start = len(self.costs)
-            self.index.update(zip(fresh, range(start, start + len(fresh))))
-            self.costs.extend(np.asarray(cost, dtype=float).tolist())
-            self.violations.extend(np.asarray(violation, dtype=float).tolist())
+            start = len(self.index)
+            stop = start + len(fresh)
+            if stop > len(self.scores):
+                grown = np.empty((max(2 * len(self.scores), stop), 2))
+                grown[:start] = self.scores[:start]
+                self.scores = grown
+            self.scores[start:stop, 0] = cost
+            self.scores[start:stop, 1] = violation
+            self.index.update(zip(fresh, range(start, stop)))
             self.unique += len(fresh)
         where = np.fromiter(map(self.index.__getitem__, keys), dtype=np.int64, count=len(keys))
-        return np.asarray(self.costs)[where], np.asarray(self.violations)[where]
+        scores = self.scores[where]
+        return scores[:, 0], scores[:, 1]
 
 
 def _next_generation(rng: np.random.Generator, population: BitArray, order: IntArray,
