@@ -27,7 +27,7 @@ if not os.environ.get('ROS_DOMAIN_ID', '').strip():
     os.environ['ROS_DOMAIN_ID'] = str(os.getpid() % 90 + 10)
 
 # The ROS environment comes first (E402): it is read when a context is initialised.
-from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import PoseArray, PoseStamped  # noqa: E402
 from nav_msgs.msg import Path as PathMsg  # noqa: E402
 from nav_msgs.srv import GetPlan  # noqa: E402
@@ -46,6 +46,7 @@ from trajga_ros.ros import conversions  # noqa: E402
 from trajga_ros.ros.executor import ThreadedExecutor  # noqa: E402
 from trajga_ros.ros.fake_arm_node import FakeArmNode  # noqa: E402
 from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode  # noqa: E402
+from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -162,6 +163,8 @@ class TestClient(Node):
         self.trajectories: list[JointTrajectory] = []
         self.statuses: list[DiagnosticStatus] = []
         self.paths: list[PathMsg] = []
+        self.markers: list[MarkerArray] = []
+        self.diagnostics: list[DiagnosticStatus] = []  # of every DiagnosticArray, in order
         self.obstacles_publisher = self.create_publisher(PoseArray, 'obstacles', 10)
         self.start_publisher = self.create_publisher(PoseStamped, 'start_pose', 10)
         self.target_publisher = self.create_publisher(PoseStamped, 'target_pose', 10)
@@ -173,6 +176,9 @@ class TestClient(Node):
         self.create_subscription(DiagnosticStatus, 'plan_status', self._record(self.statuses),
                                  LATCHED)
         self.create_subscription(PathMsg, 'planned_path', self._record(self.paths), LATCHED)
+        self.create_subscription(MarkerArray, 'planner_markers', self._record(self.markers),
+                                 LATCHED)
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._record_diagnostics, 100)
         self.plan_client = self.create_client(GetPlan, 'plan')
         self.latest_client = self.create_client(Trigger, 'plan_latest')
 
@@ -181,6 +187,10 @@ class TestClient(Node):
             with self.lock:
                 into.append(msg)
         return record
+
+    def _record_diagnostics(self, msg: DiagnosticArray) -> None:
+        with self.lock:
+            self.diagnostics.extend(msg.status)
 
     def _record_state(self, msg: JointState) -> None:
         with self.lock:

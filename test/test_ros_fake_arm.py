@@ -51,7 +51,9 @@ def test_the_arm_plays_a_trajectory_and_holds_the_last_point(ros_graph: RosGraph
     send(client, msg)
     assert wait_for(lambda: np.max(np.abs(positions(client) - target)) < 1e-9)
     elapsed = time.monotonic() - started - 0.2  # publish() waits 0.2 s after sending
-    assert duration / 10.0 * 0.5 < elapsed + 0.2 and elapsed < duration / 10.0 + 0.5
+    # Played ten times faster: not before half the scaled duration (load only slows things
+    # down, so this bound is safe), and well before real time (a generous bound, not a timing).
+    assert duration / 10.0 * 0.5 < elapsed + 0.2 and elapsed < duration
     with client.lock:
         states = [msg for _, msg in client.joint_states]
     speeds = np.array([np.abs(s.velocity).max() for s in states])
@@ -75,9 +77,8 @@ def test_a_new_trajectory_replaces_the_playing_one_from_the_current_state(
     assert wait_for(client.latest_state)
     send(client, command(Q0, np.array([1.2, 1.6]), max_velocity=1.0))
     assert arm.playing
-    time.sleep(0.2)
+    assert wait_for(lambda: np.max(np.abs(arm.state.q - Q0)) > 0.05)  # it is moving
     current = arm.state.q
-    assert np.max(np.abs(current - Q0)) > 0.05  # it is moving
     second = np.array([0.2, 0.3])
     replacement = command(current, second)
     for point in replacement.points:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+import math
 import threading
 import time
 from typing import Any
@@ -13,7 +14,14 @@ from trajga_ros.genetic import PRESETS
 from trajga_ros.outcome import Outcome
 from trajga_ros.paths import config_path
 from trajga_ros.planner import PlanResult
-from trajga_ros.ros.plan_worker import CancelReason, PlanJob, PlanRequest, PlanWorker
+from trajga_ros.ros.plan_worker import (
+    CancelReason,
+    PlanJob,
+    PlanRequest,
+    PlanWorker,
+    Progress,
+    ProgressThrottle,
+)
 from trajga_ros.scenario import load_scenario
 
 pytestmark = pytest.mark.timeout(60)
@@ -208,6 +216,96 @@ def test_warm_up_runs_before_the_first_job(make_worker: Any) -> None:
 def wait_running(worker: PlanWorker, job: PlanJob, timeout: float = 5.0) -> bool:
     deadline = time.monotonic() + timeout
     while worker.running is not job:
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.002)
+    return True
+
+
+# --- progress ---------------------------------------------------------------------------------
+
+def test_the_throttle_passes_the_first_generation_then_one_per_period() -> None:
+    now = [100.0]
+    reports: list[Progress] = []
+    throttle = ProgressThrottle(reports.append, period=0.25, clock=lambda: now[0])
+    for generation in range(1, 21):  # a generation every 0.0625 s (exact in binary)
+        throttle(generation, 1.5, True, 0.0625 * generation)
+        now[0] += 0.0625
+    assert [p.generation for p in reports] == [1, 5, 9, 13, 17]
+    assert reports[0] == Progress(1, 1.5, True, 0.0625)
+
+
+def test_progress_is_reported_throttled_while_the_real_planner_runs(make_worker: Any) -> None:
+    seen: list[tuple[PlanJob, Progress]] = []
+    worker = make_worker(on_progress=lambda job, progress: seen.append((job, progress)),
+                         progress_period=0.05)
+    config = PRESETS['paper'].with_overrides(seed=1, generations=300)
+    job = worker.submit(request(config))
+    result = job.wait(20.0)
+    assert result is not None and result.outcome is Outcome.SUCCEEDED
+    assert seen and all(reported is job for reported, _ in seen)
+    generations = [progress.generation for _, progress in seen]
+    assert generations[0] == 1 and generations == sorted(set(generations))
+    assert generations[-1] <= result.generations
+    assert len(seen) <= result.plan_time_s / 0.05 + 2  # throttled, not once per generation
+    # The GA's best T is that of the coarse path it scored, not quite the reported path's.
+    assert seen[-1][1].feasible and math.isfinite(seen[-1][1].best_cost)
+
+
+def test_no_on_generation_is_passed_without_a_progress_callback(make_worker: Any) -> None:
+    received: list[dict[str, Any]] = []
+
+    def planner(problem: Any, config: Any, **kwargs: Any) -> PlanResult:
+        received.append(kwargs)
+        return PlanResult(Outcome.SUCCEEDED)
+
+    make_worker(plan_function=planner).submit(request()).wait(5.0)
+    assert list(received[0]) == ['should_stop']
+
+
+def test_a_failing_progress_report_is_logged_once_and_the_plan_goes_on(
+        make_worker: Any, recorder: Recorder) -> None:
+    calls = []
+
+    def report(job: PlanJob, progress: Progress) -> None:
+        calls.append(progress)
+        raise RuntimeError('no publisher')
+
+    def planner(problem: Any, config: Any, should_stop: Any, on_generation: Any) -> PlanResult:
+        for generation in range(1, 6):
+            on_generation(generation, 1.0, True, 0.01 * generation)
+        return PlanResult(Outcome.SUCCEEDED, generations=5)
+
+    worker = make_worker(plan_function=planner, on_progress=report, progress_period=0.0)
+    result = worker.submit(request()).wait(5.0)
+    assert result.outcome is Outcome.SUCCEEDED and result.generations == 5
+    assert len(calls) == 1
+    assert len(recorder.errors) == 1 and 'no publisher' in recorder.errors[0]
+
+
+def test_no_progress_is_reported_once_the_job_is_cancelled(make_worker: Any) -> None:
+    seen: list[Progress] = []
+
+    def planner(problem: Any, config: Any, should_stop: Any, on_generation: Any) -> PlanResult:
+        on_generation(1, 1.0, True, 0.0)
+        while not should_stop():
+            time.sleep(0.001)
+        on_generation(2, 1.0, True, 0.1)  # the generation that sees the cancel
+        return PlanResult(Outcome.PREEMPTED, generations=2)
+
+    worker = make_worker(plan_function=planner, progress_period=0.0,
+                         on_progress=lambda job, progress: seen.append(progress))
+    job = worker.submit(request())
+    assert wait_running(worker, job)
+    assert wait_for_count(seen, 1)
+    job.cancel(CancelReason.PREEMPTED)
+    assert job.wait(5.0).outcome is Outcome.PREEMPTED
+    assert [p.generation for p in seen] == [1]
+
+
+def wait_for_count(items: list[Any], count: int, timeout: float = 5.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while len(items) < count:
         if time.monotonic() > deadline:
             return False
         time.sleep(0.002)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections import Counter
 import math
 import threading
 import time
 from typing import Any
 
-from conftest import check_trajectory_is_acceptable, parameters, RosGraph, wait_for
+from conftest import check_trajectory_is_acceptable, parameters, RosGraph, TestClient, wait_for
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 from numpy.testing import assert_allclose
@@ -23,7 +25,16 @@ from trajga_ros.outcome import Outcome
 from trajga_ros.planner import PlanResult
 from trajga_ros.ros import conversions, planner_node
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS
-from trajga_ros.ros.planner_node import ConfigurationError, PlannerNode, WATCHDOG_GRACE
+from trajga_ros.ros.plan_worker import Progress
+from trajga_ros.ros.planner_node import (
+    ConfigurationError,
+    PlannerNode,
+    progress_message,
+    PROGRESS_PERIOD,
+    status_level,
+    WATCHDOG_GRACE,
+)
+from visualization_msgs.msg import Marker, MarkerArray
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -75,7 +86,9 @@ def test_publishers_have_the_documented_qos(ros_graph: RosGraph) -> None:
     planner = ros_graph.planner()
     expected = {'/planned_path': DurabilityPolicy.TRANSIENT_LOCAL,
                 '/plan_status': DurabilityPolicy.TRANSIENT_LOCAL,
-                '/joint_trajectory': DurabilityPolicy.VOLATILE}
+                '/planner_markers': DurabilityPolicy.TRANSIENT_LOCAL,
+                '/joint_trajectory': DurabilityPolicy.VOLATILE,
+                '/diagnostics': DurabilityPolicy.VOLATILE}
     for topic, durability in expected.items():
         [info] = planner.get_publishers_info_by_topic(topic)
         assert info.qos_profile.durability == durability, topic
@@ -223,7 +236,8 @@ def test_the_start_pose_is_used_until_a_plan_from_it_succeeds(ros_graph: RosGrap
     assert sources == ['start_pose', 'joint_states']
 
 
-def ignores_its_budget(problem: object, config: object, should_stop: Any) -> PlanResult:
+def ignores_its_budget(problem: object, config: object, should_stop: Any,
+                       **_: Any) -> PlanResult:
     """Plan like a GA that polls should_stop but never looks at the clock."""
     while not should_stop():
         time.sleep(0.001)
@@ -246,7 +260,7 @@ def test_a_caller_is_answered_even_when_the_planner_hangs(ros_graph: RosGraph,
                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     release = threading.Event()
 
-    def hangs(problem: object, config: object, should_stop: Any) -> PlanResult:
+    def hangs(problem: object, config: object, should_stop: Any, **_: Any) -> PlanResult:
         release.wait(10.0)  # ignores should_stop: stuck outside the GA loop
         return PlanResult(Outcome.SUCCEEDED, generations=1)
 
@@ -263,3 +277,143 @@ def test_a_caller_is_answered_even_when_the_planner_hangs(ros_graph: RosGraph,
     assert wait_for(lambda: not planner.planning)
     time.sleep(0.2)
     assert not client.trajectories  # the late success was discarded, not published
+
+
+# --- markers and diagnostics -------------------------------------------------------------------
+
+PLANNING = 'trajga_planner: planning'
+
+
+def values_of(status: DiagnosticStatus) -> dict[str, str]:
+    return {kv.key: kv.value for kv in status.values}
+
+
+def diagnostics_of(client: TestClient, request: str) -> list[DiagnosticStatus]:
+    """Return the /diagnostics statuses of one request, in the order they arrived."""
+    with client.lock:
+        statuses = list(client.diagnostics)
+    return [s for s in statuses if s.name == PLANNING and values_of(s)['request'] == request]
+
+
+def final_status(client: TestClient, request: str) -> DiagnosticStatus:
+    def find() -> DiagnosticStatus | None:
+        done = [s for s in diagnostics_of(client, request) if values_of(s)['state'] == 'done']
+        return done[-1] if done else None
+    status = wait_for(find)
+    assert status is not None, f'no final status of request {request} on /diagnostics'
+    return status
+
+
+def latched_markers(ros_graph: RosGraph) -> MarkerArray:
+    """Subscribe after the fact (transient_local) and return the one MarkerArray received."""
+    late = ros_graph.client('late_joiner')
+    assert wait_for(lambda: late.markers), 'planner_markers is not latched'
+    time.sleep(0.2)
+    [msg] = late.markers  # depth 1: the last plan only
+    return msg
+
+
+def namespace_counts(msg: MarkerArray) -> dict[str, int]:
+    assert msg.markers[0].action == Marker.DELETEALL
+    assert all(m.header.frame_id == 'base_link' for m in msg.markers)
+    return dict(Counter(m.ns for m in msg.markers[1:]))
+
+
+def test_a_plan_is_shown_by_latched_markers_and_its_progress_on_diagnostics(
+        ros_graph: RosGraph) -> None:
+    # The paper's GA (120 individuals, no early stop) for 1500 generations: about a second
+    # here, several throttle periods; far from its time budget, so the success is OK.
+    ros_graph.planner(seed=1, preset='paper', generations=1500, max_planning_time=30.0)
+    client = ros_graph.client()
+    client.set_obstacles([OBSTACLE])
+    path, status = client.plan(TARGET, start=START)
+    assert status['outcome'] == 'SUCCEEDED', status
+    request = status['request']
+    final = final_status(client, request)
+    *progress, last = diagnostics_of(client, request)
+    assert last is final
+    assert len(progress) >= 2
+    generations = []
+    for report in progress:
+        values = values_of(report)
+        assert report.level == DiagnosticStatus.OK and values['state'] == 'planning'
+        assert report.hardware_id == '/trajga_planner'
+        assert report.message.startswith(f'planning, generation {values["generation"]}/1500, ')
+        assert values['feasible'] in ('true', 'false')
+        float(values['best_cost_deg']), float(values['elapsed_s'])
+        generations.append(int(values['generation']))
+    assert generations[0] == 1 and generations == sorted(set(generations))
+    assert generations[-1] <= int(status['generations'])
+    # Throttled: not one per generation.
+    assert len(progress) <= float(status['plan_time_s']) / PROGRESS_PERIOD + 2
+    last_values = values_of(progress[-1])
+    assert last_values['feasible'] == 'true' and 'best T' in progress[-1].message
+    final_values = values_of(final)
+    assert final.level == DiagnosticStatus.OK and final.hardware_id == '/trajga_planner'
+    assert final.message.startswith(f'SUCCEEDED: cost {float(status["cost_deg"]):.2f} deg')
+    assert final_values['feasible'] == 'true' and final_values['outcome'] == 'SUCCEEDED'
+    assert final_values['cost_deg'] == status['cost_deg']
+    assert final_values['plan_time_s'] == status['plan_time_s']
+
+    msg = latched_markers(ros_graph)
+    assert namespace_counts(msg) == {'obstacles': 1, 'reach': 1, 'endpoints': 2,
+                                     'interior_points': 2, 'path': 1, 'arm_start': 1,
+                                     'arm_target': 1, 'status': 1}
+    groups = {m.ns: m for m in msg.markers[1:]}
+    assert groups['obstacles'].scale.x == pytest.approx(2 * 0.02)  # config/planner.yaml
+    assert_allclose([[p.x, p.y] for p in groups['path'].points],
+                    conversions.path_to_points(path))
+    assert_allclose([[p.x, p.y] for p in groups['arm_target'].points][-1], TARGET, atol=1e-9)
+    assert groups['status'].text.startswith(f'request {request}\nSUCCEEDED: T = ')
+
+
+def test_a_failure_is_an_error_and_its_markers_replace_the_previous_path(
+        ros_graph: RosGraph) -> None:
+    ros_graph.planner(**QUICK)
+    client = ros_graph.client()
+    client.set_obstacles([OBSTACLE])
+    _, first = client.plan(TARGET, start=START)
+    assert first['outcome'] == 'SUCCEEDED', first
+    client.set_obstacles([OBSTACLE, (0.0, 0.5)])  # link 1 cannot sweep theta1 = pi / 2
+    _, status = client.plan(TARGET, start=START)
+    assert status['outcome'] == 'NO_VALID_PATH', status
+    final = final_status(client, status['request'])
+    assert final.level == DiagnosticStatus.ERROR
+    assert final.message == f'NO_VALID_PATH: {status["reason"]}'
+    assert values_of(final)['feasible'] == 'false'
+    assert values_of(final)['reason'] == status['reason']
+
+    msg = latched_markers(ros_graph)
+    assert namespace_counts(msg) == {'obstacles': 2, 'reach': 1, 'endpoints': 2,
+                                     'arm_start': 1, 'arm_target': 1, 'status': 1}
+    [text] = [m for m in msg.markers if m.ns == 'status']
+    assert text.type == Marker.TEXT_VIEW_FACING
+    assert text.text.startswith(f'request {status["request"]}\nNO_VALID_PATH: no collision-free')
+
+    # A request refused by validation never reaches planning: an ERROR, the markers stay.
+    assert wait_for(lambda: len(client.markers) == 2)
+    _, refused = client.plan(TARGET, start=START, frame_id='map')
+    assert refused['outcome'] == 'INVALID_INPUT'
+    final = final_status(client, refused['request'])
+    assert final.level == DiagnosticStatus.ERROR
+    assert final.message.startswith("INVALID_INPUT: goal is in frame 'map'")
+    time.sleep(0.3)
+    assert len(client.markers) == 2
+
+
+@pytest.mark.parametrize('outcome, note, level', [
+    (Outcome.SUCCEEDED, '', DiagnosticStatus.OK),
+    (Outcome.SUCCEEDED, 'stopped early (time budget reached)', DiagnosticStatus.WARN),
+    (Outcome.PREEMPTED, '', DiagnosticStatus.WARN),
+    *[(outcome, '', DiagnosticStatus.ERROR) for outcome in Outcome
+      if outcome not in (Outcome.SUCCEEDED, Outcome.PREEMPTED)],
+])
+def test_the_level_of_a_final_status(outcome: Outcome, note: str, level: bytes) -> None:
+    assert status_level(PlanResult(outcome, note=note)) == level
+
+
+def test_the_progress_message() -> None:
+    assert progress_message(Progress(37, math.radians(110.24), True, 0.414), 500) \
+        == 'planning, generation 37/500, best T 110.2 deg, 0.41 s'
+    assert progress_message(Progress(1, math.inf, False, 0.0), 500) \
+        == 'planning, generation 1/500, no feasible path yet, 0.00 s'

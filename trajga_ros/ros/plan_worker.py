@@ -6,7 +6,9 @@ flag is set; the GA polls it between generations) and replaces a job still waiti
 (finished at once as PREEMPTED). Whoever waits for a job gets a result in bounded time: a
 caller that gives up abandons its job, whose late result is then never delivered. A job whose
 plan runs past its budget is cancelled by :meth:`PlanWorker.enforce_deadline` (the node's
-watchdog timer). No ROS here, so the threading is unit-tested without a graph.
+watchdog timer). While a job plans, its progress is reported at most every ``progress_period``
+seconds (the GA calls back after every generation, hundreds of times a second: the throttle
+keeps the reporting cheap). No ROS here, so the threading is unit-tested without a graph.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from collections.abc import Callable
 import dataclasses
 from dataclasses import dataclass, field
 import enum
+import math
 import threading
 import time
 import traceback
@@ -25,8 +28,11 @@ from trajga_ros.genetic import GAConfig
 from trajga_ros.outcome import Outcome
 from trajga_ros.planner import plan, PlanningProblem, PlanResult
 
-#: ``plan_function(problem, config, should_stop=...) -> PlanResult``, :func:`planner.plan`.
+#: ``plan_function(problem, config, should_stop=..., on_generation=...) -> PlanResult``, like
+#: :func:`planner.plan`; ``on_generation`` is only passed by a worker given ``on_progress``.
 PlanFunction = Callable[..., PlanResult]
+#: Default period (s) of the progress reports: five a second.
+PROGRESS_PERIOD = 0.2
 
 
 class CancelReason(enum.Enum):
@@ -51,6 +57,49 @@ class PlanRequest:
     problem: PlanningProblem
     config: GAConfig
     info: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Progress:
+    """
+    Where a running plan stands after a generation of the GA.
+
+    :ivar generation: generations evaluated so far (from 1).
+    :ivar best_cost: best feasible ``T`` so far (rad), inf while none is feasible.
+    :ivar feasible: True once a feasible individual has been found.
+    :ivar elapsed_s: seconds since the GA started.
+    """
+
+    generation: int
+    best_cost: float
+    feasible: bool
+    elapsed_s: float
+
+
+class ProgressThrottle:
+    """
+    Pass on at most one GA progress callback per period; the first one at once.
+
+    :param report: receives the :class:`Progress` let through.
+    :param period: seconds between two reports at least.
+    :param clock: the monotonic clock (s), injectable for tests.
+    """
+
+    def __init__(self, report: Callable[[Progress], None], period: float = PROGRESS_PERIOD,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self._report = report
+        self._period = period
+        self._clock = clock
+        self._last = -math.inf
+
+    def __call__(self, generation: int, best_cost: float, feasible: bool,
+                 elapsed_s: float) -> None:
+        """Report the generation, unless the last report is less than a period old."""
+        now = self._clock()
+        if now - self._last < self._period:
+            return
+        self._last = now
+        self._report(Progress(generation, best_cost, feasible, elapsed_s))
 
 
 class PlanJob:
@@ -173,16 +222,26 @@ class PlanWorker:
         worker, or a submitter for a job replaced before it started), before its waiters wake.
         It must check :attr:`PlanJob.abandoned` before acting on the result.
     :param plan_function: the planner (injectable for tests).
-    :param log_error: receives a message when ``plan_function`` or ``on_finished`` raise.
+    :param log_error: receives a message when ``plan_function``, ``on_finished`` or
+        ``on_progress`` raise.
     :param warm_up: run first in the thread, before any job (e.g. slow imports of the core).
+    :param on_progress: called in the worker thread with the running job and its
+        :class:`Progress`, at most every ``progress_period`` seconds and never after the job
+        was cancelled; it must be quick, the GA waits for it. None: no ``on_generation`` is
+        passed to ``plan_function``.
+    :param progress_period: seconds between two progress reports at least.
     """
 
     def __init__(self, on_finished: Callable[[PlanJob], None] | None = None, *,
                  plan_function: PlanFunction = plan,
                  log_error: Callable[[str], None] | None = None,
-                 warm_up: Callable[[], object] | None = None) -> None:
+                 warm_up: Callable[[], object] | None = None,
+                 on_progress: Callable[[PlanJob, Progress], None] | None = None,
+                 progress_period: float = PROGRESS_PERIOD) -> None:
         self._warm_up = warm_up
         self._on_finished = on_finished
+        self._on_progress = on_progress
+        self._progress_period = progress_period
         self._plan = plan_function
         self._log_error = log_error or (lambda message: None)
         self._condition = threading.Condition()
@@ -297,8 +356,10 @@ class PlanWorker:
                 if job.should_stop():
                     result = PlanResult(Outcome.PREEMPTED, seed=job.request.config.seed)
                 else:
+                    progress = {} if self._on_progress is None \
+                        else {'on_generation': self._progress_callback(job)}
                     result = self._plan(job.request.problem, job.request.config,
-                                        should_stop=job.should_stop)
+                                        should_stop=job.should_stop, **progress)
             except Exception:  # noqa: BLE001 - a bug in the core must not end the service
                 self._log_error(f'request {job.number}: the planner raised:\n'
                                 f'{traceback.format_exc()}')
@@ -307,6 +368,22 @@ class PlanWorker:
             with self._condition:
                 self._running = None
             self._complete(job, result)
+
+    def _progress_callback(self, job: PlanJob) -> ProgressThrottle:
+        """Return the throttled ``on_generation`` callback of one job."""
+        failed = False
+
+        def report(progress: Progress) -> None:
+            nonlocal failed
+            if job.should_stop() or failed:
+                return
+            try:
+                self._on_progress(job, progress)
+            except Exception:  # noqa: BLE001 - a failed report must not end the plan
+                failed = True  # logged once, not five times a second
+                self._log_error(f'request {job.number}: reporting progress raised (no more '
+                                f'progress reports for it):\n{traceback.format_exc()}')
+        return ProgressThrottle(report, self._progress_period)
 
     def _complete(self, job: PlanJob, result: PlanResult) -> None:
         if job.done:

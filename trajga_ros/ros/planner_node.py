@@ -8,6 +8,16 @@ publishers ``joint_trajectory`` (reliable, volatile) and ``planned_path`` (latch
 every request, which a GetPlan caller (whose response has no message field) reads its reason
 from, matched by its goal's ``header.stamp``.
 
+Pictures and progress. ``planner_markers`` (visualization_msgs/MarkerArray, latched) shows the
+scene and the plan of every request that reached planning, failures included
+(:mod:`trajga_ros.ros.markers`). ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) carries the
+status ``<node name>: planning``: while the GA runs, its generation, best cost, feasibility and
+elapsed time at most every :data:`PROGRESS_PERIOD` seconds (level OK), and when a request ends,
+its outcome: OK on success (WARN when the search was cut short, see the note), WARN when
+preempted by a newer request (nothing is wrong), ERROR otherwise, refusals included. The name is
+absolute, as diagnostic_updater's is: diagnostic_aggregator and rqt_robot_monitor listen on
+``/diagnostics`` whatever the namespace of the node; it can still be remapped.
+
 Threads. The GA runs in one owned worker thread (:class:`~trajga_ros.ros.plan_worker.PlanWorker`)
 that the node starts, and stops and joins in :meth:`PlannerNode.destroy_node`. A service
 callback validates its request, submits it, and waits on the job's event with a bound
@@ -23,11 +33,12 @@ plan alone.
 from __future__ import annotations
 
 from collections.abc import Callable
+import math
 import sys
 import threading
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseArray, PoseStamped
 from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
@@ -45,11 +56,19 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.outcome import Outcome
 from trajga_ros.planner import check_endpoint, plan, PlanResult
-from trajga_ros.ros import conversions
+from trajga_ros.ros import conversions, markers
 from trajga_ros.ros.executor import ThreadedExecutor
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS, PlannerSettings
-from trajga_ros.ros.plan_worker import CancelReason, PlanFunction, PlanJob, PlanRequest, PlanWorker
+from trajga_ros.ros.plan_worker import (
+    CancelReason,
+    PlanFunction,
+    PlanJob,
+    PlanRequest,
+    PlanWorker,
+    Progress,
+)
 from trajga_ros.timing import time_parameterise
+from visualization_msgs.msg import MarkerArray
 
 #: Threads of the executor: each caller waiting for its plan holds one (a preempted caller is
 #: answered within a generation, so rarely more than two wait at once); subscriptions, the
@@ -67,6 +86,11 @@ JOINT_STATE_TOLERANCE = 1e-4
 #: A trajectory starting farther (rad) from the arm's current state gets a warning (MoveIt's
 #: default allowed start tolerance).
 START_WARNING_TOLERANCE = 0.01
+#: Period (s) of the progress statuses on /diagnostics while the GA runs: five a second
+#: (diagnostic_updater's default is once a second, but a plan lasts only a few).
+PROGRESS_PERIOD = 0.2
+#: The diagnostics bus: absolute, where diagnostic_aggregator listens (see the module docstring).
+DIAGNOSTICS_TOPIC = '/diagnostics'
 
 #: Latched: a late subscriber gets the last message (like a map).
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -77,6 +101,10 @@ COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
 #: Inputs: reliable (an obstacle list must not be lost), volatile (any publisher matches).
 INPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
+#: Diagnostics: reliable and volatile like diagnostic_updater's (the aggregator subscribes so);
+#: a depth of 10 keeps a final status from displacing a progress status not yet delivered.
+DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
 
 
 class ConfigurationError(ValueError):
@@ -108,6 +136,33 @@ def _warm_up() -> None:
     time_parameterise(np.array([[0.0, 0.0], [0.1, 0.1]]), 1.0, 1.0)
 
 
+def status_level(result: PlanResult) -> bytes:
+    """
+    Return the diagnostic level of a finished request.
+
+    :return: OK for a success, WARN for a success with a note (the search was cut short) and
+        for PREEMPTED (a newer request superseded it: nothing is wrong), ERROR otherwise.
+    """
+    if result.outcome is Outcome.SUCCEEDED:
+        return DiagnosticStatus.WARN if result.note else DiagnosticStatus.OK
+    if result.outcome is Outcome.PREEMPTED:
+        return DiagnosticStatus.WARN
+    return DiagnosticStatus.ERROR
+
+
+def progress_message(progress: Progress, generations: int) -> str:
+    """
+    Describe a running plan in one line.
+
+    :param generations: the most generations the GA may run.
+    :return: e.g. ``planning, generation 37/500, best T 110.2 deg, 0.41 s``.
+    """
+    best = f'best T {math.degrees(progress.best_cost):.1f} deg' if progress.feasible \
+        else 'no feasible path yet'
+    return (f'planning, generation {progress.generation}/{generations}, {best}, '
+            f'{progress.elapsed_s:.2f} s')
+
+
 def summary(result: PlanResult) -> str:
     """
     Describe a result in one line: ``OUTCOME: reason`` or the figures of a success.
@@ -132,7 +187,7 @@ class PlannerNode(Node):
 
     :param node_name: the node's name.
     :param plan_function: the planner run by the worker (default :func:`planner.plan`;
-        injectable for tests).
+        injectable for tests), called with the keywords ``should_stop`` and ``on_generation``.
     :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``...).
     :raises ConfigurationError: when a parameter is refused; the error is logged first.
     """
@@ -167,6 +222,14 @@ class PlannerNode(Node):
         self._path_publisher = self.create_publisher(Path, 'planned_path', LATCHED_QOS)
         self._status_publisher = self.create_publisher(DiagnosticStatus, 'plan_status',
                                                        LATCHED_QOS)
+        self._markers_publisher = self.create_publisher(MarkerArray, 'planner_markers',
+                                                        LATCHED_QOS)
+        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC,
+                                                            DIAGNOSTICS_QOS)
+        # The markers of the newest request win: a job replaced before it started is finished
+        # in the submitter's thread, which may come after the newer job has published.
+        self._markers_lock = threading.Lock()
+        self._markers_number = 0
         self.create_subscription(PoseStamped, 'start_pose', self._on_start_pose, INPUT_QOS,
                                  callback_group=inputs)
         self.create_subscription(PoseStamped, 'target_pose', self._on_target_pose, INPUT_QOS,
@@ -182,7 +245,8 @@ class PlannerNode(Node):
 
         self._worker = PlanWorker(self._on_plan_finished, plan_function=plan_function,
                                   log_error=lambda text: self.get_logger().error(text),
-                                  warm_up=_warm_up)
+                                  warm_up=_warm_up, on_progress=self._on_progress,
+                                  progress_period=PROGRESS_PERIOD)
         self._worker.start()
         settings = self._settings
         self.get_logger().info(
@@ -409,6 +473,7 @@ class PlannerNode(Node):
                             f'(max_planning_time + {ANSWER_GRACE:g} s); its late result will '
                             f'be discarded')
         self._report(job.number, job.request.info, result)
+        self._publish_markers(job, result)
         return result
 
     def _refuse(self, number: int, info: dict[str, Any], outcome: Outcome,
@@ -427,6 +492,49 @@ class PlannerNode(Node):
         if result.outcome is Outcome.SUCCEEDED and result.trajectory is not None:
             self._publish_plan(job.number, info, result)
         self._report(job.number, info, result)
+        self._publish_markers(job, result)
+
+    def _on_progress(self, job: PlanJob, progress: Progress) -> None:
+        """Publish where the running plan stands (worker thread, a few times a second)."""
+        info, config = job.request.info, job.request.config
+        stamp = info.get('request_stamp')
+        values = {
+            'state': 'planning',
+            'request': str(job.number),
+            'source': info['source'],
+            'request_stamp': '' if stamp is None else f'{stamp.sec}.{stamp.nanosec:09d}',
+            'generation': str(progress.generation),
+            'max_generations': str(config.generations),
+            'best_cost_deg': f'{math.degrees(progress.best_cost):.4f}',
+            'feasible': str(progress.feasible).lower(),
+            'elapsed_s': f'{progress.elapsed_s:.4f}',
+            'max_planning_time_s': f'{config.max_planning_time:g}',
+        }
+        self._publish_diagnostics(DiagnosticStatus.OK,
+                                  progress_message(progress, config.generations), values)
+
+    def _publish_diagnostics(self, level: bytes, message: str, values: dict[str, str]) -> None:
+        status = DiagnosticStatus(level=level, name=f'{self.get_name()}: planning',
+                                  message=message, hardware_id=self.get_fully_qualified_name(),
+                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._diagnostics_publisher.publish(msg)
+
+    def _publish_markers(self, job: PlanJob, result: PlanResult) -> None:
+        """Publish the picture of a request that reached planning, unless a newer one's is up."""
+        settings: PlannerSettings = job.request.info['settings']
+        try:
+            msg = markers.plan_markers(job.request.problem, result, settings.frame_id,
+                                       f'request {job.number}')
+        except Exception as exc:  # noqa: BLE001 - a picture must not cost the caller an answer
+            self.get_logger().error(f'request {job.number}: the markers failed: {exc!r}')
+            return
+        with self._markers_lock:
+            if job.number < self._markers_number:
+                return
+            self._markers_number = job.number
+            self._markers_publisher.publish(msg)
 
     def _publish_plan(self, number: int, info: dict[str, Any], result: PlanResult) -> None:
         settings: PlannerSettings = info['settings']
@@ -464,14 +572,15 @@ class PlannerNode(Node):
             self.get_logger().info(line)
         else:
             self.get_logger().warning(line)
-        self._status_publisher.publish(self._status(number, info, result, count))
+        status = self._status(number, info, result, count)
+        self._status_publisher.publish(status)
+        self._publish_diagnostics(status.level, status.message,
+                                  {'state': 'done', 'feasible': str(result.feasible).lower(),
+                                   **{kv.key: kv.value for kv in status.values}})
 
     def _status(self, number: int, info: dict[str, Any], result: PlanResult,
                 obstacle_count: str) -> DiagnosticStatus:
-        if result.outcome is not Outcome.SUCCEEDED:
-            level = DiagnosticStatus.ERROR
-        else:
-            level = DiagnosticStatus.WARN if result.note else DiagnosticStatus.OK
+        level = status_level(result)
         stamp = info.get('request_stamp')
         trajectory = result.trajectory
         values = {
