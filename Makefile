@@ -7,6 +7,7 @@
 #   make demo    run the planner and fake-arm nodes; the arm executes the paper's case 1
 #   make figures redraw the README's figures of the paper's three cases into docs/figures
 #   make bench   trajga bench, then the comparison with OMPL, a grid optimum, DE, CMA-ES, DEAP
+#   make load    200 service calls from 4 clients against a planner node (bounded, loopback)
 #   make lint    ruff, and package.xml is well-formed
 #   make colcon  build the package with colcon into build/ and install/, as on a robot
 #   make clean   remove colcon's output and the venv's install stamp (sources stay)
@@ -87,6 +88,11 @@ bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet --use-pep517 -e '.[$(EXTRAS),bench]'
 	$(BIN)/trajga bench --seeds 10
 	$(BIN)/python -m benchmarks.compare
+
+# The long load test of the planner node (a 40-call version runs in make test).
+.PHONY: load
+load: $(STAMP)
+	$(BIN)/python -m benchmarks.load
 
 # --paths . builds exactly this package: plain discovery would recurse into .venv, which holds
 # the package.xml files of the ROS wheels.

@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from trajga_ros.collision import interval_safety, interval_safety_axis_first
+from trajga_ros.collision import interval_safety
 from trajga_ros.genetic import decode, PRESETS, rank_weights
-from trajga_ros.planner import EXECUTION_MARGIN, PathModel, plan
+from trajga_ros.planner import first_dense_feasible, PathModel, plan
 
 from benchmarks.model import MAX_PIECE, Task
 
@@ -266,20 +266,11 @@ def dense_feasible(model: PathModel, candidates: FloatArray) -> FloatArray | Non
     """
     Return the joint path of the first candidate that passes the planner's final check.
 
-    What :func:`trajga_ros.planner.plan` does after the GA: the Hermite curve sampled
-    ``dense_factor`` times more densely, every sample inside the limits, every step certified
-    with :data:`trajga_ros.planner.EXECUTION_MARGIN`.
+    :func:`trajga_ros.planner.first_dense_feasible`, what :func:`trajga_ros.planner.plan` does
+    after the GA, so every optimiser's path is held to the same standard.
     """
-    if len(candidates) == 0:
-        return None
-    problem = model.problem
-    _, q, valid = model.joint_paths(candidates, problem.steps * problem.dense_factor,
-                                    with_xy=False)
-    safe = interval_safety_axis_first(q, model.arm.link_lengths, model.scene, EXECUTION_MARGIN)
-    ok = valid.all(axis=-1) & safe.all(axis=-1)
-    if not ok.any():
-        return None
-    return q[:, int(np.argmax(ok))].T.copy()
+    chosen = first_dense_feasible(model, candidates)
+    return None if chosen is None else chosen[2]
 
 
 def _finish_optimiser(label: str, model: PathModel, values: FloatArray, fitness: FloatArray,

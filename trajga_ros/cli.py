@@ -59,6 +59,13 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _file_name(text: str) -> str:
+    # An empty name would make matplotlib write a hidden '.png' in the working directory.
+    if not text.strip():
+        raise argparse.ArgumentTypeError('needs a file name, got an empty one')
+    return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """
     Build the parser of ``trajga`` and its subcommands.
@@ -79,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help='GA preset the scenario overrides apply to (default: default)')
     planning.add_argument('--json', action='store_true',
                           help='print the result as one JSON object')
-    planning.add_argument('--plot', metavar='FILE.png',
+    planning.add_argument('--plot', metavar='FILE.png', type=_file_name,
                           help='also draw the path and joint angles (needs matplotlib)')
     planning.set_defaults(command=_plan_command)
     add_plot_command(commands)

@@ -33,6 +33,12 @@ from trajga_ros.kinematics import absolute_angles
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
+#: Most elements (obstacles x candidates x samples) of one temporary array of the continuous
+#: check: obstacles are taken in blocks of this size, so that thousands of them cost time, not
+#: gigabytes (10,000 obstacles near the arm once took 1 GB for the default preset, 3 GB for the
+#: paper's). 2 MB per float array; the paper's cases (a few obstacles) fit in one block.
+CHUNK_ELEMENTS = 1 << 18
+
 
 @dataclass(frozen=True)
 class Scene:
@@ -188,23 +194,26 @@ def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene
     for j, length in enumerate(lengths):
         # Link j cannot come near an obstacle farther from the base than the chain up to its
         # tip: skipping those halves the work for the paper's cases (all beyond link 1).
-        near = radii <= lengths[:j + 1].sum() + c
-        if near.any():
-            ox, oy = (v.reshape((-1,) + extra) for v in scene.obstacles[near].T)
-            r = radii[near].reshape((-1,) + extra)
-            dx, dy = ox - base_x, oy - base_y
-            along = cos[j] * dx + sin[j] * dy
-            across = cos[j] * dy - sin[j] * dx
+        near = np.flatnonzero(radii <= lengths[:j + 1].sum() + c)
+        if len(near):
             chain = np.zeros(dphi.shape[1:])
             for i in range(j):
                 chain = chain + lengths[i] * (dphi[i] - dphi[j]) ** 2
-            reach = c + (r * dphi[j] ** 2 + chain) / 8.0
-            size = np.abs(across)
-            beside = (across[..., :-1] * across[..., 1:] > 0.0) \
-                & (np.minimum(size[..., :-1], size[..., 1:]) > reach)
-            behind = np.maximum(along[..., :-1], along[..., 1:]) < -reach
-            beyond = np.minimum(along[..., :-1], along[..., 1:]) > length + reach
-            safe &= np.logical_and.reduce(beside | behind | beyond, axis=0)
+            block = max(1, CHUNK_ELEMENTS // max(1, phi[0].size))
+            for first in range(0, len(near), block):
+                chosen = near[first:first + block]
+                ox, oy = (v.reshape((-1,) + extra) for v in scene.obstacles[chosen].T)
+                r = radii[chosen].reshape((-1,) + extra)
+                dx, dy = ox - base_x, oy - base_y
+                along = cos[j] * dx + sin[j] * dy
+                across = cos[j] * dy - sin[j] * dx
+                reach = c + (r * dphi[j] ** 2 + chain) / 8.0
+                size = np.abs(across)
+                beside = (across[..., :-1] * across[..., 1:] > 0.0) \
+                    & (np.minimum(size[..., :-1], size[..., 1:]) > reach)
+                behind = np.maximum(along[..., :-1], along[..., 1:]) < -reach
+                beyond = np.minimum(along[..., :-1], along[..., 1:]) > length + reach
+                safe &= np.logical_and.reduce(beside | behind | beyond, axis=0)
         base_x = base_x + length * cos[j]
         base_y = base_y + length * sin[j]
     return safe

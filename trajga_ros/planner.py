@@ -333,7 +333,7 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
         xy, _, _ = model.joint_paths(values[None, :], problem.steps)
         result.snapshots[generation] = xy[:, 0].T.copy()
 
-    chosen = _first_dense_feasible(model, ga.candidates[ga.candidate_violations == 0])
+    chosen = first_dense_feasible(model, ga.candidates[ga.candidate_violations == 0])
     if chosen is None:
         if ga.stop_reason == 'cancelled':
             return _finish(result, Outcome.PREEMPTED,
@@ -366,19 +366,26 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
     return result
 
 
-def _first_dense_feasible(model: PathModel, candidates: FloatArray
-                          ) -> tuple[FloatArray, FloatArray, FloatArray] | None:
-    """Find the first candidate whose dense path passes every check, with that path."""
-    if len(candidates) == 0:
-        return None
+def first_dense_feasible(model: PathModel, candidates: FloatArray
+                         ) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+    """
+    Find the first candidate whose dense path passes every check, with that path.
+
+    The candidates are checked one at a time, best first: the best one passes almost always,
+    and with thousands of obstacles each check is costly.
+
+    :param model: the path model of the problem.
+    :param candidates: interior points, best first, shape ``(c, 2k)``.
+    :return: ``(values, ee_path (n, 2), joint_path (n, dof))``, or None when none passes.
+    """
     problem = model.problem
-    xy, q, valid = model.joint_paths(candidates, problem.steps * problem.dense_factor)
-    safe = interval_safety_axis_first(q, model.arm.link_lengths, model.scene, EXECUTION_MARGIN)
-    ok = valid.all(axis=-1) & safe.all(axis=-1)
-    if not ok.any():
-        return None
-    i = int(np.argmax(ok))
-    return candidates[i], xy[:, i].T.copy(), q[:, i].T.copy()
+    for values in np.asarray(candidates, dtype=float):
+        xy, q, valid = model.joint_paths(values[None, :], problem.steps * problem.dense_factor)
+        safe = interval_safety_axis_first(q, model.arm.link_lengths, model.scene,
+                                          EXECUTION_MARGIN)
+        if valid.all() and safe.all():
+            return values, xy[:, 0].T.copy(), q[:, 0].T.copy()
+    return None
 
 
 def _trivial(result: PlanResult, problem: PlanningProblem, q_start: FloatArray,

@@ -101,6 +101,9 @@ COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
 #: Inputs: reliable (an obstacle list must not be lost), volatile (any publisher matches).
 INPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
+#: Latched inputs: the last message of a transient_local publisher reaches a late subscriber.
+LATCHED_INPUT_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: Diagnostics: reliable and volatile like diagnostic_updater's (the aggregator subscribes so);
 #: a depth of 10 keeps a final status from displacing a progress status not yet delivered.
 DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
@@ -234,8 +237,14 @@ class PlannerNode(Node):
                                  callback_group=inputs)
         self.create_subscription(PoseStamped, 'target_pose', self._on_target_pose, INPUT_QOS,
                                  callback_group=inputs)
-        self.create_subscription(PoseArray, 'obstacles', self._on_obstacles, INPUT_QOS,
-                                 callback_group=inputs)
+        # Obstacles describe the scene, like a map: a latched publisher's last list must reach a
+        # planner that starts (or restarts) after it. A transient_local subscription matches
+        # only transient_local publishers, so a volatile one is kept beside it; a list that
+        # arrives through both is stored twice, which is harmless. Start and target stay
+        # volatile: a replayed old target must never trigger auto_plan after a restart.
+        for qos in (INPUT_QOS, LATCHED_INPUT_QOS):
+            self.create_subscription(PoseArray, 'obstacles', self._on_obstacles, qos,
+                                     callback_group=inputs)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state,
                                  qos_profile_sensor_data, callback_group=inputs)
         self.create_service(GetPlan, 'plan', self._on_plan, callback_group=requests)

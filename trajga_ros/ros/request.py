@@ -35,7 +35,8 @@ from trajga_ros.ros import conversions
 from trajga_ros.scenario import load_scenario
 
 EXIT_SUCCEEDED, EXIT_NO_PATH, EXIT_BAD_INPUT = 0, 1, 2
-#: Inputs are latched (a planner that starts later still gets them) and reliable.
+#: Inputs are reliable and latched: a planner that starts later still gets the obstacles (it
+#: subscribes them transient_local too); start and target reach only a running planner.
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 

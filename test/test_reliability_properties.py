@@ -1,0 +1,168 @@
+"""
+Reliability, properties over random scenes (hypothesis, derandomized so that CI is reproducible).
+
+test_planner.py already checks that every plan reported feasible on a random scene passes the
+independent dense check and ends at the target (``test_every_feasible_plan_passes_the_
+independent_check``) and that equal seeds give equal plans on a paper case. Here, on random
+scenes: equal seeds give equal plans; the GA never ends with a worse best than its initial
+population; a plan cut short by ``max_planning_time`` is the best collision-free path so far or
+a clear failure, never a colliding one; and what a controller executes (the trajectory played
+back as joint_trajectory_controller interpolates it, between the checked waypoints) keeps the
+clearance too.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from hypothesis import event, given, HealthCheck, settings
+from hypothesis import strategies as st
+from independent_check import link_segments, point_segment_distance
+import numpy as np
+from numpy.testing import assert_array_equal
+import pytest
+from test_planner import _assert_valid_plan
+from trajga_ros.collision import Scene
+from trajga_ros.genetic import PRESETS, rank_order, run_ga
+from trajga_ros.kinematics import TwoLinkArm
+from trajga_ros.outcome import Outcome
+from trajga_ros.planner import PathModel, plan, PlanningProblem
+from trajga_ros.ros.playback import JointSample, JointTrajectoryArrays, Playback
+
+pytestmark = pytest.mark.timeout(120)
+
+#: Small GA settings: properties need many scenes, not good plans.
+SMALL = {'population_size': 16, 'generations': 15, 'stagnation_generations': 0}
+PROPERTY = settings(max_examples=25, deadline=None, derandomize=True,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+def random_problem(seed: int, count: int, clearance: float, k: int) -> PlanningProblem:
+    """Build a random arm (full-turn joint 1), start, target and obstacles, all within reach."""
+    rng = np.random.default_rng(seed)
+    arm = TwoLinkArm(link_lengths=rng.uniform(0.5, 1.2, 2),
+                     joint_limits=np.array([[-np.pi, np.pi], [0.0, np.pi]]))
+    radii = rng.uniform(arm.inner_radius + 0.05, arm.outer_radius - 0.05, count + 2)
+    angles = rng.uniform(-np.pi, np.pi, count + 2)
+    points = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
+    return PlanningProblem(arm, Scene(points[2:], clearance), points[0], points[1],
+                           interior_points=k, steps=30)
+
+
+scenes = {'seed': st.integers(0, 2**31 - 1), 'count': st.integers(0, 10),
+          'clearance': st.sampled_from([0.0, 0.02, 0.1]), 'k': st.integers(0, 3),
+          'preset': st.sampled_from(['paper', 'default'])}
+
+
+@PROPERTY
+@given(**scenes)
+def test_equal_seeds_give_equal_plans_on_random_scenes(seed: int, count: int, clearance: float,
+                                                       k: int, preset: str) -> None:
+    problem = random_problem(seed, count, clearance, k)
+    config = PRESETS[preset].with_overrides(seed=seed, **SMALL)
+    first, second = plan(problem, config), plan(problem, config)
+    event(first.outcome.value)
+    assert first.outcome is second.outcome and first.reason == second.reason
+    assert_array_equal(first.joint_path, second.joint_path)
+    assert_array_equal(first.interior_points, second.interior_points)
+    assert first.best_history == second.best_history
+    assert first.cost == second.cost or (math.isinf(first.cost) and math.isinf(second.cost))
+    if first.feasible:
+        assert_array_equal(first.trajectory.t, second.trajectory.t)
+
+
+class FirstGeneration:
+    """Wrap an evaluator and keep what it returned for its first call (generation 1)."""
+
+    def __init__(self, evaluate: Any) -> None:
+        self.evaluate = evaluate
+        self.first: tuple[np.ndarray, np.ndarray] | None = None
+
+    def __call__(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        cost, violation = self.evaluate(values)
+        if self.first is None:
+            self.first = (np.asarray(cost, dtype=float), np.asarray(violation, dtype=float))
+        return cost, violation
+
+
+@PROPERTY
+@given(**scenes, generations=st.integers(1, 30), elitism=st.sampled_from([None, 0]))
+def test_the_ga_never_ends_worse_than_its_initial_population(
+        seed: int, count: int, clearance: float, k: int, preset: str, generations: int,
+        elitism: int | None) -> None:
+    """Best first by (violation, cost), as the GA ranks: not above generation 1's best."""
+    problem = random_problem(seed, count, clearance, max(k, 1))
+    q_start = problem.arm.inverse(problem.start)
+    if np.isnan(q_start).any():
+        return
+    overrides = {**SMALL, 'generations': generations, 'seed': seed}
+    if elitism is not None:
+        overrides['elitism'] = elitism  # the paper's GA keeps no elite: the best can be lost
+    config = PRESETS[preset].with_overrides(**overrides)
+    model = PathModel(problem, q_start, config.path_space)
+    evaluate = FirstGeneration(model.evaluate)
+    bounds = problem.arm.workspace_bounds()
+    result = run_ga(evaluate, np.tile(bounds[:, 0], problem.interior_points),
+                    np.tile(bounds[:, 1], problem.interior_points), config)
+    cost, violation = evaluate.first
+    best = rank_order(cost, violation)[0]
+    event('feasible at generation 1' if violation[best] == 0 else 'infeasible at generation 1')
+    event('improved' if (result.best_violation, result.best_cost) < (violation[best], cost[best])
+          else 'not improved')
+    assert (result.best_violation, result.best_cost) <= (violation[best], cost[best])
+    history = np.array(result.best_history)
+    finite = history[np.isfinite(history)]
+    assert np.all(np.diff(finite) <= 0)  # the best so far never gets worse
+    if violation[best] == 0:
+        assert result.feasible and history[0] == cost[best]
+
+
+@PROPERTY
+@given(**scenes, budget=st.sampled_from([1e-6, 1e-3, 0.01]))
+def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
+        seed: int, count: int, clearance: float, k: int, preset: str, budget: float) -> None:
+    problem = random_problem(seed, count, clearance, k)
+    config = PRESETS[preset].with_overrides(seed=seed, generations=10**6,
+                                            stagnation_generations=0,
+                                            max_planning_time=budget)
+    result = plan(problem, config)
+    event(f'{result.outcome.value}, stopped by {result.stop_reason or "-"}')
+    if result.outcome.is_input_error:
+        return
+    if result.feasible:
+        _assert_valid_plan(problem, result)
+        if result.stop_reason == 'time':
+            assert 'best collision-free path found so far' in result.note
+    else:
+        assert result.outcome in (Outcome.TIMED_OUT, Outcome.NO_VALID_PATH), result.outcome
+        assert result.reason and len(result.joint_path) == 0 and result.trajectory is None
+
+
+def executed_clearance(problem: PlanningProblem, result: Any, samples: int = 3000) -> float:
+    """Smallest link-obstacle distance (m) of the trajectory played like the controller."""
+    trajectory = result.trajectory
+    arrays = JointTrajectoryArrays(trajectory.t, trajectory.q, trajectory.qd, trajectory.qdd)
+    playback = Playback(arrays, JointSample.at_rest(trajectory.q[0]))
+    # Every waypoint and the instants between them.
+    times = np.union1d(np.linspace(0.0, trajectory.duration, samples), trajectory.t)
+    q = np.array([playback.sample(t)[0].q for t in times])
+    obstacles = problem.scene.obstacles
+    return min(float(point_segment_distance(segment[:, 0], segment[:, 1], obstacles).min())
+               for segment in link_segments(q, problem.arm.link_lengths))
+
+
+@settings(max_examples=40, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31 - 1), count=st.integers(1, 10),
+       clearance=st.sampled_from([0.0, 0.02, 0.1]), k=st.integers(0, 4),
+       space=st.sampled_from(['cartesian', 'polar']))
+def test_the_executed_trajectory_keeps_the_clearance(seed: int, count: int, clearance: float,
+                                                     k: int, space: str) -> None:
+    """Between waypoints the controller follows quintics, not the checked straight lines."""
+    problem = random_problem(seed, count, clearance, k)
+    config = PRESETS['default'].with_overrides(seed=seed, path_space=space, **SMALL)
+    result = plan(problem, config)
+    event(result.outcome.value)
+    if result.feasible:
+        assert executed_clearance(problem, result) >= clearance
