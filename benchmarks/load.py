@@ -31,8 +31,6 @@ from dataclasses import dataclass, field
 import math
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 import tempfile
 import threading
@@ -73,46 +71,6 @@ def process_status(pid: int) -> tuple[int, int]:
         key, _, value = line.partition(':')
         fields[key] = value.split()
     return int(fields['VmRSS'][0]), int(fields['Threads'][0])
-
-
-class PlannerProcess:
-    """
-    ``planner_node`` as a child process, its output in a log file.
-
-    :param args: its arguments after ``--ros-args`` ones from the caller.
-    :param log_dir: where the log goes.
-    """
-
-    def __init__(self, args: list[str], log_dir: Path) -> None:
-        executable = Path(sys.executable).parent / 'planner_node'
-        if not executable.is_file():
-            raise FileNotFoundError(f'{executable} is not installed (pip install -e .)')
-        self.log_path = log_dir / 'planner_node.log'
-        with open(self.log_path, 'wb') as log:
-            # Started from the calling thread: PR_SET_PDEATHSIG follows the thread that forks.
-            self.process = subprocess.Popen(
-                [sys.executable, '-c', _LAUNCHER, str(os.getpid()), str(executable), *args],
-                stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-        self.pid = self.process.pid
-
-    def alive(self) -> bool:
-        """Tell whether the node still runs."""
-        return self.process.poll() is None
-
-    def output(self) -> str:
-        """Return what it logged so far."""
-        return self.log_path.read_text(errors='replace')
-
-    def stop(self, timeout: float = 10.0) -> int:
-        """Send SIGINT (Ctrl-C), wait, SIGKILL if it hangs; return its exit status."""
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait(timeout)
-        return self.process.returncode
 
 
 @dataclass
@@ -272,6 +230,7 @@ def run_load(calls: int = 200, clients: int = 4, period: float = 0.01, seed: int
     from trajga_ros.paths import config_path
     from trajga_ros.ros import conversions
     from trajga_ros.ros.executor import ThreadedExecutor
+    from trajga_ros.ros.processes import NodeProcess
 
     say = progress or (lambda text: None)
     rng = np.random.default_rng(seed)
@@ -282,9 +241,12 @@ def run_load(calls: int = 200, clients: int = 4, period: float = 0.01, seed: int
     with tempfile.TemporaryDirectory(prefix='trajga_load_') as scratch:
         logs = Path(log_dir) if log_dir is not None else Path(scratch)
         logs.mkdir(parents=True, exist_ok=True)
-        node = PlannerProcess(['--ros-args', '--params-file', str(config_path('planner.yaml')),
-                               '-p', 'seed:=1', '-p',
-                               f'max_planning_time:={float(max_planning_time)}'], logs)
+        # Started from the calling thread: PR_SET_PDEATHSIG follows the thread that forks.
+        node = NodeProcess('planner_node',
+                           ['--ros-args', '--params-file', str(config_path('planner.yaml')),
+                            '-p', 'seed:=1', '-p',
+                            f'max_planning_time:={float(max_planning_time)}'], logs,
+                           launcher=[sys.executable, '-c', _LAUNCHER, str(os.getpid())])
         say(f'planner_node pid {node.pid}, ROS_DOMAIN_ID {os.environ["ROS_DOMAIN_ID"]}')
         context = Context()
         rclpy.init(args=[], context=context)

@@ -14,8 +14,6 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 import threading
 import time
@@ -46,6 +44,7 @@ from trajga_ros.ros import conversions  # noqa: E402
 from trajga_ros.ros.executor import ThreadedExecutor  # noqa: E402
 from trajga_ros.ros.fake_arm_node import FakeArmNode  # noqa: E402
 from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode  # noqa: E402
+from trajga_ros.ros.processes import NodeProcess  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -258,45 +257,15 @@ class TestClient(Node):
             return self.joint_states[-1][1] if self.joint_states else None
 
 
-class NodeProcess:
-    """A node executable run as a process; its output goes to files under ``log_dir``."""
-
-    def __init__(self, executable: str, args: list[str], log_dir: Path) -> None:
-        self.name = executable
-        path = Path(sys.executable).parent / executable
-        assert path.is_file(), f'{path} is not installed (pip install -e .)'
-        log_dir.mkdir(parents=True, exist_ok=True)
-        self.stdout_path = log_dir / f'{executable}.out'
-        self.stderr_path = log_dir / f'{executable}.err'
-        with open(self.stdout_path, 'wb') as out, open(self.stderr_path, 'wb') as err:
-            self.process = subprocess.Popen([str(path), *args], stdout=out, stderr=err,
-                                            stdin=subprocess.DEVNULL)
-        self.returncode: int | None = None
-
-    def output(self) -> str:
-        return self.stdout_path.read_text() + self.stderr_path.read_text()
-
-    def stop(self, timeout: float = WAIT) -> int:
-        """Interrupt (as Ctrl-C does), wait, kill if it hangs; return the exit status."""
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait(timeout)
-                self.returncode = -signal.SIGKILL
-                return self.returncode
-        self.returncode = self.process.returncode
-        return self.returncode
-
-
 @pytest.fixture
 def node_processes(tmp_path: Path) -> Iterator[Callable[..., NodeProcess]]:
     """Start node executables: each is stopped in teardown, also when the test fails."""
     started: list[NodeProcess] = []
 
     def start(executable: str, *args: str) -> NodeProcess:
+        # The installed console script, as a user runs it (no `python -m` fallback here).
+        script = Path(sys.executable).parent / executable
+        assert script.is_file(), f'{script} is not installed (pip install -e .)'
         process = NodeProcess(executable, list(args), tmp_path / 'nodes')
         started.append(process)
         return process

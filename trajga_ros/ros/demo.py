@@ -16,14 +16,13 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 import tempfile
 import time
 from typing import Any
 
 import numpy as np
+from trajga_ros.ros.processes import NodeProcess
 
 EXIT_OK, EXIT_FAILED = 0, 1
 #: The arm has arrived when every joint is this close (rad) to the trajectory's last point.
@@ -39,46 +38,6 @@ def _isolate_ros_graph() -> None:
 
 def _say(text: str) -> None:
     print(f'trajga demo: {text}', flush=True)
-
-
-class NodeProcess:
-    """
-    A node executable run as a child process, its output in a log file.
-
-    :param executable: ``planner_node`` or ``fake_arm_node``.
-    :param args: its arguments.
-    :param log_dir: where its output goes.
-    """
-
-    def __init__(self, executable: str, args: list[str], log_dir: Path) -> None:
-        self.name = executable
-        script = Path(sys.executable).parent / executable
-        module = {'planner_node': 'trajga_ros.ros.planner_node',
-                  'fake_arm_node': 'trajga_ros.ros.fake_arm_node'}[executable]
-        command = [str(script)] if script.is_file() else [sys.executable, '-m', module]
-        self.log_path = log_dir / f'{executable}.log'
-        with open(self.log_path, 'wb') as log:
-            self.process = subprocess.Popen([*command, *args], stdout=log,
-                                            stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-
-    def alive(self) -> bool:
-        """Tell whether the process still runs."""
-        return self.process.poll() is None
-
-    def output(self) -> str:
-        """Return everything it printed so far."""
-        return self.log_path.read_text(errors='replace')
-
-    def stop(self, timeout: float = 10.0) -> int:
-        """Send SIGINT (Ctrl-C), wait, SIGKILL if it hangs; return its exit status."""
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait(timeout)
-        return self.process.returncode
 
 
 def run(args: argparse.Namespace) -> int:
