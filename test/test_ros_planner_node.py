@@ -24,10 +24,10 @@ from trajga_ros.kinematics import TwoLinkArm
 from trajga_ros.outcome import Outcome
 from trajga_ros.planner import PlanResult
 from trajga_ros.ros import conversions, planner_node
+from trajga_ros.ros.node_support import ConfigurationError
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS
 from trajga_ros.ros.plan_worker import Progress
 from trajga_ros.ros.planner_node import (
-    ConfigurationError,
     PlannerNode,
     progress_message,
     PROGRESS_PERIOD,

@@ -34,9 +34,9 @@ from test_reliability_inputs import independent_violations
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
-from trajga_ros.ros.fake_arm_node import ConfigurationError as ArmConfigurationError
 from trajga_ros.ros.fake_arm_node import FakeArmNode
-from trajga_ros.ros.planner_node import ConfigurationError, EXECUTOR_THREADS, PlannerNode
+from trajga_ros.ros.node_support import ConfigurationError
+from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode
 from trajga_ros.timing import time_parameterise
 
 # benchmarks/ sits beside test/ in the checkout and is no installed package.
@@ -359,7 +359,7 @@ def test_bad_fake_arm_parameters_are_refused(ros_graph: RosGraph) -> None:
     for name, value in (('publish_rate', 0.0), ('time_scale', math.nan),
                         ('initial_positions', []), ('initial_positions', [math.inf, 0.0]),
                         ('start_tolerance', -1.0)):
-        with pytest.raises(ArmConfigurationError):
+        with pytest.raises(ConfigurationError):
             FakeArmNode(context=ros_graph.context,
                         parameter_overrides=[Parameter(name, value=value)])
     arm = ros_graph.fake_arm()

@@ -20,29 +20,25 @@ from typing import Any
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.ros import conversions
+from trajga_ros.ros.node_support import (
+    declare_parameters,
+    parameter_values,
+    RELIABLE_QOS,
+    spin_node,
+)
 from trajga_ros.ros.parameters import FAKE_ARM_PARAMETERS, FakeArmSettings
 from trajga_ros.ros.playback import JointSample, Playback
 
 #: Like joint_state_broadcaster: reliable, volatile.
-STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
-#: Matches the planner's command publisher.
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
-
-
-class ConfigurationError(ValueError):
-    """The node's parameters cannot be used; the node refuses to start."""
+STATE_QOS = RELIABLE_QOS
+#: The planner's command publisher uses the same profile.
+COMMAND_QOS = RELIABLE_QOS
 
 
 class FakeArmNode(Node):
@@ -56,14 +52,8 @@ class FakeArmNode(Node):
 
     def __init__(self, node_name: str = 'fake_arm', **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        try:
-            for spec in FAKE_ARM_PARAMETERS:
-                self.declare_parameter(spec.name, spec.default, spec.descriptor())
-            self._settings = FakeArmSettings.from_values(self._parameter_values())
-        except (ParameterException, ValueError) as exc:
-            self.get_logger().fatal(f'refusing to start: {exc}')
-            self.destroy_node()
-            raise ConfigurationError(str(exc)) from None
+        self._settings = declare_parameters(self, FAKE_ARM_PARAMETERS,
+                                            FakeArmSettings.from_values)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
@@ -101,7 +91,7 @@ class FakeArmNode(Node):
     # --- parameters ---------------------------------------------------------------------------
 
     def _parameter_values(self) -> dict[str, Any]:
-        return {spec.name: self.get_parameter(spec.name).value for spec in FAKE_ARM_PARAMETERS}
+        return parameter_values(self, FAKE_ARM_PARAMETERS)
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         values = self._parameter_values()
@@ -195,21 +185,7 @@ def main(args: list[str] | None = None) -> int:
         --params-file config/fake_arm.yaml``.
     :return: the exit status: 0, or 1 when a parameter was refused at start-up.
     """
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = FakeArmNode()
-        rclpy.spin(node)
-    except ConfigurationError:
-        status = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return spin_node(FakeArmNode, args)
 
 
 if __name__ == '__main__':

@@ -44,13 +44,10 @@ from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
@@ -58,6 +55,13 @@ from trajga_ros.outcome import Outcome
 from trajga_ros.planner import check_endpoint, plan, PlanResult
 from trajga_ros.ros import conversions, markers
 from trajga_ros.ros.executor import ThreadedExecutor
+from trajga_ros.ros.node_support import (
+    declare_parameters,
+    LATCHED_QOS,
+    parameter_values,
+    RELIABLE_QOS,
+    spin_node,
+)
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS, PlannerSettings
 from trajga_ros.ros.plan_worker import (
     CancelReason,
@@ -92,26 +96,12 @@ PROGRESS_PERIOD = 0.2
 #: The diagnostics bus: absolute, where diagnostic_aggregator listens (see the module docstring).
 DIAGNOSTICS_TOPIC = '/diagnostics'
 
-#: Latched: a late subscriber gets the last message (like a map).
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: A command: reliable, and volatile so that a late joiner never replays an old plan.
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
+COMMAND_QOS = RELIABLE_QOS
 #: Inputs: reliable (an obstacle list must not be lost), volatile (any publisher matches).
-INPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
-#: Latched inputs: the last message of a transient_local publisher reaches a late subscriber.
-LATCHED_INPUT_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: Diagnostics: reliable and volatile like diagnostic_updater's (the aggregator subscribes so);
-#: a depth of 10 keeps a final status from displacing a progress status not yet delivered.
-DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.VOLATILE)
-
-
-class ConfigurationError(ValueError):
-    """The node's parameters cannot be used; the node refuses to start."""
+INPUT_QOS = RELIABLE_QOS
+#: Diagnostics: reliable and volatile like diagnostic_updater's (the aggregator subscribes so).
+DIAGNOSTICS_QOS = RELIABLE_QOS
 
 
 class RequestRefused(Exception):
@@ -200,14 +190,8 @@ class PlannerNode(Node):
         super().__init__(node_name, **kwargs)
         self._worker: PlanWorker | None = None
         self._lock = threading.Lock()
-        try:
-            for spec in PLANNER_PARAMETERS:
-                self.declare_parameter(spec.name, spec.default, spec.descriptor())
-            self._settings = PlannerSettings.from_values(self._parameter_values())
-        except (ParameterException, ValueError) as exc:
-            self.get_logger().fatal(f'refusing to start: {exc}')
-            self.destroy_node()
-            raise ConfigurationError(str(exc)) from None
+        self._settings = declare_parameters(self, PLANNER_PARAMETERS,
+                                            PlannerSettings.from_values)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
@@ -242,7 +226,7 @@ class PlannerNode(Node):
         # only transient_local publishers, so a volatile one is kept beside it; a list that
         # arrives through both is stored twice, which is harmless. Start and target stay
         # volatile: a replayed old target must never trigger auto_plan after a restart.
-        for qos in (INPUT_QOS, LATCHED_INPUT_QOS):
+        for qos in (INPUT_QOS, LATCHED_QOS):
             self.create_subscription(PoseArray, 'obstacles', self._on_obstacles, qos,
                                      callback_group=inputs)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state,
@@ -278,7 +262,7 @@ class PlannerNode(Node):
         return self._worker is not None and self._worker.running is not None
 
     def _parameter_values(self) -> dict[str, Any]:
-        return {spec.name: self.get_parameter(spec.name).value for spec in PLANNER_PARAMETERS}
+        return parameter_values(self, PLANNER_PARAMETERS)
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         values = self._parameter_values()
@@ -637,25 +621,10 @@ def main(args: list[str] | None = None) -> int:
         --params-file config/planner.yaml``.
     :return: the exit status: 0, or 1 when a parameter was refused at start-up.
     """
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = PlannerNode()
-        # Service callbacks wait for their plan, so they need threads of their own (see
-        # EXECUTOR_THREADS); ThreadedExecutor is rclpy's MultiThreadedExecutor without its
-        # duplicate dispatch (ros2/rclpy#1452), which delays callbacks by seconds here.
-        executor = ThreadedExecutor(EXECUTOR_THREADS)
-        rclpy.spin(node, executor)
-    except ConfigurationError:
-        status = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    # Service callbacks wait for their plan, so they need threads of their own (see
+    # EXECUTOR_THREADS); ThreadedExecutor is rclpy's MultiThreadedExecutor without its
+    # duplicate dispatch (ros2/rclpy#1452), which delays callbacks by seconds here.
+    return spin_node(PlannerNode, args, lambda: ThreadedExecutor(EXECUTOR_THREADS))
 
 
 if __name__ == '__main__':

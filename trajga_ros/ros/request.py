@@ -28,17 +28,16 @@ import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 from trajga_ros.outcome import Outcome
 from trajga_ros.ros import conversions
+from trajga_ros.ros.node_support import LATCHED_QOS
 from trajga_ros.scenario import load_scenario
 
 EXIT_SUCCEEDED, EXIT_NO_PATH, EXIT_BAD_INPUT = 0, 1, 2
 #: Inputs are reliable and latched: a planner that starts later still gets the obstacles (it
 #: subscribes them transient_local too); start and target reach only a running planner.
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+INPUT_QOS = LATCHED_QOS
 
 
 class PlannerUnavailable(RuntimeError):
@@ -62,7 +61,7 @@ class PlannerClient(Node):
         self._spinner.add_node(self)
         self.statuses: list[DiagnosticStatus] = []
         self.create_subscription(DiagnosticStatus, 'plan_status', self.statuses.append,
-                                 LATCHED_QOS)
+                                 INPUT_QOS)
         self._publishers_by_topic: dict[str, Any] = {}
         self._plan = self.create_client(GetPlan, 'plan')
         self._latest = self.create_client(Trigger, 'plan_latest')
@@ -79,7 +78,7 @@ class PlannerClient(Node):
         """
         if topic not in self._publishers_by_topic:
             self._publishers_by_topic[topic] = self.create_publisher(type(msg), topic,
-                                                                     LATCHED_QOS)
+                                                                     INPUT_QOS)
         publisher = self._publishers_by_topic[topic]
         deadline = time.monotonic() + self.wait
         while publisher.get_subscription_count() == 0:

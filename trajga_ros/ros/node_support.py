@@ -1,0 +1,99 @@
+"""
+What the package's nodes share: the QoS of their interfaces, parameter loading, ``main()``.
+
+One definition of each QoS keeps a publisher and its subscribers compatible by construction
+(the planner's ``joint_trajectory`` and the fake arm's subscription, latched inputs and their
+readers). Parameter loading and the Jazzy ``main()`` shape (init, spin, Ctrl-C, destroy,
+try_shutdown) are the same for every node, with one exit status for refused parameters.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol, TypeVar
+
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+#: Reliable and volatile: commands (a late joiner must never replay an old plan), inputs (any
+#: publisher matches), joint states like joint_state_broadcaster's, diagnostics like
+#: diagnostic_updater's. A depth of 10 keeps a burst from displacing an undelivered message.
+RELIABLE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+#: Latched: a late subscriber gets the last message (like a map).
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class ConfigurationError(ValueError):
+    """The node's parameters cannot be used; the node refuses to start."""
+
+
+class ParameterSpecLike(Protocol):
+    """What :func:`declare_parameters` needs of a parameter specification."""
+
+    name: str
+    default: Any
+
+    def descriptor(self) -> Any:
+        """Return the ParameterDescriptor (description, ranges)."""
+
+
+SettingsT = TypeVar('SettingsT')
+
+
+def parameter_values(node: Node, specs: Sequence[ParameterSpecLike]) -> dict[str, Any]:
+    """Return the current value of every declared parameter, by name."""
+    return {spec.name: node.get_parameter(spec.name).value for spec in specs}
+
+
+def declare_parameters(node: Node, specs: Sequence[ParameterSpecLike],
+                       settings: Callable[[dict[str, Any]], SettingsT]) -> SettingsT:
+    """
+    Declare every parameter with its descriptor and validate their values into settings.
+
+    :param node: the node, just constructed.
+    :param specs: the parameter specifications.
+    :param settings: builds the settings from the values; raises ValueError on a bad one.
+    :return: the validated settings.
+    :raises ConfigurationError: when a value is refused; the reason is logged and the node is
+        destroyed first.
+    """
+    try:
+        for spec in specs:
+            node.declare_parameter(spec.name, spec.default, spec.descriptor())
+        return settings(parameter_values(node, specs))
+    except (ParameterException, ValueError) as exc:
+        node.get_logger().fatal(f'refusing to start: {exc}')
+        node.destroy_node()
+        raise ConfigurationError(str(exc)) from None
+
+
+def spin_node(make_node: Callable[[], Node], args: list[str] | None = None,
+              executor: Callable[[], Executor] | None = None) -> int:
+    """
+    Run a node until interrupted: the body of every executable's ``main()``.
+
+    :param make_node: builds the node (after ``rclpy.init``).
+    :param args: command-line arguments (default: ``sys.argv``).
+    :param executor: builds the executor (default: rclpy's single-threaded one).
+    :return: the exit status: 0, or 1 when a parameter was refused at start-up.
+    """
+    rclpy.init(args=args)
+    node = None
+    status = 0
+    try:
+        node = make_node()
+        rclpy.spin(node, executor() if executor is not None else None)
+    except ConfigurationError:
+        status = 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
