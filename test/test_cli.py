@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
+from scenes import paper_one_obstacle_data
 from trajga_ros import bench
 from trajga_ros.cli import main
 from trajga_ros.kinematics import TwoLinkArm
@@ -24,17 +25,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 #: Small GA settings: these tests are about the interface, not about the quality of plans.
 FAST_GA = {'population_size': 24, 'generations': 20, 'seed': 1}
-FAST = {
-    'name': 'fast_one_obstacle',
-    'arm': {'link_lengths': [1.0, 1.0], 'joint_limits': [[0.0, math.pi], [0.0, math.pi]]},
-    'start': [1.7, 0.8],
-    'target': [-1.8, 0.2],
-    'obstacles': [[-0.2, 1.5]],
-    'clearance': 0.0,
-    'mu': 0.5,
-    'interior_points': 2,
-    'ga': FAST_GA,
-}
+FAST = paper_one_obstacle_data('fast_one_obstacle', FAST_GA)
 PLAN_KEYS = {'feasible', 'reason', 'cost', 'cost_deg', 'joint_path', 'ee_path',
              'interior_points', 'trajectory', 'generations', 'evaluations', 'plan_time_s',
              'seed', 'outcome', 'unique_evaluations', 'stop_reason', 'timing_time_s',

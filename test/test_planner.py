@@ -13,6 +13,7 @@ from independent_check import path_violations
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
+from scenes import random_problem
 from trajga_ros.collision import Scene
 from trajga_ros.genetic import PRESETS
 from trajga_ros.kinematics import TwoLinkArm
@@ -161,14 +162,7 @@ _RANDOM_SETTINGS = {'population_size': 24, 'generations': 25, 'stagnation_genera
        clearance=st.sampled_from([0.0, 0.02, 0.1]), k=st.integers(0, 4),
        space=st.sampled_from(['cartesian', 'polar']))
 def test_every_feasible_plan_passes_the_independent_check(seed, count, clearance, k, space):
-    rng = np.random.default_rng(seed)
-    arm = TwoLinkArm(link_lengths=rng.uniform(0.5, 1.2, 2),
-                     joint_limits=np.array([[-np.pi, np.pi], [0.0, np.pi]]))
-    radii = rng.uniform(arm.inner_radius + 0.05, arm.outer_radius - 0.05, count + 2)
-    angles = rng.uniform(-np.pi, np.pi, count + 2)
-    points = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
-    problem = PlanningProblem(arm, Scene(points[2:], clearance), points[0], points[1],
-                              interior_points=k, steps=30)
+    problem = random_problem(seed, count, clearance, k)
     config = PRESETS['default'].with_overrides(seed=seed % 2**31, path_space=space,
                                                **_RANDOM_SETTINGS)
     result = plan(problem, config)

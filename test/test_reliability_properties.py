@@ -22,10 +22,9 @@ from independent_check import link_segments, point_segment_distance
 import numpy as np
 from numpy.testing import assert_array_equal
 import pytest
+from scenes import random_problem
 from test_planner import _assert_valid_plan
-from trajga_ros.collision import Scene
 from trajga_ros.genetic import PRESETS, rank_order, run_ga
-from trajga_ros.kinematics import TwoLinkArm
 from trajga_ros.outcome import Outcome
 from trajga_ros.planner import PathModel, plan, PlanningProblem
 from trajga_ros.ros.playback import JointSample, JointTrajectoryArrays, Playback
@@ -36,18 +35,6 @@ pytestmark = pytest.mark.timeout(120)
 SMALL = {'population_size': 16, 'generations': 15, 'stagnation_generations': 0}
 PROPERTY = settings(max_examples=25, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
-
-
-def random_problem(seed: int, count: int, clearance: float, k: int) -> PlanningProblem:
-    """Build a random arm (full-turn joint 1), start, target and obstacles, all within reach."""
-    rng = np.random.default_rng(seed)
-    arm = TwoLinkArm(link_lengths=rng.uniform(0.5, 1.2, 2),
-                     joint_limits=np.array([[-np.pi, np.pi], [0.0, np.pi]]))
-    radii = rng.uniform(arm.inner_radius + 0.05, arm.outer_radius - 0.05, count + 2)
-    angles = rng.uniform(-np.pi, np.pi, count + 2)
-    points = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
-    return PlanningProblem(arm, Scene(points[2:], clearance), points[0], points[1],
-                           interior_points=k, steps=30)
 
 
 scenes = {'seed': st.integers(0, 2**31 - 1), 'count': st.integers(0, 10),

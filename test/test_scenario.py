@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
+from scenes import paper_one_obstacle_data
 from trajga_ros.genetic import GAConfig, PRESETS
 from trajga_ros.paths import config_path
 from trajga_ros.scenario import load_scenario, scenario_from_dict, ScenarioError
@@ -23,17 +24,7 @@ DELETE = object()
 
 def base_data() -> dict[str, Any]:
     """Return a valid scenario with every key the interface fixes."""
-    return {
-        'name': 'base',
-        'arm': {'link_lengths': [1.0, 1.0], 'joint_limits': [[0.0, math.pi], [0.0, math.pi]]},
-        'start': [1.7, 0.8],
-        'target': [-1.8, 0.2],
-        'obstacles': [[-0.2, 1.5]],
-        'clearance': 0.0,
-        'mu': 0.5,
-        'interior_points': 2,
-        'ga': {},
-    }
+    return paper_one_obstacle_data('base', {})
 
 
 def edited(path: tuple[str, ...], value: Any) -> dict[str, Any]:
