@@ -78,7 +78,7 @@ FIGURE_SEED := 0
 .PHONY: figures
 figures: $(STAMP)
 	for case in $(FIGURE_CASES); do \
-		$(BIN)/python -m trajga_ros.figures config/scenarios/$$case.yaml --preset paper \
+		$(BIN)/python -m trajga_ros.viz.figures config/scenarios/$$case.yaml --preset paper \
 			--seed $(FIGURE_SEED) -o docs/figures; \
 	done
 
@@ -92,7 +92,7 @@ bench: $(STAMP)
 # The long load test of the planner node (a 40-call version runs in make test).
 .PHONY: load
 load: $(STAMP)
-	$(BIN)/python -m benchmarks.load
+	$(BIN)/python -m trajga_ros.ros.load
 
 # --paths . builds exactly this package: plain discovery would recurse into .venv, which holds
 # the package.xml files of the ROS wheels.

@@ -83,7 +83,7 @@ setup(
     ],
     entry_points={
         'console_scripts': [
-            'trajga = trajga_ros.cli:main',
+            'trajga = trajga_ros.cli.main:main',
             'planner_node = trajga_ros.ros.planner_node:main',
             'fake_arm_node = trajga_ros.ros.fake_arm_node:main',
         ],

@@ -9,7 +9,7 @@ provably unsolvable: :mod:`benchmarks.scenes`), under the same collision model a
 computes ``T``, ``T / T_opt`` (``T_opt``: the grid optimum, :mod:`benchmarks.grid`), the verdict
 of the independent checker (a claimed path that fails it is a false success) and the execution
 time under the scenario's joint velocity and acceleration limits: TOPP-RA along the spline for
-smooth paths (:func:`trajga_ros.timing.time_parameterise`), rest at every corner for polylines
+smooth paths (:func:`trajga_ros.core.timing.time_parameterise`), rest at every corner for polylines
 (:mod:`benchmarks.polyline`). Output (``--out``, default ``benchmarks/results``): every run's
 numbers as JSON, ``comparison.md`` (tables, machine, date, command, targets) and
 ``comparison.png`` (``T / T_opt`` against planning time).
@@ -35,7 +35,7 @@ import time
 from typing import Any, Callable
 
 import numpy as np
-from trajga_ros.timing import time_parameterise
+from trajga_ros.core.timing import time_parameterise
 
 from benchmarks import peers, report
 from benchmarks.grid import FINE_RESOLUTION_DEG, GridCache, GridSummary

@@ -3,9 +3,9 @@ The C-space grid optimum: Dijkstra on a joint grid with the weighted-L1 cost ``T
 
 The joint box of the limits is cut into cells of about ``resolution`` (deg); nodes are the cell
 corners, edges join 4-neighbours. An edge is kept when both ends are inside the limits (always,
-by construction) and :func:`trajga_ros.collision.interval_safety` certifies the straight motion
-between them with margin 0 (the exact model: both links, the clearance, continuously). The start
-and the target, which are generally not nodes, are joined to the corners of their cells by
+by construction) and :func:`trajga_ros.core.collision.interval_safety` certifies the straight
+motion between them with margin 0 (the exact model: both links, the clearance, continuously). The
+start and the target, which are generally not nodes, are joined to the corners of their cells by
 certified straight segments. Dijkstra (:func:`scipy.sparse.csgraph.dijkstra`) gives the cheapest
 certified path.
 
@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
-from trajga_ros.collision import interval_safety_axis_first
+from trajga_ros.core.collision import interval_safety_axis_first
 
 from benchmarks.model import path_cost, Task, verify_path
 from benchmarks.polyline import merge_collinear, polyline_duration

@@ -2,30 +2,30 @@
 The one collision model, cost and verdict every planner of the benchmark is held to.
 
 Collision: both links against every point obstacle with the scenario's clearance, checked
-continuously by :func:`trajga_ros.collision.interval_safety`, the certificate trajga's own
+continuously by :func:`trajga_ros.core.collision.interval_safety`, the certificate trajga's own
 planner uses. A joint-space segment is certified piece by piece, each piece moving no joint by
 more than :data:`MAX_PIECE` (the certificate's slack grows with the square of the motion, so
-short pieces waste almost no free space). Joint limits: :class:`trajga_ros.kinematics.TwoLinkArm`.
-Cost: ``T`` of :func:`trajga_ros.objective.joint_motion_cost` with weights ``(mu, 1 - mu)``,
+short pieces waste almost no free space). Joint limits:
+:class:`trajga_ros.core.kinematics.TwoLinkArm`.
+Cost: ``T`` of :func:`trajga_ros.core.objective.joint_motion_cost` with weights ``(mu, 1 - mu)``,
 on each planner's final joint path. Verdict: a path claimed valid is re-checked by the test
-suite's independent dense checker (``test/independent_check.py``), which shares no code with
+suite's independent dense checker (``benchmarks/independent_check.py``), which shares no code with
 the certificate; a claimed path that fails it is a *false success*.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import importlib.util
 import math
-from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros.collision import interval_safety
-from trajga_ros.objective import joint_motion_cost, joint_weights
-from trajga_ros.planner import check_endpoint, EXECUTION_MARGIN, PlanningProblem
+from trajga_ros.core.collision import interval_safety
+from trajga_ros.core.objective import joint_motion_cost, joint_weights
+from trajga_ros.planning import check_endpoint, EXECUTION_MARGIN, PlanningProblem
+
+from benchmarks import independent_check
 
 FloatArray = NDArray[np.float64]
 
@@ -33,8 +33,6 @@ FloatArray = NDArray[np.float64]
 MAX_PIECE = math.radians(1.0)
 #: Angles (rad) and positions within this of each other count as equal in the verdict.
 ENDPOINT_TOLERANCE = 1e-6
-
-_REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 @dataclass(frozen=True)
@@ -133,20 +131,6 @@ def path_cost(problem: PlanningProblem, q_path: ArrayLike) -> float:
     return float(joint_motion_cost(np.asarray(q_path, dtype=float), joint_weights(problem.mu)))
 
 
-def _independent_check() -> ModuleType:
-    """Load ``test/independent_check.py`` (not a package) from the checkout."""
-    path = _REPO_ROOT / 'test' / 'independent_check.py'
-    spec = importlib.util.spec_from_file_location('independent_check', path)
-    if spec is None or spec.loader is None:
-        raise ImportError(f'cannot load the independent checker {path}')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-_CHECKER: ModuleType | None = None
-
-
 def verify_path(task: Task, q_path: ArrayLike) -> tuple[bool, str]:
     """
     Judge a claimed path with the independent checker: ends, limits, clearance, sweeps.
@@ -155,9 +139,6 @@ def verify_path(task: Task, q_path: ArrayLike) -> tuple[bool, str]:
     :param q_path: the joint path (rad), shape ``(n, dof)``, executed piecewise linearly.
     :return: ``(valid, why not)``; the reason is empty when valid.
     """
-    global _CHECKER
-    if _CHECKER is None:
-        _CHECKER = _independent_check()
     q_path = np.atleast_2d(np.asarray(q_path, dtype=float))
     problem = task.problem
     if len(q_path) == 0 or not np.all(np.isfinite(q_path)):
@@ -168,7 +149,7 @@ def verify_path(task: Task, q_path: ArrayLike) -> tuple[bool, str]:
     limits = problem.arm.joint_limits
     if np.any(q_path < limits[:, 0] - 1e-9) or np.any(q_path > limits[:, 1] + 1e-9):
         return False, 'leaves the joint limits'
-    too_close, crossings = _CHECKER.path_violations(
+    too_close, crossings = independent_check.path_violations(
         q_path, problem.arm.link_lengths, problem.scene.obstacles, problem.scene.clearance)
     if too_close or crossings:
         return False, f'{too_close} dense samples inside the clearance, {crossings} sweeps'

@@ -1,12 +1,12 @@
 """
 The planners trajga is compared with, behind one interface: ``run(task, seed) -> [Attempt]``.
 
-- trajga itself (:func:`trajga_ros.planner.plan`, presets ``paper`` and ``default``);
+- trajga itself (:func:`trajga_ros.planning.planner.plan`, presets ``paper`` and ``default``);
 - OMPL (PyPI ``ompl``) in the 2-D joint space: RRTConnect with OMPL's path simplification (what
   MoveIt runs by default), and RRT* (asymptotically optimal) read at several time budgets of
   one anytime run; the objective is our weighted-L1 ``T`` (a custom OptimizationObjective);
 - scipy's ``differential_evolution`` and CMA-ES (``cma``) over trajga's interior-point
-  parameterisation, scored by the same :class:`trajga_ros.planner.PathModel`;
+  parameterisation, scored by the same :class:`trajga_ros.planning.planner.PathModel`;
 - a plain GA written with DEAP, one individual at a time, at the ``paper`` preset's settings.
 
 Every planner sees the same collision model (:mod:`benchmarks.model`); the caller computes the
@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from trajga_ros.collision import interval_safety
-from trajga_ros.genetic import decode, PRESETS, rank_weights
-from trajga_ros.planner import first_dense_feasible, PathModel, plan
+from trajga_ros.core.collision import interval_safety
+from trajga_ros.ga import decode, PRESETS, rank_weights
+from trajga_ros.planning import first_dense_feasible, PathModel, plan
 
 from benchmarks.model import MAX_PIECE, Task
 
@@ -72,7 +72,7 @@ class Attempt:
 # --- trajga ------------------------------------------------------------------------------------
 
 def run_trajga(task: Task, seed: int, preset: str) -> list[Attempt]:
-    """Plan with :func:`trajga_ros.planner.plan` and a preset (the scenario's overrides on top)."""
+    """Plan with :func:`trajga_ros.planning.planner.plan` and a preset (overrides on top)."""
     config = PRESETS[preset].with_overrides(**task.ga_overrides, seed=seed)
     result = plan(task.problem, config)
     return [Attempt(
@@ -266,8 +266,9 @@ def dense_feasible(model: PathModel, candidates: FloatArray) -> FloatArray | Non
     """
     Return the joint path of the first candidate that passes the planner's final check.
 
-    :func:`trajga_ros.planner.first_dense_feasible`, what :func:`trajga_ros.planner.plan` does
-    after the GA, so every optimiser's path is held to the same standard.
+    :func:`trajga_ros.planning.planner.first_dense_feasible`, what
+    :func:`trajga_ros.planning.planner.plan` does after the GA, so every optimiser's path is
+    held to the same standard.
     """
     chosen = first_dense_feasible(model, candidates)
     return None if chosen is None else chosen[2]
@@ -382,7 +383,7 @@ def run_deap_ga(task: Task, seed: int, generations: int | None = None) -> list[A
 
     Settings of the ``paper`` preset: population 120, 12-bit plain binary genes, roulette
     reproduction over the same rank weights (``exp(-4 i / (n - 1))``,
-    :func:`trajga_ros.genetic.rank_weights`), single-point crossover with probability 0.3,
+    :func:`trajga_ros.ga.engine.rank_weights`), single-point crossover with probability 0.3,
     per-bit mutation 0.005, 500 generations, no elitism, the best individual ever seen
     returned, the Cartesian Hermite path, the same 60 s cap; the same dense final check.
     DEAP re-scores only individuals that crossover or mutation changed.

@@ -7,7 +7,7 @@ for about a third, joint 1 widened to -90..180 deg as in the paper's Fig. 12; a 
 them scattered around the end-effector trace of the straight joint-space motion (a scene whose
 straight motion is free is a trivial one), the rest anywhere the arm can reach. Start and
 target are drawn in joint space inside the limits, at least 40 deg apart on joint 1, and kept
-only when :func:`trajga_ros.planner.check_endpoint` accepts them with trajga's margin.
+only when :func:`trajga_ros.planning.planner.check_endpoint` accepts them with trajga's margin.
 
 **Solvable scenes** are kept only when a coarse grid (1 deg, :mod:`benchmarks.grid`) finds a
 certified path: that path *proves* the scene solvable, since every edge of it is certified
@@ -27,8 +27,8 @@ import math
 from typing import Any, Callable
 
 import numpy as np
-from trajga_ros.paths import config_path
-from trajga_ros.scenario import load_scenario, scenario_from_dict
+from trajga_ros.io.paths import config_path
+from trajga_ros.io.scenario import load_scenario, scenario_from_dict
 
 from benchmarks.model import Task, task_from_problem
 
@@ -96,7 +96,7 @@ def _barrier(rng: np.random.Generator, q_start: list[float], q_goal: list[float]
 
 
 def _scene_data(name: str, rng: np.random.Generator, unsolvable: bool) -> dict[str, Any]:
-    """Draw one candidate scene as scenario data (see :mod:`trajga_ros.scenario`)."""
+    """Draw one candidate scene as scenario data (see :mod:`trajga_ros.io.scenario`)."""
     limits = _WIDE_LIMITS if rng.random() < 0.3 else _PAPER_LIMITS
     q_start, q_goal = _draw_ends(rng, limits)
     count = int(rng.integers(1, 9))

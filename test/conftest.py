@@ -39,7 +39,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
-from trajga_ros.paths import config_path  # noqa: E402
+from trajga_ros.io.paths import config_path  # noqa: E402
 from trajga_ros.ros import conversions  # noqa: E402
 from trajga_ros.ros.executor import ThreadedExecutor  # noqa: E402
 from trajga_ros.ros.fake_arm_node import FakeArmNode  # noqa: E402

@@ -5,28 +5,18 @@ Fast (coarse grids, short budgets); no test asserts a time. Peers whose package 
 are skipped.
 """
 
-import importlib
 import math
-from pathlib import Path
-import sys
 
-from independent_check import path_violations
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.collision import Scene
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.planner import PlanningProblem
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.planning import PlanningProblem
 
-# benchmarks/ sits beside test/ in the checkout and is no installed package.
-_ROOT = str(Path(__file__).resolve().parents[1])
-if _ROOT not in sys.path:
-    sys.path.insert(0, _ROOT)
-peers = importlib.import_module('benchmarks.peers')
-grid = importlib.import_module('benchmarks.grid')
-model = importlib.import_module('benchmarks.model')
-polyline = importlib.import_module('benchmarks.polyline')
-scenes = importlib.import_module('benchmarks.scenes')
+from benchmarks import grid, model, peers, polyline, scenes
+from benchmarks.independent_check import path_violations
+
 grid_optimum = grid.grid_optimum
 path_cost, polyline_is_safe = model.path_cost, model.polyline_is_safe
 task_from_problem, verify_path = model.task_from_problem, model.verify_path

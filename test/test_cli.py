@@ -14,12 +14,12 @@ from typing import Any
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from scenes import paper_one_obstacle_data
-from trajga_ros import bench
-from trajga_ros.cli import main
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.outcome import Outcome
-from trajga_ros.paths import config_path
+from support.scenes import paper_one_obstacle_data
+from trajga_ros.cli import bench
+from trajga_ros.cli.main import main
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.io.paths import config_path
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -236,8 +236,9 @@ def test_module_entry_point_exit_status(tmp_path: Path, changes: dict[str, Any],
     path = write_scenario(tmp_path, **changes)
     env = {**os.environ, 'PYTHONPATH': os.pathsep.join(
         filter(None, [str(REPO), os.environ.get('PYTHONPATH')]))}
-    done = subprocess.run([sys.executable, '-m', 'trajga_ros.cli', 'plan', str(path), '--json'],
-                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+    done = subprocess.run([sys.executable, '-m', 'trajga_ros.cli.main', 'plan', str(path),
+                           '--json'], capture_output=True, text=True, env=env, cwd=tmp_path,
+                          timeout=120)
     assert done.returncode == status, done.stderr
     if status == 2:
         assert done.stdout == ''
@@ -298,7 +299,7 @@ def test_bench_statistics_and_table() -> None:
 def test_progress_bar_draws_generation_and_cost_and_erases_itself():
     import io
 
-    from trajga_ros.cli import ProgressBar
+    from trajga_ros.cli.main import ProgressBar
 
     stream = io.StringIO()
     bar = ProgressBar(100, stream)

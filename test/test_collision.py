@@ -2,11 +2,10 @@
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from independent_check import path_violations
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.collision import (
+from trajga_ros.core.collision import (
     curvature_bound,
     in_collision,
     interval_safety,
@@ -14,6 +13,8 @@ from trajga_ros.collision import (
     link_distances,
     Scene,
 )
+
+from benchmarks.independent_check import path_violations
 
 LENGTHS = np.array([1.0, 1.0])
 

@@ -13,13 +13,13 @@ import sys
 
 import numpy as np
 import pytest
-from trajga_ros import figures
-from trajga_ros.collision import Scene
-from trajga_ros.genetic import GAConfig, PRESETS
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.planner import plan
-from trajga_ros.plotting import PlottingUnavailable
-from trajga_ros.scenario import load_scenario
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.ga import GAConfig, PRESETS
+from trajga_ros.io.scenario import load_scenario
+from trajga_ros.planning import plan
+from trajga_ros.viz import figures
+from trajga_ros.viz.plan_plot import PlottingUnavailable
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -151,7 +151,7 @@ def test_plot_without_matplotlib_fails_clearly(tmp_path: Path) -> None:
     # A fresh interpreter in which matplotlib cannot be imported at all.
     out = tmp_path / 'figures'
     code = ("import sys; sys.modules['matplotlib'] = None; "
-            'from trajga_ros.figures import main; '
+            'from trajga_ros.viz.figures import main; '
             f'sys.exit(main([{str(SCENARIOS / "paper_one_obstacle_neg.yaml")!r}, '
             f"'-o', {str(out)!r}]))")
     done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,

@@ -3,7 +3,7 @@
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
-from trajga_ros.genetic import (
+from trajga_ros.ga.engine import (
     bit_flip_mutation,
     decode,
     GAConfig,

@@ -3,7 +3,7 @@
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.hermite import (
+from trajga_ros.core.hermite import (
     hermite_basis,
     knot_tangents,
     sample_curve,

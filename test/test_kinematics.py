@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.kinematics import TwoLinkArm, wrap_into
+from trajga_ros.core.kinematics import TwoLinkArm, wrap_into
 
 FULL = np.array([[-np.pi, np.pi], [-np.pi, np.pi]])
 

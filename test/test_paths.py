@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.paths: the config folder is found from an install or the checkout."""
+"""Tests of trajga_ros.io.paths: the config folder is found from an install or the checkout."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import sys
 import types
 
 import pytest
-from trajga_ros import paths
+from trajga_ros.io import paths
 
 
 def _fake_ament(monkeypatch: pytest.MonkeyPatch, share: Path | Exception) -> None:

@@ -9,18 +9,19 @@ above. Every feasible plan is re-checked by the independent checker of the tests
 
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
-from independent_check import path_violations
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
-from scenes import random_problem
-from trajga_ros.collision import Scene
-from trajga_ros.genetic import PRESETS
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.outcome import Outcome
-from trajga_ros.paths import config_path
-from trajga_ros.planner import plan, PlanningProblem
-from trajga_ros.scenario import load_scenario
+from support.scenes import random_problem
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.ga.engine import PRESETS
+from trajga_ros.io.paths import config_path
+from trajga_ros.io.scenario import load_scenario
+from trajga_ros.planning.planner import plan, PlanningProblem
+
+from benchmarks.independent_check import path_violations
 
 SEEDS = range(10)
 PAPER_T = {'paper_one_obstacle_neg': 158.4, 'paper_one_obstacle_pos': 158.4,

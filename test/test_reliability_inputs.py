@@ -21,18 +21,19 @@ from pathlib import Path
 import tracemalloc
 from typing import Any
 
-from independent_check import densify, path_violations
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros import collision
-from trajga_ros.cli import main
-from trajga_ros.collision import interval_safety_axis_first, Scene
-from trajga_ros.genetic import PRESETS
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.outcome import Outcome
-from trajga_ros.planner import EXECUTION_MARGIN, PathModel, plan, PlanningProblem
-from trajga_ros.timing import time_parameterise
+from trajga_ros.cli.main import main
+from trajga_ros.core import collision
+from trajga_ros.core.collision import interval_safety_axis_first, Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.core.timing import time_parameterise
+from trajga_ros.ga import PRESETS
+from trajga_ros.planning import EXECUTION_MARGIN, PathModel, plan, PlanningProblem
+
+from benchmarks.independent_check import densify, path_violations
 
 pytestmark = pytest.mark.timeout(120)
 

@@ -18,16 +18,17 @@ from typing import Any
 
 from hypothesis import event, given, HealthCheck, settings
 from hypothesis import strategies as st
-from independent_check import link_segments, point_segment_distance
 import numpy as np
 from numpy.testing import assert_array_equal
 import pytest
-from scenes import random_problem
+from support.scenes import random_problem
 from test_planner import _assert_valid_plan
-from trajga_ros.genetic import PRESETS, rank_order, run_ga
-from trajga_ros.outcome import Outcome
-from trajga_ros.planner import PathModel, plan, PlanningProblem
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.ga.engine import PRESETS, rank_order, run_ga
+from trajga_ros.planning.planner import PathModel, plan, PlanningProblem
 from trajga_ros.ros.playback import JointSample, JointTrajectoryArrays, Playback
+
+from benchmarks.independent_check import link_segments, point_segment_distance
 
 pytestmark = pytest.mark.timeout(120)
 

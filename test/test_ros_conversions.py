@@ -12,8 +12,8 @@ from numpy.testing import assert_allclose, assert_array_equal
 import pytest
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajga_ros.core.timing import time_parameterise, Trajectory
 from trajga_ros.ros import conversions
-from trajga_ros.timing import time_parameterise, Trajectory
 
 NAMES = ['joint1', 'joint2']
 

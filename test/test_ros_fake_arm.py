@@ -11,10 +11,10 @@ from numpy.testing import assert_allclose
 import pytest
 from rclpy.parameter import Parameter
 from trajectory_msgs.msg import JointTrajectory
+from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ros import conversions
 from trajga_ros.ros.fake_arm_node import FakeArmNode
 from trajga_ros.ros.node_support import ConfigurationError
-from trajga_ros.timing import time_parameterise
 
 pytestmark = pytest.mark.timeout(60)
 

@@ -24,7 +24,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
-from trajga_ros.paths import config_path
+from trajga_ros.io.paths import config_path
 from trajga_ros.ros import conversions
 
 pytestmark = pytest.mark.timeout(90)
@@ -275,9 +275,9 @@ def test_a_colcon_style_install_finds_the_config_through_the_ament_index(
     assert (share / 'config' / 'planner.yaml').is_file()
     assert (share / 'config' / 'fake_arm.yaml').is_file()
     assert (share / 'config' / 'scenarios' / 'paper_one_obstacle_neg.yaml').is_file()
-    # trajga_ros.paths.config_path asks the ament index first.
+    # trajga_ros.io.paths.config_path asks the ament index first.
     located = subprocess.run(
-        [sys.executable, '-c', 'from trajga_ros.paths import config_path; '
+        [sys.executable, '-c', 'from trajga_ros.io.paths import config_path; '
          'print(config_path("planner.yaml"))'],
         env=env, check=True, capture_output=True, text=True, timeout=60).stdout.strip()
     assert Path(located) == share / 'config' / 'planner.yaml'

@@ -8,14 +8,14 @@ import dataclasses
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.collision import Scene
-from trajga_ros.genetic import PRESETS
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.outcome import Outcome
-from trajga_ros.paths import config_path
-from trajga_ros.planner import plan, PlanningProblem, PlanResult
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.ga import PRESETS
+from trajga_ros.io.paths import config_path
+from trajga_ros.io.scenario import load_scenario
+from trajga_ros.planning import plan, PlanningProblem, PlanResult
 from trajga_ros.ros import markers
-from trajga_ros.scenario import load_scenario
 from visualization_msgs.msg import Marker, MarkerArray
 
 FRAME = 'arm_base'

@@ -10,8 +10,8 @@ import numpy as np
 from numpy.testing import assert_array_equal
 import pytest
 from rclpy.parameter import Parameter, parameter_dict_from_yaml_file
-from trajga_ros.genetic import PRESETS
-from trajga_ros.paths import config_path
+from trajga_ros.ga import PRESETS
+from trajga_ros.io.paths import config_path
 from trajga_ros.ros.parameters import (
     defaults,
     FAKE_ARM_PARAMETERS,

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.plan_worker: one owned thread, preemption, watchdog, no ROS graph."""
+"""Tests of trajga_ros.ros.worker: one owned thread, preemption, watchdog, no ROS graph."""
 
 from __future__ import annotations
 
@@ -10,11 +10,12 @@ from typing import Any
 
 import numpy as np
 import pytest
-from trajga_ros.genetic import PRESETS
-from trajga_ros.outcome import Outcome
-from trajga_ros.paths import config_path
-from trajga_ros.planner import PlanResult
-from trajga_ros.ros.plan_worker import (
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.ga import PRESETS
+from trajga_ros.io.paths import config_path
+from trajga_ros.io.scenario import load_scenario
+from trajga_ros.planning import PlanResult
+from trajga_ros.ros.worker import (
     CancelReason,
     PlanJob,
     PlanRequest,
@@ -22,7 +23,6 @@ from trajga_ros.ros.plan_worker import (
     Progress,
     ProgressThrottle,
 )
-from trajga_ros.scenario import load_scenario
 
 pytestmark = pytest.mark.timeout(60)
 

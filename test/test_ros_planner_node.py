@@ -20,13 +20,12 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.outcome import Outcome
-from trajga_ros.planner import PlanResult
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.planning import PlanResult
 from trajga_ros.ros import conversions, planner_node
 from trajga_ros.ros.node_support import ConfigurationError
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS
-from trajga_ros.ros.plan_worker import Progress
 from trajga_ros.ros.planner_node import (
     PlannerNode,
     progress_message,
@@ -34,6 +33,7 @@ from trajga_ros.ros.planner_node import (
     status_level,
     WATCHDOG_GRACE,
 )
+from trajga_ros.ros.worker import Progress
 from visualization_msgs.msg import Marker, MarkerArray
 
 pytestmark = pytest.mark.timeout(60)

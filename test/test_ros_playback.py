@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
+from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ros.playback import interpolate, JointSample, JointTrajectoryArrays, Playback
-from trajga_ros.timing import time_parameterise
 
 Q0, Q1 = np.array([0.0, 1.0]), np.array([1.0, -1.0])
 V0, V1 = np.array([0.5, 0.0]), np.array([-0.5, 1.0])

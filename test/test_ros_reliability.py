@@ -12,10 +12,8 @@ their max_planning_time; and the short version of ``benchmarks/load.py``.
 
 from __future__ import annotations
 
-import importlib
 import math
 from pathlib import Path
-import sys
 import time
 from typing import Any, Callable
 
@@ -32,18 +30,12 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from test_reliability_inputs import independent_violations
 from trajectory_msgs.msg import JointTrajectory
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.ros import conversions
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.timing import time_parameterise
+from trajga_ros.ros import conversions, load
 from trajga_ros.ros.fake_arm_node import FakeArmNode
 from trajga_ros.ros.node_support import ConfigurationError
 from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode
-from trajga_ros.timing import time_parameterise
-
-# benchmarks/ sits beside test/ in the checkout and is no installed package.
-_ROOT = str(Path(__file__).resolve().parents[1])
-if _ROOT not in sys.path:
-    sys.path.insert(0, _ROOT)
-load = importlib.import_module('benchmarks.load')
 
 pytestmark = pytest.mark.timeout(90)
 

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.scenario: the shipped files load, bad input is refused by key path."""
+"""Tests of trajga_ros.io.scenario: the shipped files load, bad input is refused by key path."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ from typing import Any
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from scenes import paper_one_obstacle_data
-from trajga_ros.genetic import GAConfig, PRESETS
-from trajga_ros.paths import config_path
-from trajga_ros.scenario import load_scenario, scenario_from_dict, ScenarioError
+from support.scenes import paper_one_obstacle_data
+from trajga_ros.ga import GAConfig, PRESETS
+from trajga_ros.io.paths import config_path
+from trajga_ros.io.scenario import load_scenario, scenario_from_dict, ScenarioError
 
 SHIPPED = sorted(config_path('scenarios').glob('*.yaml'))
 PAPER_CASES = {'paper_one_obstacle_neg', 'paper_one_obstacle_pos', 'paper_four_obstacles',

@@ -3,7 +3,7 @@
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.timing import time_parameterise
+from trajga_ros.core.timing import time_parameterise
 
 VMAX = np.array([1.0, 0.5])
 AMAX = np.array([2.0, 1.0])

@@ -20,8 +20,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajga_ros.core.timing import Trajectory
 from trajga_ros.ros.playback import JointTrajectoryArrays
-from trajga_ros.timing import Trajectory
 
 FloatArray = NDArray[np.float64]
 

@@ -42,13 +42,13 @@ def _say(text: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """
-    Run the demo with parsed arguments (see :func:`trajga_ros.cli.build_parser`).
+    Run the demo with parsed arguments (see :func:`trajga_ros.cli.main.build_parser`).
 
     :return: 0 when the arm reached the target and both nodes stopped cleanly, else 1.
     """
     _isolate_ros_graph()
-    from trajga_ros.paths import config_path
-    from trajga_ros.scenario import load_scenario
+    from trajga_ros.io.paths import config_path
+    from trajga_ros.io.scenario import load_scenario
 
     scenario_file = args.scenario or config_path('scenarios', 'paper_one_obstacle_neg.yaml')
     try:
@@ -92,9 +92,9 @@ def _drive(scenario: Any, nodes: list[NodeProcess], deadline: float,
     import rclpy
     from sensor_msgs.msg import JointState
     from trajectory_msgs.msg import JointTrajectory
-    from trajga_ros.collision import link_distances
+    from trajga_ros.core.collision import link_distances
     from trajga_ros.ros import conversions
-    from trajga_ros.ros.request import format_result, PlannerClient, PlannerUnavailable
+    from trajga_ros.ros.client import format_result, PlannerClient, PlannerUnavailable
 
     problem = scenario.problem
     rclpy.init(args=['trajga_demo'])

@@ -22,8 +22,8 @@ import textwrap
 from geometry_msgs.msg import Point
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros.outcome import Outcome
-from trajga_ros.planner import PlanningProblem, PlanResult
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.planning import PlanningProblem, PlanResult
 from visualization_msgs.msg import Marker, MarkerArray
 
 FloatArray = NDArray[np.float64]

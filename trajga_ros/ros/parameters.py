@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from trajga_ros.collision import Scene
-from trajga_ros.genetic import GAConfig, PRESETS
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.planner import PlanningProblem
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.ga import GAConfig, PRESETS
+from trajga_ros.planning import PlanningProblem
 
 FloatArray = NDArray[np.float64]
 

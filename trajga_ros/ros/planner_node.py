@@ -18,7 +18,7 @@ preempted by a newer request (nothing is wrong), ERROR otherwise, refusals inclu
 absolute, as diagnostic_updater's is: diagnostic_aggregator and rqt_robot_monitor listen on
 ``/diagnostics`` whatever the namespace of the node; it can still be remapped.
 
-Threads. The GA runs in one owned worker thread (:class:`~trajga_ros.ros.plan_worker.PlanWorker`)
+Threads. The GA runs in one owned worker thread (:class:`~trajga_ros.ros.worker.PlanWorker`)
 that the node starts, and stops and joins in :meth:`PlannerNode.destroy_node`. A service
 callback validates its request, submits it, and waits on the job's event with a bound
 (``max_planning_time`` plus a grace): the services are in a reentrant callback group, so a newer
@@ -51,8 +51,9 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
-from trajga_ros.outcome import Outcome
-from trajga_ros.planner import check_endpoint, plan, PlanResult
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.core.timing import time_parameterise
+from trajga_ros.planning import check_endpoint, plan, PlanResult
 from trajga_ros.ros import conversions, markers
 from trajga_ros.ros.executor import ThreadedExecutor
 from trajga_ros.ros.node_support import (
@@ -63,7 +64,7 @@ from trajga_ros.ros.node_support import (
     spin_node,
 )
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS, PlannerSettings
-from trajga_ros.ros.plan_worker import (
+from trajga_ros.ros.worker import (
     CancelReason,
     PlanFunction,
     PlanJob,
@@ -71,7 +72,6 @@ from trajga_ros.ros.plan_worker import (
     PlanWorker,
     Progress,
 )
-from trajga_ros.timing import time_parameterise
 from visualization_msgs.msg import MarkerArray
 
 #: Threads of the executor: each caller waiting for its plan holds one (a preempted caller is

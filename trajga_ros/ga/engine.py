@@ -65,7 +65,7 @@ class GAConfig:
     :param seed: seed of the random generator (None: fresh entropy).
     :param path_space: read by the planner, not by this engine: the coordinates in which a
         candidate's points are joined by the Hermite cubic, ``'cartesian'`` (the paper) or
-        ``'polar'`` (see :func:`trajga_ros.hermite.sample_path`).
+        ``'polar'`` (see :func:`trajga_ros.core.hermite.sample_path`).
     """
 
     population_size: int = 120

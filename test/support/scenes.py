@@ -4,9 +4,9 @@ import math
 from typing import Any
 
 import numpy as np
-from trajga_ros.collision import Scene
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.planner import PlanningProblem
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.planning import PlanningProblem
 
 
 def paper_one_obstacle_data(name: str, ga: dict[str, Any]) -> dict[str, Any]:

@@ -15,11 +15,11 @@ plan, as one PNG file:
   individual after a few generations (Fig. 9: 5, 100 and 500).
 
 An infeasible plan gets every figure but ``trajectory``, with the reason in the title.
-matplotlib is an optional dependency (:func:`trajga_ros.plotting.require_matplotlib`); figures
+matplotlib is an optional dependency (:func:`trajga_ros.viz.plan_plot.require_matplotlib`); figures
 are drawn on Agg canvases without ``pyplot``, so no global state changes. Angles are shown in
 degrees, lengths in metres, times in seconds; the core's radians are converted here only.
 
-``python -m trajga_ros.figures SCENARIO.yaml [--seed N] [--preset P] -o DIR`` runs the command
+``python -m trajga_ros.viz.figures SCENARIO.yaml [--seed N] [--preset P] -o DIR`` runs the command
 without the rest of the command line (``make figures`` does).
 """
 
@@ -36,12 +36,12 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from trajga_ros.collision import interval_safety, link_distances, Scene
-from trajga_ros.genetic import GAConfig, PRESETS
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.planner import plan, PlanningProblem, PlanResult
-from trajga_ros.plotting import PlottingUnavailable, require_matplotlib
-from trajga_ros.scenario import load_scenario, Scenario
+from trajga_ros.core.collision import interval_safety, link_distances, Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.ga import GAConfig, PRESETS
+from trajga_ros.io.scenario import load_scenario, Scenario
+from trajga_ros.planning import plan, PlanningProblem, PlanResult
+from trajga_ros.viz.plan_plot import PlottingUnavailable, require_matplotlib
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -64,7 +64,7 @@ JOINT_GRID_STEP_DEG = 0.5
 #: Arm configurations drawn along the path in the ``world`` figure, start and target included.
 ARM_POSES = 12
 
-# The exit statuses of the command line (trajga_ros.cli), repeated: cli imports this module.
+# The exit statuses of the command line (trajga_ros.cli.main), repeated: cli imports this module.
 EXIT_FEASIBLE = 0
 EXIT_INFEASIBLE = 1
 EXIT_BAD_INPUT = 2
@@ -137,7 +137,7 @@ def plot_command(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """
-    Run ``trajga plot`` on its own: ``python -m trajga_ros.figures SCENARIO.yaml ... -o DIR``.
+    Run ``trajga plot`` on its own: ``python -m trajga_ros.viz.figures SCENARIO.yaml ... -o DIR``.
 
     :param argv: the arguments after ``plot`` (default: ``sys.argv[1:]``).
     :return: the exit status of :func:`plot_command`, or 2 on a usage error.

@@ -2,10 +2,10 @@
 The planner of Tian & Collins (2004): a GA over the interior points of a Hermite path.
 
 A candidate is ``k`` interior points ``(x, y)``; the end-effector path is the Hermite curve
-through start, interior points and target (:mod:`trajga_ros.hermite`), sampled at ``steps``
+through start, interior points and target (:mod:`trajga_ros.core.hermite`), sampled at ``steps``
 steps; the inverse kinematics gives the joint path, scored by ``T`` (eq. 6, 7). A candidate is
 feasible when every sample is reachable within the joint limits and every step passes the
-continuous collision check (:mod:`trajga_ros.collision`). The GA keeps an extra distance
+continuous collision check (:mod:`trajga_ros.core.collision`). The GA keeps an extra distance
 ``path_tolerance`` from the obstacles: the path finally reported is the same Hermite curve
 sampled more densely (what a controller executes), which deviates from the coarse polyline
 the GA scored by less than that. A result is reported feasible only once that dense path has
@@ -21,13 +21,17 @@ from typing import Callable, Collection
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros.collision import in_collision, interval_safety_axis_first, Scene
-from trajga_ros.genetic import GAConfig, PRESETS, run_ga
-from trajga_ros.hermite import sample_curve, to_polar
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.objective import joint_motion_cost, joint_motion_cost_axis_first, joint_weights
-from trajga_ros.outcome import Outcome
-from trajga_ros.timing import time_parameterise, Trajectory
+from trajga_ros.core.collision import in_collision, interval_safety_axis_first, Scene
+from trajga_ros.core.hermite import sample_curve, to_polar
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.objective import (
+    joint_motion_cost,
+    joint_motion_cost_axis_first,
+    joint_weights,
+)
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.core.timing import time_parameterise, Trajectory
+from trajga_ros.ga import GAConfig, PRESETS, run_ga
 
 FloatArray = NDArray[np.float64]
 
@@ -290,7 +294,7 @@ def plan(problem: PlanningProblem, config: GAConfig | str = 'default', *,
     :param problem: the request.
     :param config: GA settings, or the name of a preset in :data:`PRESETS`.
     :param should_stop: polled once per generation; True preempts the plan.
-    :param on_generation: progress callback, see :func:`trajga_ros.genetic.run_ga`.
+    :param on_generation: progress callback, see :func:`trajga_ros.ga.engine.run_ga`.
     :param snapshot_generations: generations after which to record the best end-effector path
         so far in ``PlanResult.snapshots`` (the paper's Fig. 9 shows 5, 100 and 500).
     :return: the result; never raises for an infeasible or invalid request.

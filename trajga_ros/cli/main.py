@@ -8,10 +8,10 @@ missing file, an unreachable start or target, a start or target in collision), w
 ``trajga: error: <reason>`` on stderr and nothing on stdout.
 
 ``trajga bench [--seeds N] [--cases CASE ...] [--presets PRESET ...] [--json]`` runs the paper's
-case studies (:mod:`trajga_ros.bench`); exit status 1 when a case that has no collision-free
+case studies (:mod:`trajga_ros.cli.bench`); exit status 1 when a case that has no collision-free
 path was reported feasible.
 
-``trajga request`` is a ROS client of a running planner node (:mod:`trajga_ros.ros.request`,
+``trajga request`` is a ROS client of a running planner node (:mod:`trajga_ros.ros.client`,
 exit status as ``trajga plan``) and ``trajga demo`` starts both nodes, plans the paper's
 one-obstacle case and executes it on the fake arm (:mod:`trajga_ros.ros.demo`). Both import
 rclpy only when they run, so the offline commands work without ROS.
@@ -26,12 +26,12 @@ import math
 import sys
 from typing import Any, NoReturn, TextIO
 
-from trajga_ros import bench
-from trajga_ros.figures import add_plot_command
-from trajga_ros.genetic import PRESETS
-from trajga_ros.planner import plan, PlanResult
-from trajga_ros.plotting import plot_plan, PlottingUnavailable, require_matplotlib
-from trajga_ros.scenario import load_scenario, Scenario
+from trajga_ros.cli import bench
+from trajga_ros.ga import PRESETS
+from trajga_ros.io.scenario import load_scenario, Scenario
+from trajga_ros.planning import plan, PlanResult
+from trajga_ros.viz.figures import add_plot_command
+from trajga_ros.viz.plan_plot import plot_plan, PlottingUnavailable, require_matplotlib
 
 EXIT_FEASIBLE = 0
 EXIT_INFEASIBLE = 1
@@ -337,7 +337,7 @@ def _add_ros_commands(commands: Any) -> None:
 
 
 def _request_command(args: argparse.Namespace) -> int:
-    from trajga_ros.ros import request  # rclpy only for the commands that need it
+    from trajga_ros.ros import client as request  # rclpy only for the commands that need it
     return request.run(args)
 
 

@@ -21,10 +21,10 @@ import statistics
 import time
 from typing import Any
 
-from trajga_ros.outcome import Outcome
-from trajga_ros.paths import config_path
-from trajga_ros.planner import plan
-from trajga_ros.scenario import load_scenario
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.io.paths import config_path
+from trajga_ros.io.scenario import load_scenario
+from trajga_ros.planning import plan
 
 #: The solvable case studies, with the optimum ``T`` (deg) of a fine C-space grid.
 OPTIMUM_T_DEG: dict[str, float] = {

@@ -31,7 +31,7 @@ message names the key path (``ga.bits: must be an integer in 1..30, got 0``). Du
 refused too, and numbers such as ``1e-3`` read as floats (YAML 1.2), not as strings.
 
 Whether the start and target are reachable and collision-free is not checked here: the planner
-reports that as an outcome (:func:`trajga_ros.planner.check_endpoint`).
+reports that as an outcome (:func:`trajga_ros.planning.planner.check_endpoint`).
 """
 
 from __future__ import annotations
@@ -47,10 +47,10 @@ import typing
 from typing import Any
 
 import numpy as np
-from trajga_ros.collision import Scene
-from trajga_ros.genetic import GAConfig, PRESETS
-from trajga_ros.kinematics import TwoLinkArm
-from trajga_ros.planner import PlanningProblem
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.ga import GAConfig, PRESETS
+from trajga_ros.planning import PlanningProblem
 import yaml
 
 #: Default joint velocity limit (rad/s) of the time parameterisation.
@@ -102,7 +102,7 @@ class Scenario:
         """
         Combine a preset, then the scenario's ``ga:`` overrides, then ``overrides``.
 
-        :param preset: a name in :data:`trajga_ros.genetic.PRESETS`.
+        :param preset: a name in :data:`trajga_ros.ga.engine.PRESETS`.
         :param overrides: last-word settings, e.g. ``seed`` from the command line.
         :return: the combined settings.
         :raises ValueError: for an unknown preset or setting.

@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from trajga_ros.planner import PlanResult
-from trajga_ros.scenario import Scenario
+from trajga_ros.io.scenario import Scenario
+from trajga_ros.planning import PlanResult
 
 
 class PlottingUnavailable(RuntimeError):

@@ -1,7 +1,7 @@
 """
 Load on the planner node: concurrent service calls while targets and obstacles stream in.
 
-``python -m benchmarks.load [--calls 200] [--clients 4] [--period 0.01] [--pause 0.5]``
+``python -m trajga_ros.ros.load [--calls 200] [--clients 4] [--period 0.01] [--pause 0.5]``
 
 Starts ``planner_node`` as a process (``config/planner.yaml``), then ``--clients`` client nodes
 call ``plan`` (nav_msgs/GetPlan, a random target from the paper's start) and ``plan_latest``
@@ -227,7 +227,7 @@ def run_load(calls: int = 200, clients: int = 4, period: float = 0.01, seed: int
     from rclpy.node import Node
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from std_srvs.srv import Trigger
-    from trajga_ros.paths import config_path
+    from trajga_ros.io.paths import config_path
     from trajga_ros.ros import conversions
     from trajga_ros.ros.executor import ThreadedExecutor
     from trajga_ros.ros.processes import NodeProcess
@@ -416,11 +416,11 @@ def run_load(calls: int = 200, clients: int = 4, period: float = 0.01, seed: int
 
 def main(argv: list[str] | None = None) -> int:
     """
-    Run the load and print its figures (``python -m benchmarks.load``).
+    Run the load and print its figures (``python -m trajga_ros.ros.load``).
 
     :return: 0 when every check passed, 1 otherwise.
     """
-    parser = argparse.ArgumentParser(prog='python -m benchmarks.load', description=__doc__
+    parser = argparse.ArgumentParser(prog='python -m trajga_ros.ros.load', description=__doc__
                                      .split('\n\n')[0].strip())
     parser.add_argument('--calls', type=int, default=200, help='service calls (default 200)')
     parser.add_argument('--clients', type=int, default=4, help='concurrent clients (4)')
@@ -446,7 +446,7 @@ def main(argv: list[str] | None = None) -> int:
     began = time.monotonic()
     report = run_load(args.calls, args.clients, args.period, args.seed, args.pause,
                       args.max_planning_time, args.call_timeout, args.deadline, progress=say)
-    print(f'python -m benchmarks.load --calls {args.calls} --clients {args.clients} '
+    print(f'python -m trajga_ros.ros.load --calls {args.calls} --clients {args.clients} '
           f'--period {args.period:g} --seed {args.seed} --pause {args.pause:g} (total '
           f'{time.monotonic() - began:.1f} s with start and stop)')
     print(report.summary())

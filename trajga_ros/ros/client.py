@@ -29,10 +29,10 @@ from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_srvs.srv import Trigger
-from trajga_ros.outcome import Outcome
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.io.scenario import load_scenario
 from trajga_ros.ros import conversions
 from trajga_ros.ros.node_support import LATCHED_QOS
-from trajga_ros.scenario import load_scenario
 
 EXIT_SUCCEEDED, EXIT_NO_PATH, EXIT_BAD_INPUT = 0, 1, 2
 #: Inputs are reliable and latched: a planner that starts later still gets the obstacles (it
@@ -244,7 +244,7 @@ def _inputs(args: argparse.Namespace) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """
-    Run ``trajga request`` with parsed arguments (see :func:`trajga_ros.cli.build_parser`).
+    Run ``trajga request`` with parsed arguments (see :func:`trajga_ros.cli.main.build_parser`).
 
     :return: the exit status.
     """

@@ -14,7 +14,7 @@ import sys
 PACKAGE = 'trajga_ros'
 
 #: The source checkout: the folder above the ``trajga_ros`` package.
-_SOURCE_ROOT = Path(__file__).resolve().parents[1]
+_SOURCE_ROOT = Path(__file__).resolve().parents[2]
 
 
 def _ament_share_directory() -> tuple[Path | None, str]:

@@ -24,9 +24,9 @@ import traceback
 from typing import Any
 
 import numpy as np
-from trajga_ros.genetic import GAConfig
-from trajga_ros.outcome import Outcome
-from trajga_ros.planner import plan, PlanningProblem, PlanResult
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.ga import GAConfig
+from trajga_ros.planning import plan, PlanningProblem, PlanResult
 
 #: ``plan_function(problem, config, should_stop=..., on_generation=...) -> PlanResult``, like
 #: :func:`planner.plan`; ``on_generation`` is only passed by a worker given ``on_progress``.

@@ -1,0 +1,1 @@
+"""Input and output: field validation, the scenario file, result serialisation, data files."""

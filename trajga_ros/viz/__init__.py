@@ -1,0 +1,1 @@
+"""Figures (matplotlib, optional): world, joint space, trajectory, convergence."""
