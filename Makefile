@@ -77,21 +77,24 @@ demo: $(STAMP)
 	timeout --signal=INT --kill-after=15 150 $(BIN)/trajga demo
 
 # The paper's three cases under the paper's GA (Fig. 9 shows generations 5, 100 and 500), with a
-# fixed seed so that the committed PNGs only change when the planner or the drawing does. Run as
-# a module, the same code as `trajga plot`; a case without a feasible path fails the target.
+# fixed seed so that the committed PNGs only change when the planner or the drawing does; a case
+# without a feasible path fails the target (`trajga plot` exits 1).
 FIGURE_CASES := paper_one_obstacle_neg paper_four_obstacles paper_near_start
 FIGURE_SEED := 0
 .PHONY: figures
 figures: $(STAMP)
 	for case in $(FIGURE_CASES); do \
-		$(BIN)/python -m trajga_ros.viz.figures config/scenarios/$$case.yaml --preset paper \
+		$(BIN)/trajga plot config/scenarios/$$case.yaml --preset paper \
 			--seed $(FIGURE_SEED) -o docs/figures; \
 	done
 
 # The peers (the bench extra) are installed only here: they are never needed to run or test.
+# trajga bench compares with the grid optima cached in config/optima.yaml: checked first against
+# the scenarios (python -m benchmarks.optima rewrites the file when they change).
 .PHONY: bench
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet --use-pep517 -e '.[$(EXTRAS),bench]'
+	$(BIN)/python -m benchmarks.optima --check
 	$(BIN)/trajga bench --seeds 10
 	$(BIN)/python -m benchmarks.compare
 

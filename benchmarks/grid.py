@@ -3,11 +3,11 @@ The C-space grid optimum: Dijkstra on a joint grid with the weighted-L1 cost ``T
 
 The joint box of the limits is cut into cells of about ``resolution`` (deg); nodes are the cell
 corners, edges join 4-neighbours. An edge is kept when both ends are inside the limits (always,
-by construction) and :func:`trajga_ros.core.collision.interval_safety` certifies the straight
-motion between them with margin 0 (the exact model: both links, the clearance, continuously). The
-start and the target, which are generally not nodes, are joined to the corners of their cells by
-certified straight segments. Dijkstra (:func:`scipy.sparse.csgraph.dijkstra`) gives the cheapest
-certified path.
+by construction) and :func:`trajga_ros.core.collision.interval_safety_axis_first` certifies the
+straight motion between them with margin 0 (the exact model: both links, the clearance,
+continuously). The start and the target, which are generally not nodes, are joined to the
+corners of their cells by certified straight segments. Dijkstra
+(:func:`scipy.sparse.csgraph.dijkstra`) gives the cheapest certified path.
 
 **Why 4 neighbours suffice.** ``T = mu |dq1| + (1 - mu) |dq2|`` summed along the path is an L1
 length. Every monotone staircase between two nodes has exactly the L1 length of the straight
@@ -15,10 +15,11 @@ segment between them, so 4-connectivity loses nothing to diagonal or any-angle m
 Euclidean metric, where a staircase is up to sqrt(2) too long): the grid optimum differs from the
 continuous one only where the grid cannot follow the free space, i.e. next to each obstacle curve
 the path skirts, by about a cell's cost per contact (on the paper's cases: within 0.2 deg of
-PAPER_NOTES' optima at 0.25 deg, 0.7 deg at 0.5 deg, 1.7 deg at 1 deg). It is a certified path,
-so an upper bound on the continuous optimum under this model that converges to it as the cells
-shrink; a planner can beat it by a few tenths of a degree, which is why ``T / T_opt`` can dip
-just below 1.
+an independent fine measurement at 0.25 deg, 0.7 deg at 0.5 deg, 1.7 deg at 1 deg). It is a
+certified path, so an upper bound on the continuous optimum under this model that converges to
+it as the cells shrink; a planner can beat it by a few tenths of a degree, which is why
+``T / T_opt`` can dip just below 1. ``config/optima.yaml`` caches the values of the cases of
+``trajga bench`` (:mod:`benchmarks.optima`).
 
 **No path.** When Dijkstra finds no path the scene has none at this resolution. For the
 benchmark's must-fail scenes this is backed by an argument independent of the grid

@@ -2,12 +2,13 @@
 The one collision model, cost and verdict every planner of the benchmark is held to.
 
 Collision: both links against every point obstacle with the scenario's clearance, checked
-continuously by :func:`trajga_ros.core.collision.interval_safety`, the certificate trajga's own
-planner uses. A joint-space segment is certified piece by piece, each piece moving no joint by
-more than :data:`MAX_PIECE` (the certificate's slack grows with the square of the motion, so
-short pieces waste almost no free space). Joint limits:
+continuously by :func:`trajga_ros.core.collision.interval_safety_axis_first`, the certificate
+trajga's own planner uses. A joint-space segment is certified piece by piece, each piece moving
+no joint by more than :data:`MAX_PIECE` (the certificate's slack grows with the square of the
+motion, so short pieces waste almost no free space). Joint limits:
 :class:`trajga_ros.core.kinematics.TwoLinkArm`.
-Cost: ``T`` of :func:`trajga_ros.core.objective.joint_motion_cost` with weights ``(mu, 1 - mu)``,
+Cost: ``T`` of :func:`trajga_ros.core.objective.joint_motion_cost_axis_first`, weights
+``(mu, 1 - mu)``,
 on each planner's final joint path. Verdict: a path claimed valid is re-checked by the test
 suite's independent dense checker (``benchmarks/independent_check.py``), which shares no code with
 the certificate; a claimed path that fails it is a *false success*.
@@ -21,8 +22,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros.core.collision import interval_safety
-from trajga_ros.core.objective import joint_motion_cost, joint_weights
+from trajga_ros.core.collision import interval_safety_axis_first
+from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
 from trajga_ros.planning import check_endpoint, EXECUTION_MARGIN, PlanningProblem
 
 from benchmarks import independent_check
@@ -123,12 +124,14 @@ def polyline_is_safe(problem: PlanningProblem, q_path: ArrayLike, margin: float 
     dense = subdivide(q_path, max_piece)
     if len(dense) == 1:
         dense = np.concatenate([dense, dense])
-    return bool(np.all(interval_safety(dense, problem.arm.link_lengths, problem.scene, margin)))
+    return bool(np.all(interval_safety_axis_first(dense.T, problem.arm.link_lengths,
+                                                  problem.scene, margin)))
 
 
 def path_cost(problem: PlanningProblem, q_path: ArrayLike) -> float:
     """``T`` (rad) of a joint path, weights ``(mu, 1 - mu)`` (eq. 6, 7)."""
-    return float(joint_motion_cost(np.asarray(q_path, dtype=float), joint_weights(problem.mu)))
+    q_path = np.asarray(q_path, dtype=float)
+    return float(joint_motion_cost_axis_first(q_path.T, joint_weights(problem.mu)))
 
 
 def verify_path(task: Task, q_path: ArrayLike) -> tuple[bool, str]:

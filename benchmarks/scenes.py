@@ -7,7 +7,7 @@ for about a third, joint 1 widened to -90..180 deg as in the paper's Fig. 12; a 
 them scattered around the end-effector trace of the straight joint-space motion (a scene whose
 straight motion is free is a trivial one), the rest anywhere the arm can reach. Start and
 target are drawn in joint space inside the limits, at least 40 deg apart on joint 1, and kept
-only when :func:`trajga_ros.planning.planner.check_endpoint` accepts them with trajga's margin.
+only when :func:`trajga_ros.planning.check_endpoint` accepts them with trajga's margin.
 
 **Solvable scenes** are kept only when a coarse grid (1 deg, :mod:`benchmarks.grid`) finds a
 certified path: that path *proves* the scene solvable, since every edge of it is certified

@@ -21,20 +21,25 @@ trajga_planner:
     # --- time parameterisation (one value for all joints, or one per joint)
     max_velocity: [1.0, 1.0]               # rad/s
     max_acceleration: [2.0, 2.0]           # rad/s^2
-    # --- GA: a preset, then the overrides below (0, -1 or '' keep the preset's value)
-    preset: default                        # default (tuned) or paper (the paper's settings)
+    # --- GA: a preset, then the overrides below (0, -1 or '' keep the preset's value).
+    # The presets (trajga_ros/ga/config.py PRESETS), as "default / paper":
+    #   default: tuned (see the README's benchmark), also with Gray-coded genes and the path
+    #   written in polar coordinates about the base; paper: Tian & Collins (2004), section 5.
+    # max_planning_time and seed below replace the preset's in both (the paper preset's own
+    # budget of 60 s does not apply to the node).
+    preset: default                        # default or paper
     seed: -1                               # -1: a fresh seed for every plan
     max_planning_time: 5.0                 # s, enforced by the GA and a watchdog
-    population_size: 0                     # 0: preset's (default 48, paper 120)
-    generations: 0                         # 0: preset's (default 150, paper 500)
-    bits: 0                                # 0: preset's (12)
-    selection: ''                          # '': preset's; roulette or tournament
-    selection_pressure: -1.0               # -1: preset's; roulette pressure 0..20
-    tournament_size: 0                     # 0: preset's (2)
-    crossover: ''                          # '': preset's; single_point or uniform
-    crossover_rate: -1.0                   # -1: preset's; 0..1
-    mutation_rate: -1.0                    # -1: preset's; 0..1 per bit
-    elitism: -1                            # -1: preset's; best individuals kept
-    stagnation_generations: -1             # -1: preset's; 0 never stops early
+    population_size: 0                     # 0: preset's (32 / 120)
+    generations: 0                         # 0: preset's (100 / 500)
+    bits: 0                                # 0: preset's (12 / 12)
+    selection: ''                          # '': preset's (tournament / roulette)
+    selection_pressure: -1.0               # -1: preset's (4.0 / 4.0, roulette only); 0..20
+    tournament_size: 0                     # 0: preset's (2 / 2, tournament only)
+    crossover: ''                          # '': preset's (uniform / single_point)
+    crossover_rate: -1.0                   # -1: preset's (0.9 / 0.3); 0..1
+    mutation_rate: -1.0                    # -1: preset's (0.03 / 0.005); 0..1 per bit
+    elitism: -1                            # -1: preset's (2 / 0); best individuals kept
+    stagnation_generations: -1             # -1: preset's (20 / 0); 0 never stops early
     # --- behaviour
     auto_plan: false                       # plan whenever a new target_pose arrives

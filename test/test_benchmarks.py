@@ -5,16 +5,21 @@ Fast (coarse grids, short budgets); no test asserts a time. Peers whose package 
 are skipped.
 """
 
+import dataclasses
+import json
 import math
 
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
+from trajga_ros.cli import bench, bench_results
 from trajga_ros.core.collision import Scene
 from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.io.paths import config_path
 from trajga_ros.planning import PlanningProblem
+import yaml
 
-from benchmarks import grid, model, peers, polyline, scenes
+from benchmarks import compare, grid, model, optima, peers, polyline, report, scenes
 from benchmarks.independent_check import path_violations
 
 grid_optimum = grid.grid_optimum
@@ -24,7 +29,8 @@ merge_collinear, polyline_duration = polyline.merge_collinear, polyline.polyline
 segment_duration = polyline.segment_duration
 paper_tasks, random_tasks = scenes.paper_tasks, scenes.random_tasks
 
-#: The C-space optima of PAPER_NOTES.md (deg), measured there on a fine grid.
+#: The C-space optima of the shared reading notes (deg), measured there independently of this
+#: grid: a cross-check of the grid, not the values the benchmark reports (config/optima.yaml).
 NOTES_T_OPT = {'paper_one_obstacle_neg': 108.39, 'paper_four_obstacles': 104.89,
                'paper_near_start': 131.14}
 
@@ -83,6 +89,57 @@ def test_grid_reports_a_swept_point_unsolvable():
     blocked = _free_task(obstacles=[[0.5 * math.cos(alpha), 0.5 * math.sin(alpha)]])
     assert grid_optimum(task, 2.0).solvable
     assert not grid_optimum(blocked, 2.0).solvable
+
+
+# --- the cached optima of trajga bench (config/optima.yaml) ---------------------------------
+
+@pytest.fixture(scope='module')
+def optima_file():
+    return yaml.safe_load(config_path('optima.yaml').read_text(encoding='utf-8'))
+
+
+def test_optima_file_matches_the_grid_at_its_resolution(optima_file):
+    # The file states its resolution and, per case, a hash of the inputs of its value: both
+    # re-checked here, and every value recomputed (a few seconds at 0.25 deg).
+    resolution = optima_file['resolution_deg']
+    assert resolution == grid.FINE_RESOLUTION_DEG
+    assert set(optima_file['cases']) == set(bench_results.ALL_CASES)
+    for task in paper_tasks(bench_results.ALL_CASES):
+        entry = optima_file['cases'][task.name]
+        assert entry['inputs'] == grid.cache_key(task, resolution), task.name
+        result = grid_optimum(task, resolution)
+        if task.name in bench_results.MUST_FAIL_CASES:
+            assert not result.solvable and entry['cost_rad'] is None, task.name
+            continue
+        assert result.solvable, task.name
+        assert entry['cost_rad'] == pytest.approx(result.cost, abs=1e-9), task.name
+        assert entry['cost_deg'] == pytest.approx(result.cost_deg, abs=1e-4), task.name
+        # An upper bound: the grid's own path, which the independent checker accepts.
+        assert verify_path(task, result.path) == (True, ''), task.name
+    assert optima.differences(optima.compute(resolution), resolution,
+                              config_path('optima.yaml').read_text(encoding='utf-8')) == []
+
+
+def test_trajga_bench_reads_what_the_file_holds(optima_file):
+    loaded = bench.load_optima()
+    assert loaded.resolution_deg == optima_file['resolution_deg']
+    assert loaded.cost_deg == {name: entry['cost_deg']
+                               for name, entry in optima_file['cases'].items()}
+
+
+def test_optima_check_finds_a_stale_file(optima_file):
+    entries = {name: dict(entry) for name, entry in optima_file['cases'].items()}
+    resolution = optima_file['resolution_deg']
+    text = optima.render(entries, resolution)
+    assert optima.differences(entries, resolution, text) == []
+    four, near = entries['paper_four_obstacles'], entries['paper_near_start']
+    stale = {**entries, 'paper_four_obstacles': {**four, 'inputs': '0' * 16}}
+    assert optima.differences(entries, resolution, optima.render(stale, resolution)) == [
+        f'paper_four_obstacles: inputs {"0" * 16}, now {four["inputs"]}']
+    cheaper = {**entries, 'paper_near_start': {**near, 'cost_rad': near['cost_rad'] - 1e-6}}
+    assert len(optima.differences(entries, resolution, optima.render(cheaper, resolution))) == 1
+    assert optima.differences(entries, 1.0, text) == ['resolution 0.25 deg, expected 1.0 deg']
+    assert optima.differences(entries, resolution, '')[0].startswith('not an optima file')
 
 
 # --- the scenes ----------------------------------------------------------------------------
@@ -180,3 +237,28 @@ def test_peer_adapters_claim_only_valid_paths(paper, adapter):
     if adapter not in ('deap', 'rrt_star'):       # too few generations / too short a budget
         assert attempts[-1].claimed
     _check(paper['paper_near_start_strict'], run(paper['paper_near_start_strict'], 0), False)
+
+
+# --- the report --------------------------------------------------------------------------------
+
+def test_report_writes_the_tables_the_json_and_the_plot(paper, tmp_path):
+    pytest.importorskip('matplotlib')
+    task = paper['paper_one_obstacle_neg']
+    summary = grid.summarise(task, grid_optimum(task, 1.0))
+    rows = [compare.grid_row(task, summary)]
+    rows += [compare.judge(task, attempt, 0, summary.cost)
+             for attempt in peers.run_trajga(task, 0, 'default')]
+    settings = {key: list(value) if isinstance(value, tuple) else value
+                for key, value in dataclasses.asdict(compare.QUICK).items()}
+    meta = {'command': 'test', 'date': 'today', 'machine': report.machine(), 'python': '3.11',
+            'packages': report.versions(), 'missing_peers': ['ompl'], 'wall_time_s': 1.0,
+            'load_average': [0.0, 0.0], 'settings': settings, 'random_seed': 1,
+            'random_rejected': 0, 'scenes': [report.scene_entry(task, summary)]}
+    text = report.write(rows, meta, tmp_path)
+    assert f'## paper_one_obstacle_neg (T_opt = {summary.cost_deg:.2f} deg)' in text
+    assert '| trajga default | 1/1 |' in text and '| grid optimum | 1/1 |' in text
+    assert '- not run (package missing): ompl' in text
+    assert (tmp_path / 'comparison.md').read_text() == text
+    data = json.loads((tmp_path / 'comparison.json').read_text())
+    assert data['columns'] == list(report.COLUMNS) and len(data['rows']) == 2
+    assert (tmp_path / 'comparison.png').read_bytes()[:4] == b'\x89PNG'

@@ -15,11 +15,15 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from support.scenes import paper_one_obstacle_data
-from trajga_ros.cli import bench
+from trajga_ros.cli import bench, bench_results
+from trajga_ros.cli import plan as plan_command
 from trajga_ros.cli.main import main
+from trajga_ros.cli.plan import ProgressBar
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
+from trajga_ros.io.exit_codes import EXIT_BROKEN_PIPE, EXIT_INTERNAL_ERROR
 from trajga_ros.io.paths import config_path
+from trajga_ros.planning import PlanResult
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -253,53 +257,69 @@ def test_bench_json(capsys: pytest.CaptureFixture[str]) -> None:
     captured = capsys.readouterr()
     assert status == 0
     data = json.loads(captured.out, parse_constant=_no_constants)
+    optima = bench.load_optima()
+    grid = optima.cost_deg['paper_one_obstacle_neg']
     assert data['seeds'] == [0] and data['failed'] is False
+    assert data['grid_resolution_deg'] == optima.resolution_deg
     solvable, strict = data['cases']
     assert (solvable['case'], solvable['preset'], solvable['must_fail']) == \
         ('paper_one_obstacle_neg', 'default', False)
-    assert solvable['optimum_cost_deg'] == 108.39
+    assert solvable['grid_cost_deg'] == grid
     assert solvable['successes'] == 1
-    assert solvable['median_cost_deg'] >= 108.39 * 0.999  # nothing beats the grid optimum
-    assert solvable['median_over_optimum'] == pytest.approx(
-        solvable['median_cost_deg'] / 108.39)
+    # The grid's T is an upper bound on the optimum, within a few tenths of a degree of it
+    # at its resolution: no plan can be much cheaper.
+    assert solvable['median_cost_deg'] >= grid - 0.5
+    assert solvable['median_over_grid'] == pytest.approx(solvable['median_cost_deg'] / grid)
     assert solvable['median_evaluations_per_s'] > 0
     assert strict['must_fail'] is True and strict['successes'] == 0
-    assert strict['optimum_cost_deg'] is None
+    assert strict['grid_cost_deg'] is None
     assert [run['seed'] for run in strict['runs']] == [0]
     assert 'paper_near_start_strict' in captured.err  # progress goes to stderr
 
 
-def _run(seed: int, outcome: Outcome, cost: float, time_s: float) -> bench.Run:
-    return bench.Run(seed, outcome, cost, time_s, evaluations=1000, unique_evaluations=500,
-                     generations=10)
+def _run(seed: int, outcome: Outcome, cost: float, time_s: float) -> bench_results.Run:
+    return bench_results.Run(seed, outcome, cost, time_s, evaluations=1000,
+                             unique_evaluations=500, generations=10)
 
 
 def test_bench_statistics_and_table() -> None:
-    solvable = bench.CaseResult('paper_four_obstacles', 'paper', [
+    solvable = bench_results.CaseResult('paper_four_obstacles', 'paper', [
         _run(0, Outcome.SUCCEEDED, 110.0, 0.5), _run(1, Outcome.SUCCEEDED, 120.0, 1.0),
-        _run(2, Outcome.NO_VALID_PATH, math.inf, 2.0)])
+        _run(2, Outcome.NO_VALID_PATH, math.inf, 2.0)], grid_cost_deg=104.25)
     summary = solvable.summary()
     assert summary['successes'] == 2 and summary['run_count'] == 3
     assert summary['median_cost_deg'] == 115.0 and summary['worst_cost_deg'] == 120.0
-    assert summary['median_over_optimum'] == pytest.approx(115.0 / 104.89)
+    assert summary['median_over_grid'] == pytest.approx(115.0 / 104.25)
     assert summary['median_plan_time_s'] == 1.0 and summary['worst_plan_time_s'] == 2.0
     assert summary['median_evaluations_per_s'] == pytest.approx(1000.0)
     assert summary['median_unique_evaluations_per_s'] == pytest.approx(500.0)
-    strict = bench.CaseResult('paper_near_start_strict', 'default',
-                              [_run(0, Outcome.NO_VALID_PATH, math.inf, 0.3)])
-    assert not bench.bench_failed([solvable, strict])
-    table = bench.format_table([solvable, strict])
+    strict = bench_results.CaseResult('paper_near_start_strict', 'default',
+                                      [_run(0, Outcome.NO_VALID_PATH, math.inf, 0.3)])
+    assert not bench_results.bench_failed([solvable, strict])
+    optima = bench_results.GridOptima(0.25, {'paper_four_obstacles': 104.25})
+    table = bench_results.format_table([solvable, strict], optima)
     assert table.index('paper_four_obstacles') < table.index('Must fail') \
         < table.index('paper_near_start_strict')
-    assert '115.00' in table and '104.89' in table and 'no_valid_path x1' in table
+    assert '115.00' in table and '104.25' in table and 'no_valid_path x1' in table
+    assert 'grid T' in table and 'upper bound on the optimum' in table
+    assert '0.25-deg C-space grid' in table and 'opt T' not in table
     strict.runs.append(_run(1, Outcome.SUCCEEDED, 140.0, 0.3))
-    assert bench.bench_failed([solvable, strict])
+    assert bench_results.bench_failed([solvable, strict])
+
+
+def test_bench_reads_the_grid_optima_file(tmp_path: Path) -> None:
+    optima = bench.load_optima()
+    assert set(optima.cost_deg) == set(bench_results.ALL_CASES)
+    assert optima.cost_deg['paper_near_start_strict'] is None
+    assert all(optima.cost_deg[case] > 90.0 for case in bench_results.SOLVABLE_CASES)
+    bad = tmp_path / 'optima.yaml'
+    bad.write_text('cases: [1, 2]\n')
+    with pytest.raises(ValueError, match='benchmarks.optima'):
+        bench.load_optima(bad)
 
 
 def test_progress_bar_draws_generation_and_cost_and_erases_itself():
     import io
-
-    from trajga_ros.cli.main import ProgressBar
 
     stream = io.StringIO()
     bar = ProgressBar(100, stream)
@@ -319,3 +339,33 @@ def test_no_progress_bar_when_not_on_a_terminal(tmp_path, capsys):
     path.write_text(yaml.safe_dump(FAST))
     main(['plan', str(path)])
     assert 'generation' not in capsys.readouterr().err
+
+
+def test_an_internal_error_has_its_own_exit_status(capsys: pytest.CaptureFixture[str],
+                                                   fast: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken(*args: Any, **kwargs: Any) -> PlanResult:
+        return PlanResult(Outcome.INTERNAL_ERROR, reason='ZeroDivisionError: division by zero')
+
+    monkeypatch.setattr(plan_command, 'plan', broken)
+    for extra in ([], ['--json']):
+        assert main(['plan', str(fast), *extra]) == EXIT_INTERNAL_ERROR == 3
+        captured = capsys.readouterr()
+        assert captured.out == ''
+        assert captured.err == (f'trajga: internal error: {fast}: ZeroDivisionError: division '
+                                f'by zero\n')
+
+
+def test_a_closed_stdout_ends_quietly(tmp_path: Path) -> None:
+    """``trajga plan ... | head``: the reader is gone before the plan is printed."""
+    path = write_scenario(tmp_path)
+    env = {**os.environ, 'PYTHONPATH': os.pathsep.join(
+        filter(None, [str(REPO), os.environ.get('PYTHONPATH')]))}
+    for extra in ([], ['--json']):
+        process = subprocess.Popen([sys.executable, '-m', 'trajga_ros.cli.main', 'plan',
+                                    str(path), *extra], stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, env=env, cwd=tmp_path)
+        process.stdout.close()  # before the plan is done: its output meets a closed pipe
+        _, err = process.communicate(timeout=120)
+        assert err == b''
+        assert process.returncode == EXIT_BROKEN_PIPE

@@ -1,4 +1,9 @@
-"""Both links against point obstacles, with a clearance, continuously between samples."""
+"""
+Both links against point obstacles, with a clearance, continuously between samples.
+
+The continuous check is tested as the planner calls it, joint axis first
+(:func:`interval_safety_axis_first`): a path of ``m`` samples is passed as ``q_path.T``.
+"""
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -8,11 +13,12 @@ import pytest
 from trajga_ros.core.collision import (
     curvature_bound,
     in_collision,
-    interval_safety,
+    interval_safety_axis_first,
     link_coordinates,
     link_distances,
     Scene,
 )
+from trajga_ros.core.validate import FieldError
 
 from benchmarks.independent_check import path_violations
 
@@ -44,7 +50,7 @@ def test_a_link_that_jumps_over_a_point_between_samples_is_caught():
     q_path = np.array([[0.0, 0.0], [0.2, 0.0]])
     scene = Scene(obstacle, clearance=0.01)
     assert not in_collision(q_path, LENGTHS, scene).any()
-    assert not interval_safety(q_path, LENGTHS, scene)[0]
+    assert not interval_safety_axis_first(q_path.T, LENGTHS, scene)[0]
 
 
 def test_link_two_sweeping_over_a_point_is_caught():
@@ -52,13 +58,13 @@ def test_link_two_sweeping_over_a_point_is_caught():
     q_path = np.array([[0.0, -0.3], [0.0, 0.3]])
     scene = Scene(np.array([[1.5, 0.0]]), clearance=0.0)
     assert not in_collision(q_path, LENGTHS, scene).any()
-    assert not interval_safety(q_path, LENGTHS, scene)[0]
+    assert not interval_safety_axis_first(q_path.T, LENGTHS, scene)[0]
 
 
 def test_motion_well_away_from_obstacles_is_certified():
     q_path = np.stack([np.linspace(0.0, 0.5, 11), np.full(11, 0.5)], axis=1)
     scene = Scene(np.array([[-1.5, 0.5], [0.0, -1.2]]), clearance=0.05)
-    assert interval_safety(q_path, LENGTHS, scene).all()
+    assert interval_safety_axis_first(q_path.T, LENGTHS, scene).all()
 
 
 def test_unreachable_obstacles_are_ignored():
@@ -74,7 +80,8 @@ def test_curvature_bound_bounds_the_second_derivative():
         t = np.linspace(0, 1, 2001)
         s, f = link_coordinates(q0 + t[:, None] * dq, LENGTHS, obstacle)
         dphi = np.array([dq[0], dq[0] + dq[1]])
-        bound = curvature_bound(dphi, LENGTHS, np.hypot(*obstacle.T))[:, 0]
+        bound = np.array([curvature_bound(dphi, LENGTHS, np.hypot(*obstacle.T), j)[0]
+                          for j in range(2)])
         for values in (s, f):
             second = np.gradient(np.gradient(values[:, :, 0], t, axis=0), t, axis=0)[5:-5]
             assert np.all(np.abs(second).max(axis=0) <= bound + 1e-6)
@@ -88,7 +95,7 @@ def test_certified_intervals_pass_a_dense_independent_check(seed, clearance):
     q0 = rng.uniform(-np.pi, np.pi, 2)
     q_path = np.stack([q0, q0 + rng.uniform(-0.3, 0.3, 2)])
     obstacles = rng.uniform(-2, 2, (3, 2))
-    safe = interval_safety(q_path, LENGTHS, Scene(obstacles, clearance))[0]
+    safe = interval_safety_axis_first(q_path.T, LENGTHS, Scene(obstacles, clearance))[0]
     if safe:
         assert path_violations(q_path, LENGTHS, obstacles, clearance) == (0, 0)
 
@@ -99,20 +106,45 @@ def test_certificate_is_not_much_more_cautious_than_needed(clearance):
     scene = Scene(np.array([[0.0, 1.5]]), clearance=clearance)
     stop = np.pi / 2 - np.radians(0.4)            # 1.5 m * sin(0.4 deg) = 1.05 cm short
     short = np.stack([np.linspace(0.0, stop, 81), np.zeros(81)], axis=1)
-    assert interval_safety(short, LENGTHS, scene).all()
+    assert interval_safety_axis_first(short.T, LENGTHS, scene).all()
     through = np.stack([np.linspace(0.0, np.pi / 2 + np.radians(0.4), 81), np.zeros(81)],
                        axis=1)
-    assert not interval_safety(through, LENGTHS, scene).all()
+    assert not interval_safety_axis_first(through.T, LENGTHS, scene).all()
 
 
 def test_nan_is_never_certified():
     q_path = np.array([[0.0, 0.5], [np.nan, 0.5]])
-    assert not interval_safety(q_path, LENGTHS, Scene(np.array([[0.0, -1.5]])))[0]
-    assert not interval_safety(q_path, LENGTHS, Scene(np.zeros((0, 2))))[0]
+    assert not interval_safety_axis_first(q_path.T, LENGTHS, Scene(np.array([[0.0, -1.5]])))[0]
+    assert not interval_safety_axis_first(q_path.T, LENGTHS, Scene(np.zeros((0, 2))))[0]
+
+
+def test_a_population_is_checked_path_by_path():
+    """The planner checks a whole population at once: the same answers as one path at a time."""
+    rng = np.random.default_rng(7)
+    steps = rng.uniform(-0.05, 0.05, (2, 6, 31))
+    q = rng.uniform(0.0, np.pi, (2, 6, 1)) + np.cumsum(steps, axis=-1)   # joint-first
+    scene = Scene(rng.uniform(-2.0, 2.0, (20, 2)), clearance=0.02)
+    whole = interval_safety_axis_first(q, LENGTHS, scene)
+    assert whole.shape == (6, 30) and 0 < whole.sum() < whole.size
+    for i in range(6):
+        np.testing.assert_array_equal(interval_safety_axis_first(q[:, i], LENGTHS, scene),
+                                      whole[i])
+
+
+def test_the_joint_axis_must_come_first():
+    with pytest.raises(ValueError, match='joint axis first'):
+        interval_safety_axis_first(np.zeros((5, 2)), LENGTHS, Scene(np.zeros((0, 2))))
 
 
 @pytest.mark.parametrize('kwargs', [{'obstacles': [[np.nan, 0.0]]},
                                     {'obstacles': [[0.0, 0.0]], 'clearance': -0.1}])
 def test_bad_scenes_are_refused(kwargs):
-    with pytest.raises(ValueError):
+    with pytest.raises(FieldError, match='obstacles|clearance'):
         Scene(**kwargs)
+
+
+def test_a_scene_takes_any_array_of_pairs():
+    assert Scene(np.array([0.5, 1.0, -0.5, 1.0])).obstacles.shape == (2, 2)
+    assert Scene([]).obstacles.shape == (0, 2)
+    with pytest.raises(FieldError, match='obstacles must be a list of'):
+        Scene(np.zeros(3))

@@ -3,17 +3,13 @@
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
-from trajga_ros.ga.engine import (
+from trajga_ros.ga import GAConfig, PRESETS, run_ga
+from trajga_ros.ga.coding import decode, gene_integers, gray_to_binary
+from trajga_ros.ga.operators import (
     bit_flip_mutation,
-    decode,
-    GAConfig,
-    gene_integers,
-    gray_to_binary,
-    PRESETS,
     rank_order,
     rank_weights,
     roulette_select,
-    run_ga,
     single_point_crossover,
     tournament_select,
     uniform_crossover,

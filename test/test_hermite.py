@@ -1,4 +1,9 @@
-"""The parametric Hermite path (eq. 2, 8, 9) and its tangent rule."""
+"""
+The parametric Hermite path (eq. 2, 8, 9) and its tangent rule.
+
+:func:`sample_path` is tested as the planner calls it: coordinate axis first, a population of
+paths at once, returning ``(x, y)`` or ``(psi, rho)``.
+"""
 
 import numpy as np
 from numpy.testing import assert_allclose
@@ -6,6 +11,8 @@ import pytest
 from trajga_ros.core.hermite import (
     hermite_basis,
     knot_tangents,
+    path_positions,
+    PATH_SPACES,
     sample_curve,
     sample_path,
     sampling_matrix,
@@ -35,13 +42,33 @@ def test_tangent_rule_by_hand():
     assert_allclose(knot_tangents(knots), [[1, 1], [1.5, 0.5], [1.5, -0.5], [1, -1]])
 
 
-@pytest.mark.parametrize('space', ['cartesian', 'polar'])
+@pytest.mark.parametrize('space', PATH_SPACES)
 def test_path_passes_through_every_knot(space):
     rng = np.random.default_rng(3)
-    knots = rng.uniform(0.5, 1.5, (7, 5, 2))            # a batch of 7 paths with 5 knots
+    knots = rng.uniform(0.5, 1.5, (2, 7, 5))            # (x, y) x 7 paths x 5 knots
     samples = sample_path(knots, steps=4 * 10, space=space)
-    assert samples.shape == (7, 41, 2)
-    assert_allclose(samples[:, ::10], knots, atol=1e-12)
+    assert samples.shape == (2, 7, 41)
+    assert_allclose(path_positions(samples, space)[..., ::10], knots, atol=1e-12)
+
+
+def test_polar_samples_are_angle_and_radius():
+    knots = np.array([[1.0, 0.0, -1.0], [0.0, 1.0, 0.0]])        # a half turn, radius 1
+    psi, rho = sample_path(knots, 20, space='polar', reference_radius=1.0)
+    assert_allclose(rho, 1.0, atol=1e-12)
+    assert_allclose(psi, np.linspace(0.0, np.pi, 21), atol=1e-12)   # even along the arc
+
+
+@pytest.mark.parametrize('space', PATH_SPACES)
+def test_path_is_c1_in_its_space(space):
+    """No corner at the interior knots: one-sided slopes agree (C1, eq. 3)."""
+    rng = np.random.default_rng(5)
+    knots = rng.uniform(0.5, 1.5, (2, 4))
+    per_segment = 2000
+    samples = sample_path(knots, 3 * per_segment, space=space)
+    for knot in (per_segment, 2 * per_segment):
+        before = samples[:, knot] - samples[:, knot - 1]
+        after = samples[:, knot + 1] - samples[:, knot]
+        assert_allclose(after, before, atol=1e-5)
 
 
 def test_path_has_the_chosen_tangents_at_the_knots():
@@ -64,17 +91,18 @@ def test_sampling_matrix_is_an_affine_combination():
 
 
 def test_a_straight_line_stays_straight_and_even():
-    knots = np.array([[0.0, 0.0], [1.0, 2.0], [2.0, 4.0]])
+    knots = np.array([[0.0, 1.0, 2.0], [0.0, 2.0, 4.0]])
     samples = sample_path(knots, 8)
-    assert_allclose(samples, np.linspace([0, 0], [2, 4], 9), atol=1e-12)
+    assert_allclose(samples, np.linspace([0, 0], [2, 4], 9).T, atol=1e-12)
 
 
 def test_polar_path_between_points_on_a_circle_is_an_arc():
     angles = np.radians([10.0, 60.0, 150.0])
-    knots = 1.5 * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    knots = 1.5 * np.stack([np.cos(angles), np.sin(angles)])
     samples = sample_path(knots, 40, space='polar', reference_radius=1.0)
-    assert_allclose(np.hypot(*samples.T), 1.5, atol=1e-12)
-    assert np.all(np.diff(np.arctan2(samples[:, 1], samples[:, 0])) > 0)
+    xy = path_positions(samples, 'polar')
+    assert_allclose(np.hypot(*xy), 1.5, atol=1e-12)
+    assert np.all(np.diff(np.arctan2(xy[1], xy[0])) > 0)
 
 
 def test_polar_coordinates_unwrap_across_pi():
@@ -85,6 +113,6 @@ def test_polar_coordinates_unwrap_across_pi():
 
 def test_bad_arguments():
     with pytest.raises(ValueError):
-        sample_path(np.zeros((3, 2)), 0)
+        sample_path(np.zeros((2, 3)), 0)
     with pytest.raises(ValueError):
-        sample_path(np.zeros((3, 2)), 5, space='spherical')
+        sample_path(np.zeros((2, 3)), 5, space='spherical')

@@ -6,6 +6,7 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from trajga_ros.core.kinematics import TwoLinkArm, wrap_into
+from trajga_ros.core.validate import FieldError
 
 FULL = np.array([[-np.pi, np.pi], [-np.pi, np.pi]])
 
@@ -84,12 +85,20 @@ def test_workspace_bounds_contain_the_reachable_set():
     assert_allclose(bounds, [[-2, 2], [-1, 2]], atol=0.1)
 
 
-@pytest.mark.parametrize('kwargs', [
-    {'link_lengths': np.array([1.0, 0.0])},
-    {'link_lengths': np.array([1.0, np.nan])},
-    {'joint_limits': np.array([[1.0, 0.0], [0.0, 1.0]])},
-    {'elbow': 'sideways'},
+@pytest.mark.parametrize(('kwargs', 'text'), [
+    ({'link_lengths': np.array([1.0, 0.0])}, 'link_lengths[1] must be a finite number > 0'),
+    ({'link_lengths': np.array([1.0, np.nan])}, 'link_lengths[1] must be a finite number > 0'),
+    ({'link_lengths': [1.0]}, 'link_lengths must be a list of 2 finite numbers > 0'),
+    ({'joint_limits': np.array([[1.0, 0.0], [0.0, 1.0]])}, 'joint_limits[0] must have lower'),
+    ({'joint_limits': [[0.0, 1.0]]}, 'joint_limits must be a [lower, upper] pair (rad) for each'),
+    ({'elbow': 'sideways'}, "elbow must be one of 'down', 'up', got 'sideways'"),
 ])
-def test_bad_arms_are_refused(kwargs):
-    with pytest.raises(ValueError):
+def test_bad_arms_are_refused(kwargs, text):
+    with pytest.raises(FieldError) as caught:
         TwoLinkArm(**kwargs)
+    assert str(caught.value).startswith(text)
+
+
+def test_arm_values_are_normalised():
+    arm = TwoLinkArm([1, 2], [[0, 3], [-1, 1]])
+    assert arm.link_lengths.dtype == np.float64 and arm.joint_limits.shape == (2, 2)

@@ -9,7 +9,8 @@ file fills the gaps: empty arrays, infinities in every kind of field, obstacles 
 link, 10,000 obstacles, coincident interior points (zero-length Hermite segments), k = 0,
 population 1 and 2, bits 1 and 30, generations 0 and 1, a frame_id key, and odd flag values.
 Every answer is either a clear error (exit status 2, one line naming the key, nothing on
-stdout) or a plan whose feasible path passes the independent dense check.
+stdout) or a plan whose feasible path passes the independent dense check; each test states the
+outcome it expects (the seeded one where the GA decides).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
+from support.ros_checks import independent_violations
 from trajga_ros.cli.main import main
 from trajga_ros.core import collision
 from trajga_ros.core.collision import interval_safety_axis_first, Scene
@@ -32,8 +34,6 @@ from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ga import PRESETS
 from trajga_ros.planning import EXECUTION_MARGIN, PathModel, plan, PlanningProblem
-
-from benchmarks.independent_check import densify, path_violations
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -61,27 +61,6 @@ def arm_points(q: np.ndarray) -> dict[str, list[float]]:
     return {'base': base.tolist(), 'link1_middle': ((base + elbow) / 2).tolist(),
             'elbow': elbow.tolist(), 'link2_middle': ((elbow + tip) / 2).tolist(),
             'tip': tip.tolist()}
-
-
-def independent_violations(q: np.ndarray, obstacles: Any, clearance: float,
-                           chunk: int = 500) -> tuple[int, int]:
-    """
-    Run the independent check over the obstacles that can matter, in chunks.
-
-    Every link lies in the bounding box of the base, elbow and tip positions along the dense
-    path, so an obstacle farther than the clearance outside that box can neither be too close
-    nor be swept over: leaving it out changes nothing but the time (10,000 obstacles at once
-    take gigabytes and ten seconds).
-    """
-    obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 2)
-    joints = ARM.joint_positions(densify(q, np.radians(0.05))).reshape(-1, 2)
-    low, high = joints.min(axis=0) - clearance, joints.max(axis=0) + clearance
-    obstacles = obstacles[np.all((obstacles >= low) & (obstacles <= high), axis=1)]
-    close = crossings = 0
-    for first in range(0, len(obstacles), chunk):
-        a, b = path_violations(q, ARM.link_lengths, obstacles[first:first + chunk], clearance)
-        close, crossings = close + a, crossings + b
-    return close, crossings
 
 
 def write(tmp_path: Path, data: dict[str, Any] | str, name: str = 'case.yaml') -> Path:
@@ -247,23 +226,38 @@ def test_10000_obstacles_beyond_the_reach_are_planned_around_quickly(
     assert result['feasible']
 
 
+def _below_the_x_axis(seed: int) -> list[list[float]]:
+    """Return 10,000 obstacles within reach, below the x axis (where no path of the case goes)."""
+    rng = np.random.default_rng(seed)
+    radii = rng.uniform(0.2, 1.95, 10_000)
+    angles = rng.uniform(math.radians(200), math.radians(340), 10_000)
+    return np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1).round(6).tolist()
+
+
+def test_10000_obstacles_within_reach_are_all_checked(capsys: pytest.CaptureFixture[str],
+                                                      tmp_path: Path) -> None:
+    """The obstacles below the x axis leave the paper's path above it: a plan is found."""
+    data = changed(obstacles=[[-0.2, 1.5], *_below_the_x_axis(6)], clearance=0.01,
+                   ga={'generations': 5, 'seed': 3, 'max_planning_time': 120.0})
+    result = answered(capsys, tmp_path, data)
+    assert result['outcome'] == 'succeeded', result['reason']
+    assert result['stop_reason'] == 'generations'
+
+
 def test_10000_obstacles_within_reach_are_answered_within_the_budget(
         capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     """
-    Check 10,000 obstacles within reach: all are checked, the budget stops the GA.
+    Check 10,000 obstacles within reach of a scene without a path: the budget stops the GA.
 
-    The answer is the best collision-free path so far, or no_valid_path or timed_out, never
-    a colliding one.
+    The paper's case 3 with joint 1 in [0, 180] deg has no collision-free path: whatever the
+    machine's speed, the answer is timed_out, never a colliding path.
     """
-    rng = np.random.default_rng(6)
-    radii = rng.uniform(0.2, 1.95, 10_000)
-    angles = rng.uniform(math.radians(200), math.radians(340), 10_000)  # below the x axis
-    below = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1).round(6)
-    data = changed(obstacles=[[-0.2, 1.5], *below.tolist()], clearance=0.01,
-                   ga={'max_planning_time': 0.3, 'generations': 1000, 'seed': 3})
+    data = changed(obstacles=[[1.3, 0.7], *_below_the_x_axis(6)], clearance=0.01,
+                   ga={'max_planning_time': 0.3, 'generations': 10**6, 'seed': 3,
+                       'stagnation_generations': 0})
     result = answered(capsys, tmp_path, data)
-    assert result['outcome'] in ('succeeded', 'timed_out', 'no_valid_path')
-    assert result['generations'] >= 1
+    assert result['outcome'] == 'timed_out', result['reason']
+    assert result['stop_reason'] == 'time' and result['generations'] >= 1
 
 
 def test_duplicate_interior_points_zero_length_segments_are_planned(
@@ -276,9 +270,9 @@ def test_duplicate_interior_points_zero_length_segments_are_planned(
         result = answered(capsys, tmp_path, data, '--preset', preset)
         points = np.array(result['interior_points']).round(9)
         assert len(np.unique(points, axis=0)) < len(points)  # some coincide
-        if result['feasible']:
-            t = np.array([point['t'] for point in result['trajectory']])
-            assert np.all(np.diff(t) > 0) and np.all(np.isfinite(t))
+        assert result['feasible'], result['reason']  # no obstacle: the corners are all reachable
+        t = np.array([point['t'] for point in result['trajectory']])
+        assert np.all(np.diff(t) > 0) and np.all(np.isfinite(t))
 
 
 def test_no_interior_points_plans_the_direct_path(capsys: pytest.CaptureFixture[str],
@@ -294,20 +288,23 @@ def test_no_interior_points_around_an_obstacle_is_a_clear_failure(
     assert result['outcome'] == 'no_valid_path'
 
 
-@pytest.mark.parametrize(('ga', 'preset'), [
-    ({'population_size': 2, 'generations': 20}, 'paper'),
-    ({'bits': 1}, 'default'),
-    ({'bits': 30}, 'default'),
-    ({'bits': 30}, 'paper'),
-    ({'generations': 1}, 'default'),
-    ({'generations': 1, 'population_size': 2, 'elitism': 1}, 'default'),
+# The outcomes are those of the seed (FAST_GA's); with 1 bit every interior point is a corner
+# of the search box, outside the reach: no path can be found.
+@pytest.mark.parametrize(('ga', 'preset', 'outcome'), [
+    ({'population_size': 2, 'generations': 20}, 'paper', 'no_valid_path'),
+    ({'bits': 1}, 'default', 'no_valid_path'),
+    ({'bits': 30}, 'default', 'succeeded'),
+    ({'bits': 30}, 'paper', 'succeeded'),
+    ({'generations': 1}, 'default', 'succeeded'),
+    ({'generations': 1, 'population_size': 2, 'elitism': 1}, 'default', 'no_valid_path'),
 ], ids=['population_2_paper', 'bits_1', 'bits_30', 'bits_30_paper', 'generations_1',
         'generations_1_population_2'])
 def test_ga_settings_at_their_limits_are_planned(capsys: pytest.CaptureFixture[str],
                                                  tmp_path: Path, ga: dict[str, Any],
-                                                 preset: str) -> None:
+                                                 preset: str, outcome: str) -> None:
     result = answered(capsys, tmp_path, changed(ga={**FAST_GA, **ga}), '--preset', preset)
-    assert result['generations'] <= ga.get('generations', FAST_GA['generations'])
+    assert result['outcome'] == outcome, result['reason']
+    assert result['generations'] == ga.get('generations', FAST_GA['generations'])
 
 
 # --- command-line flags ---------------------------------------------------------------------
@@ -336,6 +333,7 @@ def test_a_seed_beyond_64_bits_is_used_as_given(capsys: pytest.CaptureFixture[st
                                                 tmp_path: Path) -> None:
     result = answered(capsys, tmp_path, changed(), '--seed', str(2 ** 70))
     assert result['seed'] == 2 ** 70
+    assert result['feasible'], result['reason']
 
 
 # --- the core: memory with 10,000 obstacles, coincident interior points ---------------------
@@ -393,9 +391,13 @@ def test_coincident_knots_give_finite_paths_and_trajectories(space: str) -> None
     xy, q, valid = model.joint_paths(values, 40)
     cost, violation = model.evaluate(values)
     assert np.all(np.isfinite(xy)) and np.all(np.isfinite(cost)) and np.all(violation >= 0)
+    # In (x, y) the curve through knots piled on the start bulges out beyond the reach next to
+    # them (the unreachable samples are invalid); in polar coordinates it stays in the annulus.
+    expected = [False, False, False, True, True] if space == 'cartesian' else [True] * 5
+    assert valid.all(axis=1).tolist() == expected
     for i in range(len(values)):
         assert_allclose(xy[:, i, [0, -1]].T, [START, TARGET], atol=1e-9)
-        if valid[i].all():
+        if expected[i]:
             trajectory = time_parameterise(q[:, i].T, 1.0, 2.0)
             assert np.all(np.diff(trajectory.t) > 0)
             assert np.all(np.isfinite(trajectory.qd)) and np.all(np.isfinite(trajectory.qdd))

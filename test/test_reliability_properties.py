@@ -2,13 +2,14 @@
 Reliability, properties over random scenes (hypothesis, derandomized so that CI is reproducible).
 
 test_planner.py already checks that every plan reported feasible on a random scene passes the
-independent dense check and ends at the target (``test_every_feasible_plan_passes_the_
-independent_check``) and that equal seeds give equal plans on a paper case. Here, on random
-scenes: equal seeds give equal plans; the GA never ends with a worse best than its initial
-population; a plan cut short by ``max_planning_time`` is the best collision-free path so far or
-a clear failure, never a colliding one; and what a controller executes (the trajectory played
-back as joint_trajectory_controller interpolates it, between the checked waypoints) keeps the
-clearance too.
+independent dense check and ends at the target, and that the planner succeeds where a path is
+known to exist. Here: equal seeds give equal plans; the GA never ends with a worse best than its
+initial population; a plan cut short by ``max_planning_time`` is what the GA stopped after as
+many generations gives (the best collision-free path so far, or a clear failure), never a
+colliding one; and what a controller executes (the trajectory played back as
+joint_trajectory_controller interpolates it, between the checked waypoints) keeps the clearance
+too. The properties that are about successful plans run on scenes with a known path
+(:func:`support.scenes.known_path_problem`) and require most plans to succeed.
 """
 
 from __future__ import annotations
@@ -21,11 +22,11 @@ from hypothesis import strategies as st
 import numpy as np
 from numpy.testing import assert_array_equal
 import pytest
-from support.scenes import random_problem
-from test_planner import _assert_valid_plan
+from support.plans import assert_valid_plan
+from support.scenes import known_path_problem, random_problem
 from trajga_ros.core.outcome import Outcome
-from trajga_ros.ga.engine import PRESETS, rank_order, run_ga
-from trajga_ros.planning.planner import PathModel, plan, PlanningProblem
+from trajga_ros.ga import PRESETS, rank_order, run_ga
+from trajga_ros.planning import PathModel, plan, PlanningProblem
 from trajga_ros.ros.playback import JointSample, JointTrajectoryArrays, Playback
 
 from benchmarks.independent_check import link_segments, point_segment_distance
@@ -34,7 +35,7 @@ pytestmark = pytest.mark.timeout(120)
 
 #: Small GA settings: properties need many scenes, not good plans.
 SMALL = {'population_size': 16, 'generations': 15, 'stagnation_generations': 0}
-PROPERTY = settings(max_examples=25, deadline=None, derandomize=True,
+PROPERTY = settings(max_examples=25, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -43,21 +44,33 @@ scenes = {'seed': st.integers(0, 2**31 - 1), 'count': st.integers(0, 10),
           'preset': st.sampled_from(['paper', 'default'])}
 
 
-@PROPERTY
-@given(**scenes)
-def test_equal_seeds_give_equal_plans_on_random_scenes(seed: int, count: int, clearance: float,
-                                                       k: int, preset: str) -> None:
-    problem = random_problem(seed, count, clearance, k)
-    config = PRESETS[preset].with_overrides(seed=seed, **SMALL)
-    first, second = plan(problem, config), plan(problem, config)
-    event(first.outcome.value)
-    assert first.outcome is second.outcome and first.reason == second.reason
-    assert_array_equal(first.joint_path, second.joint_path)
-    assert_array_equal(first.interior_points, second.interior_points)
-    assert first.best_history == second.best_history
-    assert first.cost == second.cost or (math.isinf(first.cost) and math.isinf(second.cost))
-    if first.feasible:
-        assert_array_equal(first.trajectory.t, second.trajectory.t)
+#: Fraction of plans that must succeed on scenes with a known path, with the small settings
+#: above (measured on other seeds: 0.8 for the paper preset, 0.97 for the default one).
+MIN_SUCCESS = 0.75
+
+
+def test_equal_seeds_give_equal_plans_on_random_scenes() -> None:
+    """Equal plans, failures and successes alike; enough successes to compare trajectories."""
+    feasible = []
+
+    @PROPERTY
+    @given(**scenes)
+    def run(seed: int, count: int, clearance: float, k: int, preset: str) -> None:
+        problem, _ = known_path_problem(seed, count, clearance, k)
+        config = PRESETS[preset].with_overrides(seed=seed, **SMALL)
+        first, second = plan(problem, config), plan(problem, config)
+        event(first.outcome.value)
+        assert first.outcome is second.outcome and first.reason == second.reason
+        assert_array_equal(first.joint_path, second.joint_path)
+        assert_array_equal(first.interior_points, second.interior_points)
+        assert first.best_history == second.best_history
+        assert first.cost == second.cost or (math.isinf(first.cost) and math.isinf(second.cost))
+        if first.feasible:
+            assert_array_equal(first.trajectory.t, second.trajectory.t)
+        feasible.append(first.feasible)
+
+    run()
+    assert np.mean(feasible) >= MIN_SUCCESS, feasible
 
 
 class FirstGeneration:
@@ -110,6 +123,13 @@ def test_the_ga_never_ends_worse_than_its_initial_population(
 @given(**scenes, budget=st.sampled_from([1e-6, 1e-3, 0.01]))
 def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
         seed: int, count: int, clearance: float, k: int, preset: str, budget: float) -> None:
+    """
+    Check a plan stopped by the clock against the same GA stopped after as many generations.
+
+    The GA is deterministic and checks the clock between generations, so the plan is what
+    that generation count gives: the best collision-free path so far, or TIMED_OUT where
+    the count alone gives NO_VALID_PATH; never a colliding path.
+    """
     problem = random_problem(seed, count, clearance, k)
     config = PRESETS[preset].with_overrides(seed=seed, generations=10**6,
                                             stagnation_generations=0,
@@ -118,12 +138,17 @@ def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
     event(f'{result.outcome.value}, stopped by {result.stop_reason or "-"}')
     if result.outcome.is_input_error:
         return
+    reference = plan(problem, config.with_overrides(generations=result.generations,
+                                                    max_planning_time=60.0))
+    assert result.feasible == reference.feasible
+    assert_array_equal(result.joint_path, reference.joint_path)
     if result.feasible:
-        _assert_valid_plan(problem, result)
+        assert_valid_plan(problem, result)
         if result.stop_reason == 'time':
             assert 'best collision-free path found so far' in result.note
     else:
-        assert result.outcome in (Outcome.TIMED_OUT, Outcome.NO_VALID_PATH), result.outcome
+        assert result.outcome is Outcome.TIMED_OUT or (
+            problem.interior_points == 0 and result.outcome is reference.outcome), result.outcome
         assert result.reason and len(result.joint_path) == 0 and result.trajectory is None
 
 
@@ -140,17 +165,23 @@ def executed_clearance(problem: PlanningProblem, result: Any, samples: int = 300
                for segment in link_segments(q, problem.arm.link_lengths))
 
 
-@settings(max_examples=40, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**31 - 1), count=st.integers(1, 10),
-       clearance=st.sampled_from([0.0, 0.02, 0.1]), k=st.integers(0, 4),
-       space=st.sampled_from(['cartesian', 'polar']))
-def test_the_executed_trajectory_keeps_the_clearance(seed: int, count: int, clearance: float,
-                                                     k: int, space: str) -> None:
+def test_the_executed_trajectory_keeps_the_clearance() -> None:
     """Between waypoints the controller follows quintics, not the checked straight lines."""
-    problem = random_problem(seed, count, clearance, k)
-    config = PRESETS['default'].with_overrides(seed=seed, path_space=space, **SMALL)
-    result = plan(problem, config)
-    event(result.outcome.value)
-    if result.feasible:
-        assert executed_clearance(problem, result) >= clearance
+    feasible = []
+
+    @settings(max_examples=40, deadline=None, derandomize=True, database=None,
+              suppress_health_check=[HealthCheck.too_slow])
+    @given(seed=st.integers(0, 2**31 - 1), count=st.integers(1, 10),
+           clearance=st.sampled_from([0.0, 0.02, 0.1]), k=st.integers(1, 4),
+           space=st.sampled_from(['cartesian', 'polar']))
+    def run(seed: int, count: int, clearance: float, k: int, space: str) -> None:
+        problem, _ = known_path_problem(seed, count, clearance, k)
+        config = PRESETS['default'].with_overrides(seed=seed, path_space=space, **SMALL)
+        result = plan(problem, config)
+        event(result.outcome.value)
+        if result.feasible:
+            assert executed_clearance(problem, result) >= clearance
+        feasible.append(result.feasible)
+
+    run()
+    assert np.mean(feasible) >= MIN_SUCCESS, feasible

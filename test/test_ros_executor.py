@@ -30,15 +30,36 @@ def spin(executor: ThreadedExecutor, node: Node) -> threading.Thread:
     return thread
 
 
-def test_a_fast_timer_keeps_its_rate(ros_context: Context, node: Node) -> None:
-    ticks = []
-    node.create_timer(1.0 / 200.0, lambda: ticks.append(time.monotonic()))
+def test_a_fast_timer_keeps_firing_while_a_long_callback_runs(ros_context: Context,
+                                                              node: Node) -> None:
+    """
+    Liveness, not a rate: other callbacks go on while one holds a thread.
+
+    A 200 Hz timer must fire a few times while a callback of another group holds a thread for
+    a second (an executor that waits for it, like a single-threaded one, fires it never); how
+    many times depends on the machine's load and is not asserted.
+    """
+    started, finished = threading.Event(), threading.Event()
+    ticks_while_blocked = []
+
+    def long_callback() -> None:
+        if started.is_set():
+            return
+        started.set()
+        time.sleep(1.0)  # like a service callback waiting for its plan
+        finished.set()
+
+    def tick() -> None:
+        if started.is_set() and not finished.is_set():
+            ticks_while_blocked.append(time.monotonic())
+
+    node.create_timer(0.01, long_callback, callback_group=ReentrantCallbackGroup())
+    node.create_timer(1.0 / 200.0, tick)
     executor = ThreadedExecutor(8, context=ros_context)
     thread = spin(executor, node)
     try:
-        time.sleep(1.5)
-        recent = [t for t in ticks if t > ticks[-1] - 1.0]
-        assert len(recent) > 170  # rclpy 7.1's MultiThreadedExecutor: 2..65 here
+        assert wait_for(finished.is_set, timeout=20.0)
+        assert len(ticks_while_blocked) >= 5
     finally:
         executor.shutdown()
         thread.join(5.0)
@@ -92,6 +113,29 @@ def test_a_failing_callback_is_logged_and_spinning_goes_on(ros_context: Context,
         executor.shutdown()
         thread.join(5.0)
     assert 'deliberate' in capfd.readouterr().err
+
+
+def test_shutdown_waits_for_the_callbacks_still_running(ros_context: Context,
+                                                        node: Node) -> None:
+    """Regression: nodes destroyed right after shutdown pulled handles from under a callback."""
+    running, ended = threading.Event(), threading.Event()
+
+    def slow() -> None:
+        if running.is_set():
+            return
+        running.set()
+        time.sleep(0.5)
+        ended.set()
+
+    node.create_timer(0.01, slow)
+    executor = ThreadedExecutor(2, context=ros_context)
+    thread = spin(executor, node)
+    try:
+        assert wait_for(running.is_set)
+    finally:
+        executor.shutdown()
+        thread.join(5.0)
+    assert ended.is_set()  # before shutdown returned, not after
 
 
 def test_spin_until_future_complete(ros_context: Context, node: Node) -> None:

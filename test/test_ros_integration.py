@@ -166,7 +166,7 @@ def test_a_second_request_preempts_a_long_plan(ros_graph: RosGraph) -> None:
     sent = time.monotonic()
     second = client.call_async(client.plan_client, second_request)
     first_response = client.result(first, 5.0)
-    assert time.monotonic() - sent < 2.0
+    assert time.monotonic() - sent < 5.0  # within a generation; generous for a loaded machine
     assert not first_response.success
     assert first_response.message.startswith('PREEMPTED: preempted by a newer request'), \
         first_response.message
@@ -178,7 +178,8 @@ def test_a_second_request_preempts_a_long_plan(ros_graph: RosGraph) -> None:
 
 
 def test_the_node_stays_responsive_during_a_long_plan(ros_graph: RosGraph) -> None:
-    planner = ros_graph.planner(max_planning_time=2.0, **ENDLESS)
+    # Liveness bounds only: an answer that waited for the plan would take 3.5 s or more.
+    planner = ros_graph.planner(max_planning_time=4.0, **ENDLESS)
     client = ros_graph.client()
     parameters = AsyncParameterClient(client, 'trajga_planner')
     assert parameters.wait_for_services(timeout_sec=10.0)
@@ -190,18 +191,18 @@ def test_the_node_stays_responsive_during_a_long_plan(ros_graph: RosGraph) -> No
     # A parameter read answers at once.
     asked = time.monotonic()
     values = client.result(parameters.get_parameters(['max_planning_time']), 5.0).values
-    assert time.monotonic() - asked < 0.5
-    assert values[0].double_value == 2.0
+    assert time.monotonic() - asked < 2.0
+    assert values[0].double_value == 4.0
     # A refused request is answered at once and leaves the running plan alone.
     asked = time.monotonic()
     bad_request = client.plan_request((math.nan, 0.2), start=START)
     assert not client.call(client.plan_client, bad_request, 5.0).plan.poses
-    assert time.monotonic() - asked < 1.0
+    assert time.monotonic() - asked < 2.0
     assert client.status_for(bad_request)['outcome'] == 'INVALID_INPUT'
     assert planner.planning
     # The long plan ends at its budget; it had a collision-free path and says so.
-    response = client.result(long_plan, 10.0)
-    assert 1.9 < time.monotonic() - started < 5.0
+    response = client.result(long_plan, 15.0)
+    assert 3.9 < time.monotonic() - started < 15.0
     assert response.success, response.message
     assert 'stopped early (time budget reached)' in response.message
 

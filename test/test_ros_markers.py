@@ -8,12 +8,14 @@ import dataclasses
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
+from support.ros_results import fake_result
 from trajga_ros.core.collision import Scene
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
+from trajga_ros.io.serialize import summary_line
 from trajga_ros.planning import plan, PlanningProblem, PlanResult
 from trajga_ros.ros import markers
 from visualization_msgs.msg import Marker, MarkerArray
@@ -23,7 +25,7 @@ FRAME = 'arm_base'
 PROBLEM = dataclasses.replace(
     load_scenario(config_path('scenarios', 'paper_one_obstacle_neg.yaml')).problem,
     scene=Scene(np.array([[-0.2, 1.5]]), 0.05))
-FAILED = PlanResult(Outcome.NO_VALID_PATH, 'no collision-free path found in 5 generations '
+FAILED = fake_result(Outcome.NO_VALID_PATH, 'no collision-free path found in 5 generations '
                     '(240 paths evaluated)', generations=5)
 
 
@@ -94,8 +96,9 @@ def test_a_success_shows_the_scene_the_path_and_the_arm(success: PlanResult) -> 
     assert_allclose(xy(groups['arm_target'][0].points)[-1], PROBLEM.target, atol=1e-9)
     [status] = groups['status']
     assert status.type == Marker.TEXT_VIEW_FACING
-    assert status.text.startswith('request 3\nSUCCEEDED: T = ')
-    assert f'{success.cost_deg:.1f} deg' in status.text
+    assert status.text.startswith('request 3\nSUCCEEDED: cost ')
+    assert status.text.replace('\n', ' ') == f'request 3 {summary_line(success)}'
+    assert f'{success.cost_deg:.2f} deg' in status.text
     assert status.pose.position.y > PROBLEM.arm.outer_radius
 
 

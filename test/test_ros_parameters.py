@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import array
 import math
+import re
 from typing import Any
 
 import numpy as np
 from numpy.testing import assert_array_equal
 import pytest
 from rclpy.parameter import Parameter, parameter_dict_from_yaml_file
+from trajga_ros.core.validate import FieldError
 from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
+from trajga_ros.io.scenario import scenario_from_dict, ScenarioError
 from trajga_ros.ros.parameters import (
     defaults,
     FAKE_ARM_PARAMETERS,
     FakeArmSettings,
+    GA_OVERRIDES,
     PLANNER_PARAMETERS,
     PlannerSettings,
 )
@@ -53,6 +57,21 @@ def test_the_shipped_planner_file_is_the_papers_arm_with_a_small_clearance() -> 
     declared = defaults(PLANNER_PARAMETERS)
     for name, value in shipped.items():
         assert plain(value) == plain(declared[name]), name
+
+
+def test_the_shipped_planner_file_documents_the_presets_the_code_has() -> None:
+    """Every GA override's comment gives the default and paper presets' values: they match."""
+    documented = {}
+    for line in config_path('planner.yaml').read_text(encoding='utf-8').splitlines():
+        found = re.match(r"\s+(\w+): \S+ +# \S+ preset's \(([^ ,)]+) / ([^ ,)]+)", line)
+        if found:
+            documented[found[1]] = found[2], found[3]
+    assert set(documented) == set(GA_OVERRIDES)
+    for name, (default, paper) in documented.items():
+        for preset, text in (('default', default), ('paper', paper)):
+            value = getattr(PRESETS[preset], name)
+            same = float(text) == value if isinstance(value, float) else text == str(value)
+            assert same, (name, preset, text, value)
 
 
 def plain(value: Any) -> Any:
@@ -125,6 +144,29 @@ def test_bad_planner_values_are_refused_naming_the_parameter(change: dict[str, A
                                                              match: str) -> None:
     with pytest.raises(ValueError, match=match):
         PlannerSettings.from_values(values(**change))
+
+
+@pytest.mark.parametrize('parameter, key, value', [
+    ('clearance', 'clearance', -0.5),
+    ('mu', 'mu', 1.0),
+    ('steps', 'steps', 0),
+    ('interior_points', 'interior_points', -1),
+    ('link_lengths', 'arm.link_lengths', [1.0, 0.0]),
+    ('elbow', 'arm.elbow', 'sideways'),
+    ('max_velocity', 'timing.max_joint_velocity', [1.0, -1.0]),
+])
+def test_a_bad_value_is_refused_by_the_rule_and_with_the_words_of_the_scenario_file(
+        parameter: str, key: str, value: Any) -> None:
+    with pytest.raises(FieldError) as refused:
+        PlannerSettings.from_values(values(**{parameter: value}))
+    data = {'arm': {'link_lengths': [1.0, 1.0], 'joint_limits': [[0.0, 3.0], [0.0, 3.0]]},
+            'start': [1.7, 0.8], 'target': [-1.8, 0.2]}
+    section, _, name = key.rpartition('.')
+    (data.setdefault(section, {}) if section else data)[name] = value
+    with pytest.raises(ScenarioError) as scenario:
+        scenario_from_dict(data)
+    assert refused.value.problem == scenario.value.problem
+    assert scenario.value.key == key + refused.value.field[len(parameter):]
 
 
 @pytest.mark.parametrize('change, match', [

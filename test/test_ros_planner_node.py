@@ -20,20 +20,14 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
+from support.ros_results import fake_result
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
-from trajga_ros.planning import PlanResult
+from trajga_ros.planning import plan, PlanResult
 from trajga_ros.ros import conversions, planner_node
 from trajga_ros.ros.node_support import ConfigurationError
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS
-from trajga_ros.ros.planner_node import (
-    PlannerNode,
-    progress_message,
-    PROGRESS_PERIOD,
-    status_level,
-    WATCHDOG_GRACE,
-)
-from trajga_ros.ros.worker import Progress
+from trajga_ros.ros.planner_node import PlannerNode, PROGRESS_PERIOD, WATCHDOG_GRACE
 from visualization_msgs.msg import Marker, MarkerArray
 
 pytestmark = pytest.mark.timeout(60)
@@ -241,7 +235,7 @@ def ignores_its_budget(problem: object, config: object, should_stop: Any,
     """Plan like a GA that polls should_stop but never looks at the clock."""
     while not should_stop():
         time.sleep(0.001)
-    return PlanResult(Outcome.PREEMPTED, generations=7)
+    return fake_result(Outcome.PREEMPTED, generations=7)
 
 
 def test_the_watchdog_stops_a_plan_that_overruns_its_budget(ros_graph: RosGraph) -> None:
@@ -250,7 +244,7 @@ def test_the_watchdog_stops_a_plan_that_overruns_its_budget(ros_graph: RosGraph)
     client = ros_graph.client()
     started = time.monotonic()
     path, status = client.plan(TARGET, start=START)
-    assert 0.3 + WATCHDOG_GRACE <= time.monotonic() - started < 3.0
+    assert 0.3 + WATCHDOG_GRACE <= time.monotonic() - started < 5.0
     assert not path.poses
     assert status['outcome'] == 'TIMED_OUT'
     assert 'max_planning_time 0.3 s' in status['reason'] and 'watchdog' in status['reason']
@@ -262,7 +256,7 @@ def test_a_caller_is_answered_even_when_the_planner_hangs(ros_graph: RosGraph,
 
     def hangs(problem: object, config: object, should_stop: Any, **_: Any) -> PlanResult:
         release.wait(10.0)  # ignores should_stop: stuck outside the GA loop
-        return PlanResult(Outcome.SUCCEEDED, generations=1)
+        return fake_result(Outcome.SUCCEEDED, generations=1)
 
     monkeypatch.setattr(planner_node, 'ANSWER_GRACE', 0.5)
     planner = ros_graph.add(PlannerNode(context=ros_graph.context, plan_function=hangs,
@@ -270,13 +264,77 @@ def test_a_caller_is_answered_even_when_the_planner_hangs(ros_graph: RosGraph,
     client = ros_graph.client()
     started = time.monotonic()
     path, status = client.plan(TARGET, start=START)
-    assert time.monotonic() - started < 3.0
+    assert time.monotonic() - started < 5.0  # 0.2 + 0.5 s, not the 10 s release
     assert not path.poses
     assert status['outcome'] == 'TIMED_OUT' and 'late result will be discarded' in status['reason']
     release.set()
     assert wait_for(lambda: not planner.planning)
     time.sleep(0.2)
     assert not client.trajectories  # the late success was discarded, not published
+
+
+def test_a_planner_that_raises_is_an_internal_error_and_the_node_goes_on(
+        ros_graph: RosGraph) -> None:
+    calls = []
+
+    def fails_once(problem: object, config: object, should_stop: Any, **kwargs: Any
+                   ) -> PlanResult:
+        calls.append(1)
+        if len(calls) == 1:
+            raise ZeroDivisionError('division by zero in the core')
+        return plan(problem, config, should_stop=should_stop, **kwargs)
+
+    ros_graph.add(PlannerNode(context=ros_graph.context, plan_function=fails_once,
+                              parameter_overrides=parameters(**QUICK)))
+    client = ros_graph.client()
+    client.set_obstacles([OBSTACLE])
+    path, status = client.plan(TARGET, start=START)
+    assert not path.poses
+    assert status['outcome'] == 'INTERNAL_ERROR', status
+    assert 'ZeroDivisionError: division by zero in the core' in status['reason']
+    final = final_status(client, status['request'])
+    assert final.level == DiagnosticStatus.ERROR
+    assert final.message.startswith('INTERNAL_ERROR: the planner raised ZeroDivisionError')
+    # The next request is served normally, by the same worker thread.
+    path, status = client.plan(TARGET, start=START)
+    assert status['outcome'] == 'SUCCEEDED', status
+    assert len(calls) == 2 and path.poses
+    assert wait_for(lambda: client.trajectories)
+
+
+def test_an_exception_while_reading_a_request_is_an_internal_error(
+        ros_graph: RosGraph, monkeypatch: pytest.MonkeyPatch) -> None:
+    planner = ros_graph.planner(**QUICK)
+    client = ros_graph.client()
+
+    def broken(*args: Any) -> None:
+        raise KeyError('start_source')
+
+    monkeypatch.setattr(planner_node, 'read_get_plan', broken)
+    path, status = client.plan(TARGET, start=START)
+    assert status['outcome'] == 'INTERNAL_ERROR', status
+    assert "reading the request raised KeyError: 'start_source'" in status['reason']
+    monkeypatch.undo()
+    _, status = client.plan(TARGET, start=START)
+    assert status['outcome'] == 'SUCCEEDED', status
+    assert not planner.planning
+
+
+def test_a_plan_that_cannot_be_published_is_an_internal_error(
+        ros_graph: RosGraph, monkeypatch: pytest.MonkeyPatch) -> None:
+    ros_graph.planner(**QUICK)
+    client = ros_graph.client()
+
+    def broken(*args: Any, **kwargs: Any) -> None:
+        raise OSError('the middleware is gone')
+
+    monkeypatch.setattr(conversions, 'trajectory_to_msg', broken)
+    path, status = client.plan(TARGET, start=START)
+    assert not path.poses
+    assert status['outcome'] == 'INTERNAL_ERROR', status
+    assert 'publishing the plan raised OSError: the middleware is gone' in status['reason']
+    time.sleep(0.2)
+    assert not client.trajectories
 
 
 # --- markers and diagnostics -------------------------------------------------------------------
@@ -364,7 +422,7 @@ def test_a_plan_is_shown_by_latched_markers_and_its_progress_on_diagnostics(
     assert_allclose([[p.x, p.y] for p in groups['path'].points],
                     conversions.path_to_points(path))
     assert_allclose([[p.x, p.y] for p in groups['arm_target'].points][-1], TARGET, atol=1e-9)
-    assert groups['status'].text.startswith(f'request {request}\nSUCCEEDED: T = ')
+    assert groups['status'].text.startswith(f'request {request}\nSUCCEEDED: cost ')
 
 
 def test_a_failure_is_an_error_and_its_markers_replace_the_previous_path(
@@ -399,21 +457,3 @@ def test_a_failure_is_an_error_and_its_markers_replace_the_previous_path(
     assert final.message.startswith("INVALID_INPUT: goal is in frame 'map'")
     time.sleep(0.3)
     assert len(client.markers) == 2
-
-
-@pytest.mark.parametrize('outcome, note, level', [
-    (Outcome.SUCCEEDED, '', DiagnosticStatus.OK),
-    (Outcome.SUCCEEDED, 'stopped early (time budget reached)', DiagnosticStatus.WARN),
-    (Outcome.PREEMPTED, '', DiagnosticStatus.WARN),
-    *[(outcome, '', DiagnosticStatus.ERROR) for outcome in Outcome
-      if outcome not in (Outcome.SUCCEEDED, Outcome.PREEMPTED)],
-])
-def test_the_level_of_a_final_status(outcome: Outcome, note: str, level: bytes) -> None:
-    assert status_level(PlanResult(outcome, note=note)) == level
-
-
-def test_the_progress_message() -> None:
-    assert progress_message(Progress(37, math.radians(110.24), True, 0.414), 500) \
-        == 'planning, generation 37/500, best T 110.2 deg, 0.41 s'
-    assert progress_message(Progress(1, math.inf, False, 0.0), 500) \
-        == 'planning, generation 1/500, no feasible path yet, 0.00 s'

@@ -7,7 +7,9 @@ subscribed topic (obstacles, start_pose, target_pose, joint_states), both servic
 at start-up and through the set_parameters service, and trajectories sent to the fake arm.
 Every case gets a clear outcome and the node goes on serving. Then faults: the fake arm
 restarted mid-trajectory, the planner restarted, a client that goes away mid-call, plans past
-their max_planning_time; and the short version of ``benchmarks/load.py``.
+their max_planning_time; and the short version of the load script (``trajga_ros.ros.load``).
+Every expected outcome is pinned: the GA is seeded, and where a budget cuts a search short its
+first generation already holds a collision-free path (or the scene has none at all).
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
-from test_reliability_inputs import independent_violations
+from support.ros_checks import independent_violations
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.timing import time_parameterise
@@ -262,17 +264,18 @@ REFUSED_CHANGES = [
     ('max_planning_time', 0.0, 'max_planning_time'),
     ('mu', math.nan, 'out of range'),
     ('link_lengths', [], 'type'),
-    ('link_lengths', [0.0, 1.0], 'link_lengths: must be positive'),
-    ('link_lengths', [1.0, -1.0], 'link_lengths: must be positive'),
-    ('link_lengths', [math.inf, 1.0], 'link_lengths: values must be finite'),
-    ('joint_limits_lower', [math.nan, 0.0], 'joint_limits_lower: values must be finite'),
-    ('joint_limits_upper', [-1.0, math.pi], 'must be below joint_limits_upper'),
+    ('link_lengths', [0.0, 1.0], 'link_lengths[0] must be a finite number > 0, got 0.0'),
+    ('link_lengths', [1.0, -1.0], 'link_lengths[1] must be a finite number > 0, got -1.0'),
+    ('link_lengths', [math.inf, 1.0], 'link_lengths[0] must be a finite number > 0, got inf'),
+    ('joint_limits_lower', [math.nan, 0.0], 'joint_limits_lower[0] must be a finite number'),
+    ('joint_limits_upper', [-1.0, math.pi],
+     'joint_limits_lower[0], joint_limits_upper[0] must have lower < upper'),
     ('max_velocity', [], 'type'),
-    ('max_acceleration', [math.nan], 'max_acceleration: values must be finite'),
+    ('max_acceleration', [math.nan], 'max_acceleration must be a finite number > 0, got nan'),
     ('joint_names', [], 'type'),
-    ('frame_id', '', 'frame_id: must not be empty'),
+    ('frame_id', '', "frame_id must be a non-empty string, got ''"),
     ('interior_points', -1, 'out of range'),
-    ('population_size', 2, 'elitism'),  # the default preset keeps 2 elites
+    ('population_size', 2, "elitism must be an integer in 0..1 (the value of preset 'default')"),
     ('bits', 31, 'out of range'),
     ('generations', -1, 'out of range'),
     ('steps', 0, 'out of range'),
@@ -297,26 +300,31 @@ def test_bad_parameter_changes_are_refused_and_extremes_are_planned(
         assert not result.successful, (name, value)
         assert words in result.reason, (name, value, result.reason)
     assert planner.settings == before
-    # Accepted extremes: every one is planned and answered.
+    # Accepted extremes: every one is planned and answered, with the outcome of its seed.
     accepted = [
-        ('interior_points', 0, 'NO_VALID_PATH'),   # the direct path hits the obstacle
-        ('bits', 1, 'NO_VALID_PATH'),              # interior points at the box's corners only
-        ('bits', 30, 'SUCCEEDED'),
-        ('generations', 1, None),
-        ('generations', 0, 'SUCCEEDED'),           # 0 takes the preset's (100)
-        ('population_size', 3, 'SUCCEEDED'),
-        ('frame_id', '/base_link', 'SUCCEEDED'),   # the leading slash is dropped
-        ('max_planning_time', 1e-9, None),         # answered TIMED_OUT or with a note
+        ('interior_points', 0, 'NO_VALID_PATH', ''),   # the direct path hits the obstacle
+        ('bits', 1, 'NO_VALID_PATH', ''),              # interior points at the box's corners
+        ('bits', 30, 'SUCCEEDED', ''),
+        ('generations', 1, 'SUCCEEDED', ''),           # seed 1's first generation has a path
+        ('generations', 0, 'SUCCEEDED', ''),           # 0 takes the preset's (100)
+        ('population_size', 3, 'SUCCEEDED', ''),
+        ('frame_id', '/base_link', 'SUCCEEDED', ''),   # the leading slash is dropped
+        # The budget ends the search after its first generation, which has a path.
+        ('max_planning_time', 1e-9, 'SUCCEEDED', 'best collision-free path found so far'),
     ]
-    for name, value, outcome in accepted:
+    for name, value, outcome, note in accepted:
         default = planner.get_parameter(name).value
         assert set_parameter(name, value).successful, (name, value)
+        with client.lock:
+            client.trajectories.clear()
         path, status = client.plan(TARGET, start=START)
-        assert outcome in (None, status['outcome']), (name, value, status)
-        assert status['outcome'] in ('SUCCEEDED', 'NO_VALID_PATH', 'TIMED_OUT'), status
-        if status['outcome'] == 'SUCCEEDED':
+        assert status['outcome'] == outcome, (name, value, status)
+        assert note in status['note'], (name, value, status)
+        if outcome == 'SUCCEEDED':
             assert path.header.frame_id == 'base_link'
             check_published_plan(client, [OBSTACLE])
+        else:
+            assert not path.poses and status['reason'], (name, value, status)
         assert set_parameter(name, default).successful, (name, default)
     assert planner.settings.ga == before.ga
     _, status = client.plan(TARGET, start=START)
@@ -499,9 +507,8 @@ def test_a_planner_started_after_latched_obstacles_plans_around_them(
     assert wait_for(lambda: publisher.get_subscription_count() >= 1)
     time.sleep(0.5)
     _, status = client.plan(TARGET, start=START)
-    assert status['outcome'] != 'SUCCEEDED' or status['obstacles'] == '1', status
-    if status['outcome'] == 'SUCCEEDED':
-        check_published_plan(client, [OBSTACLE])
+    assert status['outcome'] == 'SUCCEEDED' and status['obstacles'] == '1', status
+    check_published_plan(client, [OBSTACLE])
 
 
 #: A client that sends one GetPlan request (goal stamped 4242 ns) and waits to be stopped.
@@ -555,12 +562,19 @@ def test_a_client_that_goes_away_mid_call(ros_graph: RosGraph,
 
 def test_a_plan_past_its_budget_is_the_best_so_far_or_timed_out_never_colliding(
         ros_graph: RosGraph) -> None:
-    """The paper's case, then 10,000 more obstacles within reach (every one checked)."""
+    """
+    The paper's case, 10,000 more obstacles within reach (every one checked), a blocked scene.
+
+    A search without an end stops at its 0.2 s budget. With these seeds the first generation
+    already holds a collision-free path, so however few generations the machine manages, the
+    answer is the best path so far; the blocked scene has none, so it is TIMED_OUT.
+    """
     planner = ros_graph.planner(max_planning_time=0.2, **ENDLESS)
     client = ros_graph.client()
     crowd = np.concatenate([[OBSTACLE], below_axis_obstacles(10_000)])
-    outcomes = []
-    for seed, obstacles in ((1, [OBSTACLE]), (2, [OBSTACLE]), (3, crowd)):
+    blocked = [OBSTACLE, (0.0, 0.5)]  # link 1 cannot sweep theta1 = pi / 2
+    for seed, obstacles, outcome in ((1, [OBSTACLE], 'SUCCEEDED'), (2, [OBSTACLE], 'SUCCEEDED'),
+                                     (3, crowd, 'SUCCEEDED'), (4, blocked, 'TIMED_OUT')):
         assert planner.set_parameters([Parameter('seed', value=seed)])[0].successful
         client.set_obstacles(obstacles)
         if len(obstacles) > 1000:
@@ -569,9 +583,8 @@ def test_a_plan_past_its_budget_is_the_best_so_far_or_timed_out_never_colliding(
             client.trajectories.clear()
         path, status = client.plan(TARGET, start=START)
         assert status['obstacles'] == str(len(obstacles))
-        outcomes.append(status['outcome'])
-        assert status['outcome'] in ('SUCCEEDED', 'TIMED_OUT'), status
-        if status['outcome'] == 'SUCCEEDED':
+        assert status['outcome'] == outcome, (seed, status)
+        if outcome == 'SUCCEEDED':
             assert 'best collision-free path found so far' in status['note'], status
             check_published_plan(client, obstacles)
             assert_allclose(conversions.path_to_points(path)[-1], TARGET, atol=1e-9)

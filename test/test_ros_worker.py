@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.worker: one owned thread, preemption, watchdog, no ROS graph."""
+"""Tests of trajga_ros.ros.worker and its job: one owned thread, preemption, watchdog, no graph."""
 
 from __future__ import annotations
 
@@ -10,19 +10,15 @@ from typing import Any
 
 import numpy as np
 import pytest
+from support.ros_results import fake_result
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import PlanResult
-from trajga_ros.ros.worker import (
-    CancelReason,
-    PlanJob,
-    PlanRequest,
-    PlanWorker,
-    Progress,
-    ProgressThrottle,
-)
+from trajga_ros.ros.job import CancelReason, PlanJob, PlanRequest
+from trajga_ros.ros.progress import Progress, ProgressThrottle
+from trajga_ros.ros.worker import PlanWorker
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -33,8 +29,8 @@ ENDLESS = PRESETS['default'].with_overrides(seed=1, generations=10**8, stagnatio
                                             max_planning_time=30.0)
 
 
-def request(config: Any = QUICK, **info: Any) -> PlanRequest:
-    return PlanRequest(PROBLEM, config, dict(info))
+def request(config: Any = QUICK, tag: Any = None) -> PlanRequest:
+    return PlanRequest(PROBLEM, config, tag)
 
 
 def polling_plan(result_when_stopped: Outcome = Outcome.PREEMPTED,
@@ -47,7 +43,7 @@ def polling_plan(result_when_stopped: Outcome = Outcome.PREEMPTED,
             time.sleep(0.001)
         if hold is not None:
             hold.wait(5.0)
-        return PlanResult(result_when_stopped, generations=generations, plan_time_s=0.1)
+        return fake_result(result_when_stopped, generations=generations, plan_time_s=0.1)
     return plan
 
 
@@ -87,12 +83,13 @@ def make_worker(recorder: Recorder) -> Iterator[Any]:
 def test_a_request_is_planned_and_reported_before_the_caller_wakes(
         make_worker: Any, recorder: Recorder) -> None:
     worker = make_worker()
-    job = worker.submit(request(tag='a'))
+    submitted = request(tag='a')
+    job = worker.submit(submitted)
     result = job.wait(20.0)
     assert result is not None and result.outcome is Outcome.SUCCEEDED
     assert len(result.joint_path) > 1
     assert recorder.jobs == [job] and not recorder.woken_early
-    assert job.request.info == {'tag': 'a'}
+    assert job.request is submitted and job.request.tag == 'a'
     assert job.number == 1 and worker.next_number() == 2
 
 
@@ -162,7 +159,7 @@ def test_an_abandoned_result_is_marked_for_the_reporter(make_worker: Any,
 
     def stuck(problem: Any, config: Any, should_stop: Any) -> PlanResult:
         release.wait(5.0)  # ignores should_stop, like code outside the GA loop
-        return PlanResult(Outcome.SUCCEEDED, generations=1)
+        return fake_result(Outcome.SUCCEEDED, generations=1)
 
     worker = make_worker(plan_function=stuck)
     job = worker.submit(request())
@@ -187,21 +184,53 @@ def test_stop_cancels_the_running_plan_and_joins(recorder: Recorder) -> None:
     assert late.wait(1.0).outcome is Outcome.PREEMPTED
 
 
-def test_a_failing_planner_is_reported_and_the_worker_goes_on(make_worker: Any,
-                                                              recorder: Recorder) -> None:
+def test_a_failing_planner_is_an_internal_error_and_the_worker_goes_on(
+        make_worker: Any, recorder: Recorder) -> None:
     calls = []
 
     def flaky(problem: Any, config: Any, should_stop: Any) -> PlanResult:
         calls.append(1)
         if len(calls) == 1:
-            raise RuntimeError('boom')
+            raise RuntimeError('boom\nin the core')
         return PlanResult(Outcome.SUCCEEDED, cost=1.0, joint_path=np.zeros((2, 2)))
 
     worker = make_worker(plan_function=flaky)
-    result = worker.submit(request()).wait(5.0)
-    assert result.outcome is Outcome.NO_VALID_PATH and 'internal error' in result.reason
-    assert any('boom' in error for error in recorder.errors)
+    job = worker.submit(request())
+    result = job.wait(5.0)
+    assert result.outcome is Outcome.INTERNAL_ERROR, result
+    assert result.reason.startswith('the planner raised RuntimeError: boom in the core')
+    assert '\n' not in result.reason and result.seed == QUICK.seed
+    assert recorder.jobs[0].result is result  # reported as such, too
+    assert any('boom' in error and 'Traceback' in error for error in recorder.errors)
     assert worker.submit(request()).wait(5.0).outcome is Outcome.SUCCEEDED
+    assert worker.alive
+
+
+def test_an_internal_error_is_kept_when_the_job_was_cancelled(make_worker: Any) -> None:
+    def fails_when_stopped(problem: Any, config: Any, should_stop: Any) -> PlanResult:
+        while not should_stop():
+            time.sleep(0.001)
+        raise ValueError('a bug in the cancel path')
+
+    worker = make_worker(plan_function=fails_when_stopped)
+    job = worker.submit(request())
+    assert wait_running(worker, job)
+    job.cancel(CancelReason.PREEMPTED)
+    result = job.wait(5.0)
+    assert result.outcome is Outcome.INTERNAL_ERROR
+    assert 'ValueError: a bug in the cancel path' in result.reason
+
+
+def test_the_reporter_may_replace_the_result_its_waiters_get() -> None:
+    replaced = PlanResult(Outcome.INTERNAL_ERROR, 'publishing the plan raised OSError')
+    worker = PlanWorker(lambda job: replaced,
+                        plan_function=lambda *a, **k: PlanResult(Outcome.SUCCEEDED))
+    worker.start()
+    try:
+        job = worker.submit(request())
+        assert job.wait(5.0) is replaced and job.result is replaced
+    finally:
+        assert worker.stop(5.0)
 
 
 def test_warm_up_runs_before_the_first_job(make_worker: Any) -> None:
@@ -274,7 +303,7 @@ def test_a_failing_progress_report_is_logged_once_and_the_plan_goes_on(
     def planner(problem: Any, config: Any, should_stop: Any, on_generation: Any) -> PlanResult:
         for generation in range(1, 6):
             on_generation(generation, 1.0, True, 0.01 * generation)
-        return PlanResult(Outcome.SUCCEEDED, generations=5)
+        return fake_result(Outcome.SUCCEEDED, generations=5)
 
     worker = make_worker(plan_function=planner, on_progress=report, progress_period=0.0)
     result = worker.submit(request()).wait(5.0)
@@ -291,7 +320,7 @@ def test_no_progress_is_reported_once_the_job_is_cancelled(make_worker: Any) -> 
         while not should_stop():
             time.sleep(0.001)
         on_generation(2, 1.0, True, 0.1)  # the generation that sees the cancel
-        return PlanResult(Outcome.PREEMPTED, generations=2)
+        return fake_result(Outcome.PREEMPTED, generations=2)
 
     worker = make_worker(plan_function=planner, progress_period=0.0,
                          on_progress=lambda job, progress: seen.append(progress))

@@ -12,9 +12,13 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from support.scenes import paper_one_obstacle_data
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.validate import FieldError
 from trajga_ros.ga import GAConfig, PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario, scenario_from_dict, ScenarioError
+from trajga_ros.planning import PlanningProblem
 
 SHIPPED = sorted(config_path('scenarios').glob('*.yaml'))
 PAPER_CASES = {'paper_one_obstacle_neg', 'paper_one_obstacle_pos', 'paper_four_obstacles',
@@ -195,6 +199,23 @@ def test_message_gives_the_range_and_the_value() -> None:
     assert message.startswith('<dict>: ga.bits: must be ')
     assert '1..30' in message
     assert message.endswith(', got 0')
+
+
+@pytest.mark.parametrize(('path', 'value', 'build'), [
+    (('clearance',), -1, lambda: Scene(np.zeros((0, 2)), -1)),
+    (('ga', 'bits'), 0, lambda: GAConfig(bits=0)),
+    (('mu',), 1.0, lambda: PlanningProblem(TwoLinkArm(), Scene([]), [1.7, 0.8], [-1.8, 0.2],
+                                           mu=1.0)),
+], ids=['clearance', 'ga.bits', 'mu'])
+def test_the_scenario_and_the_core_state_a_rule_alike(path: tuple[str, ...], value: Any,
+                                                      build: Any) -> None:
+    """One rule, one message: the file names the key path, the core its argument."""
+    with pytest.raises(ScenarioError) as from_file:
+        scenario_from_dict(edited(path, value))
+    with pytest.raises(FieldError) as from_core:
+        build()
+    assert from_file.value.problem == from_core.value.problem
+    assert from_file.value.problem.endswith(f', got {value}')
 
 
 def test_unknown_key_suggests_the_close_one() -> None:

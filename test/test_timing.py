@@ -3,7 +3,8 @@
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.core.timing import time_parameterise
+from trajga_ros.core.timing import per_joint_limits, time_parameterise
+from trajga_ros.core.validate import FieldError
 
 VMAX = np.array([1.0, 0.5])
 AMAX = np.array([2.0, 1.0])
@@ -68,3 +69,13 @@ def test_non_finite_path_is_refused():
     path[3, 1] = np.nan
     with pytest.raises(ValueError):
         time_parameterise(path, VMAX, AMAX)
+
+
+def test_limits_for_all_joints_or_per_joint():
+    assert_allclose(per_joint_limits(2.0, 2, 'max_velocity'), [2.0, 2.0])
+    assert_allclose(per_joint_limits(np.array([2.0]), 2, 'max_velocity'), [2.0, 2.0])
+    assert_allclose(per_joint_limits([0.5, 0.8], 2, 'max_velocity'), [0.5, 0.8])
+    with pytest.raises(FieldError, match=r'^max_velocity\[1\] must be a finite number > 0'):
+        per_joint_limits([0.5, 0.0], 2, 'max_velocity')
+    with pytest.raises(FieldError, match='max_acceleration must be a finite number > 0 or a'):
+        per_joint_limits([1.0, 1.0, 1.0], 2, 'max_acceleration')

@@ -19,7 +19,10 @@ its end values, which certifies a whole interval from its two ends: a link that 
 point between two samples changes the sign of ``f`` while ``s`` stays on the link, and is caught.
 An interval that cannot be certified counts as a collision: the check is conservative, never
 optimistic. This goes beyond the paper, which checks link 2 at the samples only (eq. 1).
-All functions are vectorised over leading batch dimensions (population x steps x ...).
+All functions are vectorised over batch dimensions: the configuration checks
+(:func:`link_coordinates`, :func:`link_distances`, :func:`in_collision`) take the joint axis
+last, ``(..., n)``; the continuous check, the planner's hot path, takes it first,
+``(n, population, steps + 1)`` (:func:`interval_safety_axis_first`).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from trajga_ros.core import validate
 from trajga_ros.core.kinematics import absolute_angles
 
 FloatArray = NDArray[np.float64]
@@ -53,15 +57,13 @@ class Scene:
     clearance: float = 0.0
 
     def __post_init__(self) -> None:
-        obstacles = np.asarray(self.obstacles, dtype=float).reshape(-1, 2) \
-            if np.size(self.obstacles) else np.zeros((0, 2))
-        if not np.all(np.isfinite(obstacles)):
-            raise ValueError('obstacles must be finite (x, y) pairs')
-        clearance = float(self.clearance)
-        if not np.isfinite(clearance) or clearance < 0.0:
-            raise ValueError(f'clearance must be a finite number >= 0, got {self.clearance}')
-        object.__setattr__(self, 'obstacles', obstacles)
-        object.__setattr__(self, 'clearance', clearance)
+        obstacles = np.asarray(self.obstacles, dtype=float)
+        if obstacles.size % 2:
+            raise validate.FieldError('obstacles', 'must be a list of [x, y] pairs', obstacles)
+        # Any array of (x, y) pairs, flat or nested, is read row by row.
+        obstacles = obstacles.reshape(-1, 2) if obstacles.size else np.zeros((0, 2))
+        object.__setattr__(self, 'obstacles', validate.points(obstacles, 'obstacles'))
+        object.__setattr__(self, 'clearance', validate.non_negative(self.clearance, 'clearance'))
 
     def relevant_to(self, reach: float) -> 'Scene':
         """
@@ -126,55 +128,50 @@ def in_collision(q: ArrayLike, link_lengths: ArrayLike, scene: Scene) -> BoolArr
     return np.any(distances <= scene.clearance, axis=(-2, -1))
 
 
-def curvature_bound(dphi: ArrayLike, link_lengths: ArrayLike, radii: ArrayLike) -> FloatArray:
+def curvature_bound(dphi: ArrayLike, link_lengths: ArrayLike, radii: ArrayLike,
+                    link: int) -> FloatArray:
     """
-    Bound ``M`` on ``|f''|`` and ``|s''|`` over an interval of linear joint motion.
+    Bound ``M`` on ``|f''|`` and ``|s''|`` of one link over an interval of linear joint motion.
 
     ``M_j = r dphi_j^2 + sum_{i<j} L_i (dphi_i - dphi_j)^2`` (see the module docstring).
 
-    :param dphi: change of every link angle over the interval (rad), shape ``(..., n)``.
+    :param dphi: change of every link angle over the interval (rad), link axis first: shape
+        ``(n, ...)``.
     :param link_lengths: link lengths (m), shape ``(n,)``.
     :param radii: obstacle distances from the base (m), shape ``(o,)``.
-    :return: bounds (m), shape ``(..., n, o)``.
+    :param link: the link ``j`` (0 is the one at the base).
+    :return: bounds (m), obstacle axis first: shape ``(o, ...)``.
     """
     dphi = np.asarray(dphi, dtype=float)
     lengths = np.asarray(link_lengths, dtype=float)
-    n = dphi.shape[-1]
-    relative = dphi[..., None, :] - dphi[..., :, None]          # [..., j, i] = dphi_i - dphi_j
-    earlier = np.tril(np.ones((n, n)), k=-1) * lengths            # [j, i] = L_i for i < j
-    chain = np.sum(earlier * relative * relative, axis=-1)
-    return (dphi * dphi)[..., None] * np.asarray(radii, dtype=float) + chain[..., None]
+    chain = np.zeros(dphi.shape[1:])
+    for i in range(link):
+        chain = chain + lengths[i] * (dphi[i] - dphi[link]) ** 2
+    radii = np.asarray(radii, dtype=float).reshape((-1,) + (1,) * chain.ndim)
+    return radii * dphi[link] ** 2 + chain
 
 
-def interval_safety(q_path: ArrayLike, link_lengths: ArrayLike, scene: Scene,
-                    margin: float = 0.0) -> BoolArray:
+def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene: Scene,
+                               margin: float = 0.0) -> BoolArray:
     """
-    Certify every interval of a joint-space polyline as collision-free (continuous check).
+    Certify every interval of joint-space polylines as collision-free (the continuous check).
 
-    :param q_path: joint angles (rad) at the samples, shape ``(..., steps + 1, n)``; the arm
+    The joint axis comes first: joint-first and obstacle-first layouts keep the innermost axis
+    long and contiguous, which is several times faster in numpy than broadcasting over, or
+    reducing along, a short last axis; this is the GA's hot path.
+
+    :param q_path: joint angles (rad) at the samples, shape ``(n, ..., steps + 1)``; the arm
         moves linearly in joint space between consecutive samples.
     :param link_lengths: link lengths (m), shape ``(n,)``.
     :param scene: the obstacles and clearance.
     :param margin: extra distance (m) added to the clearance, for numerical safety.
     :return: boolean array of shape ``(..., steps)``: True where the interval is certified
         collision-free for every link and obstacle (NaN angles are never certified).
+    :raises trajga_ros.core.validate.FieldError: when the first axis of ``q_path`` is not one
+        per link.
     """
-    q_path = np.moveaxis(np.asarray(q_path, dtype=float), -1, 0)
-    return interval_safety_axis_first(q_path, link_lengths, scene, margin)
-
-
-def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene: Scene,
-                               margin: float = 0.0) -> BoolArray:
-    """
-    :func:`interval_safety` with the joint axis first: ``q_path`` of shape ``(n, ..., steps+1)``.
-
-    Joint-first and obstacle-first layouts keep the innermost axis long and contiguous, which
-    is several times faster in numpy than broadcasting over, or reducing along, a short last
-    axis; this is the GA's hot path.
-
-    :return: boolean array of shape ``(..., steps)``.
-    """
-    q_path = np.asarray(q_path, dtype=float)
+    lengths = np.asarray(link_lengths, dtype=float)
+    q_path = validate.joint_axis_first(q_path, 'q_path', len(lengths))
     # The absolute link angles; a running sum over a short first axis, unrolled, is several
     # times faster than np.cumsum along it.
     phi = q_path.copy()
@@ -183,7 +180,6 @@ def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene
     safe = np.isfinite(phi[-1, ..., 1:] + phi[-1, ..., :-1])
     if len(scene.obstacles) == 0:
         return safe
-    lengths = np.asarray(link_lengths, dtype=float)
     cos, sin = np.cos(phi), np.sin(phi)
     dphi = np.diff(phi, axis=-1)
     radii = np.hypot(*scene.obstacles.T)
@@ -195,25 +191,21 @@ def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene
         # Link j cannot come near an obstacle farther from the base than the chain up to its
         # tip: skipping those halves the work for the paper's cases (all beyond link 1).
         near = np.flatnonzero(radii <= lengths[:j + 1].sum() + c)
-        if len(near):
-            chain = np.zeros(dphi.shape[1:])
-            for i in range(j):
-                chain = chain + lengths[i] * (dphi[i] - dphi[j]) ** 2
-            block = max(1, CHUNK_ELEMENTS // max(1, phi[0].size))
-            for first in range(0, len(near), block):
-                chosen = near[first:first + block]
-                ox, oy = (v.reshape((-1,) + extra) for v in scene.obstacles[chosen].T)
-                r = radii[chosen].reshape((-1,) + extra)
-                dx, dy = ox - base_x, oy - base_y
-                along = cos[j] * dx + sin[j] * dy
-                across = cos[j] * dy - sin[j] * dx
-                reach = c + (r * dphi[j] ** 2 + chain) / 8.0
-                size = np.abs(across)
-                beside = (across[..., :-1] * across[..., 1:] > 0.0) \
-                    & (np.minimum(size[..., :-1], size[..., 1:]) > reach)
-                behind = np.maximum(along[..., :-1], along[..., 1:]) < -reach
-                beyond = np.minimum(along[..., :-1], along[..., 1:]) > length + reach
-                safe &= np.logical_and.reduce(beside | behind | beyond, axis=0)
+        block = max(1, CHUNK_ELEMENTS // max(1, phi[0].size))
+        for first in range(0, len(near), block):
+            chosen = near[first:first + block]
+            ox, oy = (v.reshape((-1,) + extra) for v in scene.obstacles[chosen].T)
+            dx, dy = ox - base_x, oy - base_y
+            along = cos[j] * dx + sin[j] * dy
+            across = cos[j] * dy - sin[j] * dx
+            # Each coordinate stays within M / 8 of its chord over the interval.
+            reach = c + curvature_bound(dphi, lengths, radii[chosen], j) / 8.0
+            size = np.abs(across)
+            beside = (across[..., :-1] * across[..., 1:] > 0.0) \
+                & (np.minimum(size[..., :-1], size[..., 1:]) > reach)
+            behind = np.maximum(along[..., :-1], along[..., 1:]) < -reach
+            beyond = np.minimum(along[..., :-1], along[..., 1:]) > length + reach
+            safe &= np.logical_and.reduce(beside | behind | beyond, axis=0)
         base_x = base_x + length * cos[j]
         base_y = base_y + length * sin[j]
     return safe

@@ -12,7 +12,9 @@ gets the same number of steps), and the tangent rule is finite differences (Catm
 
 so the path leaves the start toward the first interior point. With this rule a sampled path is
 one fixed linear map of its knots (:func:`sampling_matrix`), which makes a whole population's
-paths a single matrix product. Functions are vectorised over leading batch dimensions.
+paths a single matrix product. The same cubic can be written in polar coordinates about the
+arm's base instead (:data:`PATH_SPACES`, :func:`sample_path`). The samplers take the coordinate
+axis first, ``(2, ..., knots)``, and batch over the axes between: the planner's hot path.
 """
 
 from __future__ import annotations
@@ -62,13 +64,6 @@ def to_polar(points: ArrayLike, reference_radius: float) -> FloatArray:
         turns = np.cumsum(np.round(step / (2.0 * np.pi)), axis=-1)
         angle[..., 1:] -= 2.0 * np.pi * turns
     return np.stack([reference_radius * angle, np.sqrt(x * x + y * y)])
-
-
-def from_polar(polar: ArrayLike, reference_radius: float) -> FloatArray:
-    """Inverse of :func:`to_polar`: positions (m), shape ``(2, ..., n)``."""
-    scaled_angle, rho = np.asarray(polar, dtype=float)
-    angle = scaled_angle / reference_radius
-    return np.stack([rho * np.cos(angle), rho * np.sin(angle)])
 
 
 #: The coordinates the Hermite cubic is written in (see :func:`sample_path`).
@@ -141,41 +136,42 @@ def sample_path(knots: ArrayLike, steps: int, space: str = 'cartesian',
     """
     Sample the Hermite path through ``knots`` at ``steps + 1`` evenly spaced parameters.
 
-    ``space = 'cartesian'`` interpolates ``(x(t), y(t))``, the paper's reading. ``'polar'``
-    interpolates the polar coordinates about the arm's base, ``(rho_ref psi(t), rho(t))``, and
-    maps the samples back: for an arm on a revolute base, arcs around the base, which keep the
-    elbow still, are straight lines there, and the minimum-rotation paths of the paper's cases
-    are close to such arcs. Both pass through every knot with C1 continuity in their space.
-    The first and last samples are exactly the first and last knots.
+    ``space = 'cartesian'`` interpolates ``(x(t), y(t))``, the paper's reading, and returns
+    positions. ``'polar'`` interpolates the polar coordinates about the arm's base,
+    ``(rho_ref psi(t), rho(t))``, and returns ``(psi, rho)``, which the inverse kinematics
+    takes directly (:meth:`trajga_ros.core.kinematics.TwoLinkArm.inverse_polar`);
+    :func:`path_positions` turns them into positions. For an arm on a revolute base, arcs
+    around the base, which keep the elbow still, are straight lines in polar coordinates, and
+    the minimum-rotation paths of the paper's cases are close to such arcs. Both pass through
+    every knot with C1 continuity in their space; the first and last samples are the end knots.
+    The coordinate axis comes first, so that a whole population is one matrix product.
 
-    :param knots: start, interior points and target (m), shape ``(..., k + 2, 2)``.
+    :param knots: start, interior points and target (m), shape ``(2, ..., k + 2)``.
     :param steps: number of steps ``m >= 1`` along the path.
-    :param space: ``'cartesian'`` or ``'polar'``.
+    :param space: ``'cartesian'`` or ``'polar'`` (:data:`PATH_SPACES`).
     :param reference_radius: for ``'polar'``, the radius (m) that turns angles into lengths.
-    :return: end-effector positions (m), shape ``(..., steps + 1, 2)``.
-    """
-    knots = np.moveaxis(np.asarray(knots, dtype=float), -1, 0)
-    return np.moveaxis(sample_path_axis_first(knots, steps, space, reference_radius), 0, -1)
-
-
-def sample_path_axis_first(knots: ArrayLike, steps: int, space: str = 'cartesian',
-                           reference_radius: float = 1.0) -> FloatArray:
-    """
-    Sample like :func:`sample_path`, with the coordinate axis first.
-
-    Knots of shape ``(2, ..., k + 2)`` give samples of shape ``(2, ..., steps + 1)``: one matrix
-    product for a whole population.
+    :return: ``(x, y)`` (m) or ``(psi, rho)`` (rad, m), shape ``(2, ..., steps + 1)``.
     """
     if space not in PATH_SPACES:
         raise ValueError(f'space must be one of {PATH_SPACES}, got {space!r}')
-    knots = np.asarray(knots, dtype=float)
     if space == 'cartesian':
         return sample_curve(knots, steps)
-    points = from_polar(sample_curve(to_polar(knots, reference_radius), steps),
-                        reference_radius)
-    points[..., 0] = knots[..., 0]
-    points[..., -1] = knots[..., -1]
-    return points
+    samples = sample_curve(to_polar(knots, reference_radius), steps)
+    samples[0] /= reference_radius
+    return samples
+
+
+def path_positions(samples: ArrayLike, space: str) -> FloatArray:
+    """
+    Positions (m) of samples of :func:`sample_path`, shape ``(2, ...)``: ``(x, y)``.
+
+    :param samples: ``(x, y)`` for ``'cartesian'`` (returned as they are), ``(psi, rho)`` for
+        ``'polar'``.
+    """
+    if space == 'cartesian':
+        return np.asarray(samples, dtype=float)
+    psi, rho = np.asarray(samples, dtype=float)
+    return np.stack([rho * np.cos(psi), rho * np.sin(psi)])
 
 
 def sample_curve(knots: ArrayLike, steps: int) -> FloatArray:

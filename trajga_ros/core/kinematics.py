@@ -15,8 +15,12 @@ from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from trajga_ros.core import validate
 
 FloatArray = NDArray[np.float64]
+
+#: The elbow branches of the inverse kinematics (see :class:`TwoLinkArm`).
+ELBOWS = ('down', 'up')
 
 
 class PlanarArm(Protocol):
@@ -83,16 +87,10 @@ class TwoLinkArm:
     elbow: str = 'down'
 
     def __post_init__(self) -> None:
-        lengths = np.asarray(self.link_lengths, dtype=float)
-        limits = np.asarray(self.joint_limits, dtype=float)
-        if lengths.shape != (2,) or not np.all(np.isfinite(lengths)) or np.any(lengths <= 0):
-            raise ValueError(f'link_lengths must be two positive finite numbers, got {lengths}')
-        if limits.shape != (2, 2) or not np.all(np.isfinite(limits)):
-            raise ValueError(f'joint_limits must be two finite [lower, upper] pairs, got {limits}')
-        if np.any(limits[:, 0] >= limits[:, 1]):
-            raise ValueError(f'joint_limits must have lower < upper for every joint, got {limits}')
-        if self.elbow not in ('down', 'up'):
-            raise ValueError(f"elbow must be 'down' or 'up', got {self.elbow!r}")
+        lengths = validate.numbers(self.link_lengths, 'link_lengths', 2, low=0.0, open_low=True)
+        limits = validate.ordered_pairs(self.joint_limits, 'joint_limits', 2,
+                                        'a [lower, upper] pair (rad) for each of the 2 joints')
+        validate.choice(self.elbow, 'elbow', ELBOWS)
         object.__setattr__(self, 'link_lengths', lengths)
         object.__setattr__(self, 'joint_limits', limits)
 

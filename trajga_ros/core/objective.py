@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from trajga_ros.core import validate
 
 FloatArray = NDArray[np.float64]
 
@@ -16,36 +17,27 @@ def joint_weights(mu: float, dof: int = 2) -> FloatArray:
     :param dof: number of joints; only 2 is defined by the paper.
     :return: weights, shape ``(dof,)``.
     """
-    mu = float(mu)
-    if not np.isfinite(mu) or not 0.0 < mu < 1.0:
-        raise ValueError(f'mu must be strictly between 0 and 1, got {mu}')
+    mu = validate.number(mu, 'mu', low=0.0, high=1.0, open_low=True, open_high=True)
     if dof != 2:
-        raise ValueError(f'the objective weights are defined for 2 joints, got {dof}')
+        raise validate.FieldError('dof', 'must be 2 (the paper weighs two joints)', dof)
     return np.array([mu, 1.0 - mu])
-
-
-def joint_motion_cost(q_path: ArrayLike, weights: ArrayLike) -> FloatArray:
-    """
-    Compute ``T = mu T1 + (1 - mu) T2``, ``Tj = sum_i |theta_i^(j) - theta_(i-1)^(j)|`` (eq. 6, 7).
-
-    :param q_path: joint angles (rad) at the steps, shape ``(..., steps + 1, dof)``.
-    :param weights: joint weights, shape ``(dof,)``.
-    :return: T (rad), shape ``(...)``.
-    """
-    q_path = np.moveaxis(np.asarray(q_path, dtype=float), -1, 0)
-    return joint_motion_cost_axis_first(q_path, weights)
 
 
 def joint_motion_cost_axis_first(q_path: ArrayLike, weights: ArrayLike) -> FloatArray:
     """
-    Compute ``T`` like :func:`joint_motion_cost`, with the joint axis first.
+    Compute ``T = mu T1 + (1 - mu) T2``, ``Tj = sum_i |theta_i^(j) - theta_(i-1)^(j)|`` (eq. 6, 7).
 
-    :param q_path: joint angles (rad), shape ``(dof, ..., steps + 1)``.
+    The joint axis comes first, as in the planner's hot path.
+
+    :param q_path: joint angles (rad) at the steps, shape ``(dof, ..., steps + 1)``.
     :param weights: joint weights, shape ``(dof,)``.
     :return: T (rad), shape ``(...)``.
+    :raises trajga_ros.core.validate.FieldError: when the first axis of ``q_path`` is not one
+        per weight.
     """
-    q_path = np.asarray(q_path, dtype=float)
+    weights = np.asarray(weights, dtype=float)
+    q_path = validate.joint_axis_first(q_path, 'q_path', len(weights))
     total = np.zeros(q_path.shape[1:-1])
-    for weight, angle in zip(np.asarray(weights, dtype=float), q_path):
+    for weight, angle in zip(weights, q_path):
         total = total + weight * np.sum(np.abs(np.diff(angle, axis=-1)), axis=-1)
     return total

@@ -22,6 +22,9 @@ class Outcome(enum.Enum):
     NO_VALID_PATH = 'no_valid_path'
     TIMED_OUT = 'timed_out'
     PREEMPTED = 'preempted'
+    #: The planner failed with an exception (a bug, not the request's fault); the reason holds
+    #: the exception's text.
+    INTERNAL_ERROR = 'internal_error'
 
     @property
     def is_input_error(self) -> bool:

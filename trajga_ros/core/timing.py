@@ -15,6 +15,7 @@ import logging
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from trajga_ros.core import validate
 
 FloatArray = NDArray[np.float64]
 
@@ -44,11 +45,18 @@ class Trajectory:
         return float(self.t[-1])
 
 
-def _validated_limits(limits: ArrayLike, dof: int, name: str) -> FloatArray:
-    limits = np.broadcast_to(np.asarray(limits, dtype=float), (dof,)).copy()
-    if not np.all(np.isfinite(limits)) or np.any(limits <= 0.0):
-        raise ValueError(f'{name} must be positive and finite for every joint, got {limits}')
-    return limits
+def per_joint_limits(limits: ArrayLike, dof: int, name: str) -> FloatArray:
+    """
+    Check a positive limit given for all joints at once or per joint (:func:`validate.per_joint`).
+
+    :param limits: a number, a one-element array (for all joints) or ``dof`` numbers.
+    :param name: the field's name, for the message.
+    :return: the limits, shape ``(dof,)``.
+    :raises validate.FieldError: when one is not a finite number > 0.
+    """
+    if isinstance(limits, (list, tuple, np.ndarray)) and np.size(limits) == 1 and dof != 1:
+        limits = np.ravel(limits)[0]
+    return validate.per_joint(limits, name, dof)
 
 
 def time_parameterise(q_path: ArrayLike, max_velocity: ArrayLike,
@@ -65,8 +73,8 @@ def time_parameterise(q_path: ArrayLike, max_velocity: ArrayLike,
     """
     q_path = np.atleast_2d(np.asarray(q_path, dtype=float))
     dof = q_path.shape[1]
-    vmax = _validated_limits(max_velocity, dof, 'max_velocity')
-    amax = _validated_limits(max_acceleration, dof, 'max_acceleration')
+    vmax = per_joint_limits(max_velocity, dof, 'max_velocity')
+    amax = per_joint_limits(max_acceleration, dof, 'max_acceleration')
     if len(q_path) == 0 or not np.all(np.isfinite(q_path)):
         raise ValueError('the joint path must be a non-empty array of finite angles')
     steps = np.linalg.norm(np.diff(q_path, axis=0), axis=1)

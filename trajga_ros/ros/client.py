@@ -5,9 +5,12 @@ It sets the obstacles (a latched ``PoseArray``, published once the planner subsc
 acknowledged before the call), then calls ``plan`` (``nav_msgs/GetPlan``, from ``--start`` or
 the arm's current state) or, with ``--latest``, publishes ``start_pose``/``target_pose`` and
 calls ``plan_latest`` (``std_srvs/Trigger``). It prints the outcome, with the reason of a
-failure, which it reads from ``plan_status`` for a GetPlan call. Exit status like
-``trajga plan``: 0 on success, 1 when no collision-free path was found (no valid path, timed
-out, preempted), 2 on bad input or when the planner cannot be reached.
+failure, which it reads from ``plan_status`` (a GetPlan response has no message field). When no
+status arrives it says so and reports only what the service answered: a path, or none, with
+the outcome unknown. Exit status like ``trajga plan`` (:mod:`trajga_ros.io.exit_codes`): 0 on
+success, 1 when no collision-free path was found (no valid path, timed out, preempted) or the
+outcome is unknown, 2 on bad input or when the planner cannot be reached, 3 on an internal
+error of the planner.
 """
 
 from __future__ import annotations
@@ -30,11 +33,13 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 from trajga_ros.core.outcome import Outcome
+from trajga_ros.io.exit_codes import EXIT_BAD_INPUT, exit_code, EXIT_NO_PATH
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.ros import conversions
 from trajga_ros.ros.node_support import LATCHED_QOS
 
-EXIT_SUCCEEDED, EXIT_NO_PATH, EXIT_BAD_INPUT = 0, 1, 2
+#: Seconds to wait for a request's plan_status once the service has answered.
+STATUS_WAIT = 3.0
 #: Inputs are reliable and latched: a planner that starts later still gets the obstacles (it
 #: subscribes them transient_local too); start and target reach only a running planner.
 INPUT_QOS = LATCHED_QOS
@@ -50,13 +55,15 @@ class PlannerClient(Node):
 
     :param name: this node's name.
     :param wait: seconds to wait for the planner's subscriptions and services.
+    :param status_wait: seconds to wait for a request's plan_status after the answer.
     :param kwargs: passed to :class:`rclpy.node.Node` (``namespace``, ``context``...).
     """
 
     def __init__(self, name: str = 'trajga_request', *, wait: float = 10.0,
-                 **kwargs: Any) -> None:
+                 status_wait: float = STATUS_WAIT, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.wait = wait
+        self.status_wait = status_wait
         self._spinner = SingleThreadedExecutor(context=self.context)
         self._spinner.add_node(self)
         self.statuses: list[DiagnosticStatus] = []
@@ -101,9 +108,9 @@ class PlannerClient(Node):
             raise PlannerUnavailable(f'no answer from {name} within {timeout:g} s')
         return future.result()
 
-    def _status(self, match: dict[str, str], timeout: float = 3.0) -> dict[str, str]:
+    def _status(self, match: dict[str, str]) -> dict[str, str]:
         """Wait for the plan_status whose values contain ``match``; {} if none comes."""
-        deadline = time.monotonic() + timeout
+        deadline = time.monotonic() + self.status_wait
         while True:
             for status in reversed(self.statuses):
                 values = {kv.key: kv.value for kv in status.values}
@@ -129,10 +136,13 @@ class PlannerClient(Node):
         response = self._call(self._plan, request, timeout)
         points = conversions.path_to_points(response.plan)
         values = self._status({'request_stamp': f'{stamp.sec}.{stamp.nanosec:09d}'})
-        if not values:
-            values = {'outcome': 'SUCCEEDED' if len(points) else '',
-                      'reason': '' if len(points) else 'unknown: no plan_status received'}
-        return result_json('plan', values, points)
+        if values:
+            return result_json('plan', values, points)
+        # Without a status only the answer is known: a path (or none), not the outcome.
+        answer = f'a path of {len(points)} poses' if len(points) else 'no path'
+        return result_json('plan', {'reason': f'no plan_status received within '
+                                              f'{self.status_wait:g} s; the service answered '
+                                              f'with {answer}'}, points, status=False)
 
     def plan_latest(self, timeout: float = 120.0) -> dict[str, Any]:
         """Call ``plan_latest`` (Trigger); return the result (see :func:`result_json`)."""
@@ -141,10 +151,15 @@ class PlannerClient(Node):
         number = message.rsplit('[request ', 1)[-1].rstrip(']') if '[request ' in message \
             else ''
         values = self._status({'request': number}) if number else {}
-        if not values:
-            outcome, _, reason = message.partition(': ')
-            values = {'outcome': outcome, 'reason': '' if response.success else reason}
-        result = result_json('plan_latest', values, np.zeros((0, 2)))
+        if values:
+            result = result_json('plan_latest', values, np.zeros((0, 2)))
+        else:
+            # The answer's message is the node's one-line summary: its outcome is known, its
+            # figures are not.
+            outcome, _, reason = message.rsplit(' [request ', 1)[0].partition(': ')
+            result = result_json('plan_latest', {
+                'outcome': outcome, 'request': number,
+                'reason': '' if response.success else reason}, np.zeros((0, 2)), status=False)
         result['message'] = message
         return result
 
@@ -157,12 +172,15 @@ def _number(values: dict[str, str], key: str) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def result_json(service: str, values: dict[str, str], points: np.ndarray) -> dict[str, Any]:
+def result_json(service: str, values: dict[str, str], points: np.ndarray,
+                status: bool = True) -> dict[str, Any]:
     """
     Describe a planner answer as JSON-ready data (rad, m, s).
 
-    :param values: the plan_status values of the request.
+    :param values: the plan_status values of the request (without a status: what the service
+        answered); a missing outcome is ``unknown``, missing figures are None.
     :param points: the end-effector path (m), shape ``(n, 2)`` (empty for plan_latest).
+    :param status: False when no plan_status was received (``status_received`` in the JSON).
     """
     name = values.get('outcome', '')
     outcome = Outcome[name] if name in Outcome.__members__ else None
@@ -171,6 +189,7 @@ def result_json(service: str, values: dict[str, str], points: np.ndarray) -> dic
         'service': service,
         'outcome': outcome.value if outcome else 'unknown',
         'success': outcome is Outcome.SUCCEEDED,
+        'status_received': status,
         'reason': values.get('reason', ''),
         'note': values.get('note', ''),
         'request': values.get('request', ''),
@@ -189,29 +208,29 @@ def result_json(service: str, values: dict[str, str], points: np.ndarray) -> dic
 
 
 def exit_status(result: dict[str, Any]) -> int:
-    """Return 0 for a success, 2 for an input error, 1 otherwise (as ``trajga plan``)."""
-    if result['success']:
-        return EXIT_SUCCEEDED
+    """Return the exit status of a result, as ``trajga plan``'s; 1 for an unknown outcome."""
     try:
-        outcome = Outcome(result['outcome'])
+        return exit_code(Outcome(result['outcome']))
     except ValueError:
         return EXIT_NO_PATH
-    return EXIT_BAD_INPUT if outcome.is_input_error else EXIT_NO_PATH
 
 
 def format_result(result: dict[str, Any]) -> str:
-    """Describe a result in a few human-readable lines (angles in degrees)."""
-    if result['success']:
+    """Describe a result in a few human-readable lines (angles in degrees), figures if known."""
+    if result['success'] and result['cost_deg'] is not None:
         lines = [f'{result["outcome"]}: T = {result["cost_deg"]:.2f} deg '
                  f'({result["cost"]:.4f} rad), planned in {result["plan_time_s"]:.3f} s, '
                  f'{result["generations"]} generations (seed {result["seed"]})']
         if result['trajectory_duration_s'] is not None:
             lines.append(f'  trajectory of {result["trajectory_duration_s"]:.2f} s published '
                          f'on joint_trajectory')
-        if result['note']:
-            lines.append(f'  {result["note"]}')
+    elif result['success']:
+        lines = [f'{result["outcome"]}: no plan_status received, the figures are unknown']
     else:
-        lines = [f'{result["outcome"]}: {result["reason"]}']
+        lines = [f'{result["outcome"]}: {result["reason"]}' if result['reason']
+                 else result['outcome']]
+    if result['success'] and result['note']:
+        lines.append(f'  {result["note"]}')
     if result['target'] not in ('', '?'):
         lines.append(f'  start {result["start"]} ({result["start_source"]}), target '
                      f'{result["target"]}, {result["obstacles"]} obstacle(s)')

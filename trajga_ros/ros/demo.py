@@ -22,18 +22,11 @@ import time
 from typing import Any
 
 import numpy as np
-from trajga_ros.ros.processes import NodeProcess
+from trajga_ros.io.exit_codes import EXIT_BAD_INPUT, EXIT_NO_PATH, EXIT_SUCCEEDED
+from trajga_ros.ros.processes import isolate_ros_graph, NodeProcess
 
-EXIT_OK, EXIT_FAILED = 0, 1
 #: The arm has arrived when every joint is this close (rad) to the trajectory's last point.
 ARRIVAL_TOLERANCE = 1e-3
-
-
-def _isolate_ros_graph() -> None:
-    """Keep this process and its children on this machine, in a domain of their own."""
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    if not os.environ.get('ROS_DOMAIN_ID', '').strip():
-        os.environ['ROS_DOMAIN_ID'] = str(os.getpid() % 90 + 10)
 
 
 def _say(text: str) -> None:
@@ -44,9 +37,10 @@ def run(args: argparse.Namespace) -> int:
     """
     Run the demo with parsed arguments (see :func:`trajga_ros.cli.main.build_parser`).
 
-    :return: 0 when the arm reached the target and both nodes stopped cleanly, else 1.
+    :return: 0 when the arm reached the target and both nodes stopped cleanly, 2 for a bad
+        scenario file, else 1 (:mod:`trajga_ros.io.exit_codes`).
     """
-    _isolate_ros_graph()
+    isolate_ros_graph()
     from trajga_ros.io.paths import config_path
     from trajga_ros.io.scenario import load_scenario
 
@@ -55,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
         scenario = load_scenario(scenario_file)
     except ValueError as exc:
         print(f'trajga: error: {exc}', file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     deadline = time.monotonic() + args.timeout
     _say(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, ROS_AUTOMATIC_DISCOVERY_RANGE='
          f'{os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]}')
@@ -83,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
                     print(f'--- {node.name} output ---\n{node.output()}', file=sys.stderr)
     succeeded = ok and not any(statuses)
     _say('succeeded' if succeeded else 'FAILED')
-    return EXIT_OK if succeeded else EXIT_FAILED
+    return EXIT_SUCCEEDED if succeeded else EXIT_NO_PATH
 
 
 def _drive(scenario: Any, nodes: list[NodeProcess], deadline: float,

@@ -31,6 +31,8 @@ from rclpy.task import Future, Task
 
 #: Seconds the spinning thread sleeps when the next task is still waiting for a thread.
 QUEUED_WAIT = 0.01
+#: Seconds :meth:`ThreadedExecutor.shutdown` waits at most for the callbacks still running.
+SHUTDOWN_WAIT = 10.0
 
 
 class ThreadedExecutor(Executor):
@@ -48,6 +50,8 @@ class ThreadedExecutor(Executor):
             raise ValueError(f'num_threads must be >= 1, got {num_threads}')
         self._pool = ThreadPoolExecutor(num_threads, thread_name_prefix='ros_callback')
         self._lock = threading.Lock()
+        self._idle = threading.Condition(self._lock)
+        self._in_pool = 0  # callbacks handed to the pool and not ended
         self._queued: dict[Task, threading.Event] = {}
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
@@ -72,6 +76,7 @@ class ThreadedExecutor(Executor):
             fresh = started is None
             if fresh:
                 started = self._queued[handler] = threading.Event()
+                self._in_pool += 1
         if fresh:
             self._pool.submit(self._run, handler, started)
         else:
@@ -86,13 +91,28 @@ class ThreadedExecutor(Executor):
             # A coroutine that awaits is not done: it is queued again when it is yielded again.
             with self._lock:
                 self._queued.pop(handler, None)
+                self._in_pool -= 1
+                self._idle.notify_all()
         if handler.done() and handler.exception() is not None:
             error = handler.exception()
             rclpy.logging.get_logger('trajga_executor').error(
                 'a callback raised:\n' + ''.join(traceback.format_exception(error)))
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
-        """Stop executing callbacks; the pool's threads end when their callbacks return."""
+        """
+        Stop taking callbacks, and wait (a bounded time) for those handed to the pool to end.
+
+        Waiting keeps a caller that destroys its nodes next from pulling their handles from
+        under a callback; one that blocks longer (a service waiting for its plan) is left to
+        end on its own.
+
+        :param timeout_sec: seconds to wait for the spinning and for the running callbacks
+            (None: :data:`SHUTDOWN_WAIT` for the callbacks).
+        :return: True when the spinning ended within the timeout.
+        """
         done = super().shutdown(timeout_sec)
         self._pool.shutdown(wait=False)
+        with self._idle:
+            self._idle.wait_for(lambda: self._in_pool == 0,
+                                SHUTDOWN_WAIT if timeout_sec is None else timeout_sec)
         return done

@@ -19,7 +19,6 @@ import threading
 from typing import Any
 
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
@@ -28,9 +27,9 @@ from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.ros import conversions
 from trajga_ros.ros.node_support import (
     declare_parameters,
-    parameter_values,
     RELIABLE_QOS,
     spin_node,
+    watch_parameters,
 )
 from trajga_ros.ros.parameters import FAKE_ARM_PARAMETERS, FakeArmSettings
 from trajga_ros.ros.playback import JointSample, Playback
@@ -54,9 +53,6 @@ class FakeArmNode(Node):
         super().__init__(node_name, **kwargs)
         self._settings = declare_parameters(self, FAKE_ARM_PARAMETERS,
                                             FakeArmSettings.from_values)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.add_post_set_parameters_callback(self._after_set_parameters)
-
         self._lock = threading.Lock()
         self._state = JointSample.at_rest(self._settings.initial_positions)
         self._playback: Playback | None = None
@@ -70,6 +66,8 @@ class FakeArmNode(Node):
         self.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
                                  COMMAND_QOS)
         self._timer = self.create_timer(1.0 / self._settings.publish_rate, self._on_timer)
+        watch_parameters(self, FAKE_ARM_PARAMETERS, FakeArmSettings.from_values,
+                         self._apply_settings)
         self.get_logger().info(
             f'ready: joints {list(self._settings.joint_names)} at '
             f'{self._settings.initial_positions.tolist()} rad, {self._settings.publish_rate:g} '
@@ -83,6 +81,11 @@ class FakeArmNode(Node):
             return self._state
 
     @property
+    def publish_period(self) -> float:
+        """The period (s) of joint_states in force: ``1 / publish_rate``."""
+        return self._timer.timer_period_ns * 1e-9
+
+    @property
     def playing(self) -> bool:
         """True while a trajectory is being played."""
         with self._lock:
@@ -90,20 +93,7 @@ class FakeArmNode(Node):
 
     # --- parameters ---------------------------------------------------------------------------
 
-    def _parameter_values(self) -> dict[str, Any]:
-        return parameter_values(self, FAKE_ARM_PARAMETERS)
-
-    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        values = self._parameter_values()
-        values.update({p.name: p.value for p in parameters if p.name in values})
-        try:
-            FakeArmSettings.from_values(values)
-        except ValueError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        return SetParametersResult(successful=True)
-
-    def _after_set_parameters(self, parameters: list[Parameter]) -> None:
-        settings = FakeArmSettings.from_values(self._parameter_values())
+    def _apply_settings(self, settings: FakeArmSettings, parameters: list[Parameter]) -> None:
         with self._lock:
             # The time played so far is counted at the old speed.
             self._advance(self.get_clock().now())

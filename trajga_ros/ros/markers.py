@@ -23,6 +23,7 @@ from geometry_msgs.msg import Point
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.core.outcome import Outcome
+from trajga_ros.io.serialize import summary_line
 from trajga_ros.planning import PlanningProblem, PlanResult
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -114,17 +115,10 @@ def status_text(result: PlanResult) -> str:
     """
     Describe the result for the status marker, wrapped to lines of :data:`TEXT_COLUMNS`.
 
-    :return: e.g. ``SUCCEEDED: T = 108.9 deg, 0.05 s`` or ``NO_VALID_PATH: <reason>``.
+    :return: :func:`trajga_ros.io.serialize.summary_line`, e.g. ``SUCCEEDED: cost 108.89 deg
+        (1.9004 rad), ...`` or ``NO_VALID_PATH: <reason>``, wrapped.
     """
-    if result.outcome is Outcome.SUCCEEDED:
-        text = (f'{result.outcome.name}: T = {result.cost_deg:.1f} deg, '
-                f'{result.plan_time_s:.2f} s, {result.generations} generations')
-        if result.note:
-            text += f'; {result.note}'
-    else:
-        text = f'{result.outcome.name}: {result.reason}' if result.reason \
-            else result.outcome.name
-    return '\n'.join(textwrap.wrap(text, TEXT_COLUMNS)) or result.outcome.name
+    return '\n'.join(textwrap.wrap(summary_line(result), TEXT_COLUMNS)) or result.outcome.name
 
 
 def plan_markers(problem: PlanningProblem, result: PlanResult, frame_id: str,

@@ -1,10 +1,11 @@
 """
-What the package's nodes share: the QoS of their interfaces, parameter loading, ``main()``.
+What the package's nodes share: the QoS of their interfaces, parameters, ``main()``.
 
 One definition of each QoS keeps a publisher and its subscribers compatible by construction
 (the planner's ``joint_trajectory`` and the fake arm's subscription, latched inputs and their
-readers). Parameter loading and the Jazzy ``main()`` shape (init, spin, Ctrl-C, destroy,
-try_shutdown) are the same for every node, with one exit status for refused parameters.
+readers). Parameter loading and changes (validated into settings before they are accepted) and
+the Jazzy ``main()`` shape (init, spin, Ctrl-C, destroy, try_shutdown) are the same for every
+node, with one exit status for refused parameters.
 """
 
 from __future__ import annotations
@@ -12,10 +13,12 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol, TypeVar
 
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 #: Reliable and volatile: commands (a late joiner must never replay an old plan), inputs (any
@@ -70,6 +73,37 @@ def declare_parameters(node: Node, specs: Sequence[ParameterSpecLike],
         node.get_logger().fatal(f'refusing to start: {exc}')
         node.destroy_node()
         raise ConfigurationError(str(exc)) from None
+
+
+def watch_parameters(node: Node, specs: Sequence[ParameterSpecLike],
+                     settings: Callable[[dict[str, Any]], SettingsT],
+                     apply: Callable[[SettingsT, list[Parameter]], None]) -> None:
+    """
+    Validate every parameter change into settings before it is accepted, then apply it.
+
+    A change that ``settings`` refuses is refused with its reason (and a warning in the log);
+    the node keeps the values it had. An accepted change is applied once set.
+
+    :param node: the node, its parameters declared.
+    :param specs: the parameter specifications.
+    :param settings: builds the settings from the values; raises ValueError on a bad one.
+    :param apply: receives the new settings and the parameters changed.
+    """
+    def check(parameters: list[Parameter]) -> SetParametersResult:
+        values = parameter_values(node, specs)
+        values.update({p.name: p.value for p in parameters if p.name in values})
+        try:
+            settings(values)
+        except ValueError as exc:
+            node.get_logger().warning(f'parameter change refused: {exc}')
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def after(parameters: list[Parameter]) -> None:
+        apply(settings(parameter_values(node, specs)), parameters)
+
+    node.add_on_set_parameters_callback(check)
+    node.add_post_set_parameters_callback(after)
 
 
 def spin_node(make_node: Callable[[], Node], args: list[str] | None = None,

@@ -2,15 +2,18 @@
 The ROS parameters of both nodes: declarations, and their validation into settings.
 
 Each parameter is declared from a :class:`ParameterSpec` (a description, the unit, the range that
-rclpy enforces for scalars); :class:`PlannerSettings` and :class:`FakeArmSettings` check the
-rest (array lengths, finite values, combinations) and build the core's objects, so that a bad
-value is refused with a reason naming the parameter, at start-up as on a change. The names fixed
-by ``INTERFACES.md`` are used as written there; the others follow MoveIt and STOMP where the
-concept matches. Angles in radians, lengths in metres, times in seconds.
+rclpy enforces for scalars); :class:`PlannerSettings` and :class:`FakeArmSettings` check every
+value with the shared field validators of :mod:`trajga_ros.core.validate`, the rules and
+messages of the scenario file (``clearance must be a finite number >= 0, got -0.5``), and build
+the core's objects, so that a bad value is refused with a reason naming the parameter, at
+start-up as on a change. The names fixed by ``INTERFACES.md`` are used as written there; the
+others follow MoveIt and STOMP where the concept matches. Angles in radians, lengths in metres,
+times in seconds.
 """
 
 from __future__ import annotations
 
+import array
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 import math
@@ -19,8 +22,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from trajga_ros.core import validate
 from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.kinematics import ELBOWS, TwoLinkArm
 from trajga_ros.ga import GAConfig, PRESETS
 from trajga_ros.planning import PlanningProblem
 
@@ -155,35 +159,27 @@ def defaults(specs: Sequence[ParameterSpec]) -> dict[str, Any]:
     return {spec.name: spec.default for spec in specs}
 
 
-def _floats(values: Mapping[str, Any], name: str, sizes: tuple[int, ...]) -> FloatArray:
-    value = np.asarray(list(values[name]), dtype=float)
-    if len(value) not in sizes:
-        count = ' or '.join(str(size) for size in sizes)
-        raise ValueError(f'{name}: needs {count} value(s), got {value.tolist()}')
-    if not np.all(np.isfinite(value)):
-        raise ValueError(f'{name}: values must be finite, got {value.tolist()}')
-    return value
+def _list(value: Any) -> Any:
+    """Return an array parameter (rclpy gives ``array.array`` for numbers) as a list."""
+    return list(value) if isinstance(value, (array.array, list, tuple)) else value
 
 
-def _names(values: Mapping[str, Any], name: str, count: int | None) -> tuple[str, ...]:
-    names = tuple(str(item) for item in values[name])
-    if count is not None and len(names) != count:
-        raise ValueError(f'{name}: needs {count} names, got {list(names)}')
-    if not names or any(not item.strip() for item in names) or len(set(names)) != len(names):
-        raise ValueError(f'{name}: names must be distinct and non-empty, got {list(names)}')
+def _names(value: Any, name: str, count: int | None) -> tuple[str, ...]:
+    """Check ``count`` (any number, at least one, when None) distinct non-empty names."""
+    what = f'a list of {count} names' if count is not None else 'a non-empty list of names'
+    items = validate.sequence(_list(value), name, count, what)
+    if not items:
+        raise validate.FieldError(name, f'must be {what}', items)
+    names = tuple(validate.text(item, f'{name}[{i}]') for i, item in enumerate(items))
+    if len(set(names)) != len(names):
+        raise validate.FieldError(name, 'must be distinct names', items)
     return names
 
 
-def _real(values: Mapping[str, Any], name: str) -> float:
-    value = float(values[name])
-    if not math.isfinite(value):
-        raise ValueError(f'{name}: must be finite, got {value}')
-    return value
-
-
-def _ga_rule(exc: ValueError) -> str:
-    """Return the rule GAConfig states, without the dump of every setting it appends."""
-    return str(exc).split(' (GA settings:')[0]
+def _per_joint(value: Any, name: str) -> FloatArray:
+    """Check a positive limit given once for both joints or once per joint."""
+    items = _list(value)
+    return validate.per_joint(items[0] if len(items) == 1 else items, name, 2)
 
 
 @dataclass(frozen=True)
@@ -217,73 +213,55 @@ class PlannerSettings:
         """
         Validate parameter values (every name of :data:`PLANNER_PARAMETERS`).
 
-        :raises ValueError: naming the first bad parameter and its value.
+        :raises trajga_ros.core.validate.FieldError: naming the first bad parameter and its
+            value (a ValueError).
         """
-        joint_names = _names(values, 'joint_names', 2)
-        lengths = _floats(values, 'link_lengths', (2,))
-        if np.any(lengths <= 0):
-            raise ValueError(f'link_lengths: must be positive, got {lengths.tolist()}')
-        lower = _floats(values, 'joint_limits_lower', (2,))
-        upper = _floats(values, 'joint_limits_upper', (2,))
-        if np.any(lower >= upper):
-            raise ValueError(f'joint_limits_lower {lower.tolist()} must be below '
-                             f'joint_limits_upper {upper.tolist()} for every joint')
-        elbow = str(values['elbow'])
-        if elbow not in ('down', 'up'):
-            raise ValueError(f"elbow: must be 'down' or 'up', got {elbow!r}")
-        clearance = _real(values, 'clearance')
-        if clearance < 0:
-            raise ValueError(f'clearance: must be >= 0 m, got {clearance}')
-        frame_id = str(values['frame_id']).strip().lstrip('/')
+        joint_names = _names(values['joint_names'], 'joint_names', 2)
+        lengths = validate.numbers(_list(values['link_lengths']), 'link_lengths', 2, low=0.0,
+                                   open_low=True)
+        lower = validate.numbers(_list(values['joint_limits_lower']), 'joint_limits_lower', 2)
+        upper = validate.numbers(_list(values['joint_limits_upper']), 'joint_limits_upper', 2)
+        limits = np.array([validate.ordered_pair(
+            [lower[i], upper[i]], f'joint_limits_lower[{i}], joint_limits_upper[{i}]')
+            for i in range(2)])
+        elbow = validate.choice(values['elbow'], 'elbow', ELBOWS)
+        frame_id = validate.text(values['frame_id'], 'frame_id').strip().lstrip('/')
         if not frame_id:
-            raise ValueError('frame_id: must not be empty')
-        mu = _real(values, 'mu')
-        if not 0.0 < mu < 1.0:
-            raise ValueError(f'mu: must be strictly between 0 and 1, got {mu}')
-        interior_points = int(values['interior_points'])
-        steps = int(values['steps'])
-        if interior_points < 0 or steps < 1:
-            raise ValueError(f'interior_points must be >= 0 and steps >= 1, got '
-                             f'{interior_points} and {steps}')
-        limits = {}
-        for name in ('max_velocity', 'max_acceleration'):
-            limit = _floats(values, name, (1, 2))
-            if np.any(limit <= 0):
-                raise ValueError(f'{name}: must be positive, got {limit.tolist()}')
-            limits[name] = np.broadcast_to(limit, (2,)).copy()
-        preset = str(values['preset'])
-        if preset not in PRESETS:
-            raise ValueError(f'preset: must be one of {", ".join(sorted(PRESETS))}, '
-                             f'got {preset!r}')
-        max_planning_time = _real(values, 'max_planning_time')
-        if max_planning_time <= 0:
-            raise ValueError(f'max_planning_time: must be > 0 s, got {max_planning_time}')
-        seed = int(values['seed'])
-        if seed < -1:
-            raise ValueError(f'seed: must be -1 (random) or >= 0, got {seed}')
+            raise validate.FieldError('frame_id', 'must name a frame', values['frame_id'])
+        preset = validate.choice(values['preset'], 'preset', sorted(PRESETS))
+        max_planning_time = validate.positive(values['max_planning_time'], 'max_planning_time')
+        seed = validate.integer(values['seed'], 'seed', low=-1)
         overrides = {name: values[name] for name, sentinel in GA_OVERRIDES.items()
                      if values[name] != sentinel}
-        for name in ('selection_pressure', 'crossover_rate', 'mutation_rate'):
-            if name in overrides:
-                overrides[name] = float(overrides[name])
         try:
             ga = PRESETS[preset].with_overrides(max_planning_time=max_planning_time,
                                                 seed=None if seed == -1 else seed, **overrides)
-        except ValueError as exc:
-            raise ValueError(f'GA parameters (preset {preset!r}): {_ga_rule(exc)}') from None
-        try:
-            arm = TwoLinkArm(lengths, np.stack([lower, upper], axis=1), elbow)
-        except ValueError as exc:
-            raise ValueError(f'arm parameters: {exc}') from None
-        settings = cls(joint_names=joint_names, arm=arm, clearance=clearance,
-                       frame_id=frame_id, mu=mu, interior_points=interior_points, steps=steps,
-                       max_velocity=limits['max_velocity'],
-                       max_acceleration=limits['max_acceleration'], preset=preset, ga=ga,
-                       max_planning_time=max_planning_time, auto_plan=bool(values['auto_plan']))
-        # The core checks the objective and sampling settings too; a probe problem asks it.
-        settings.problem(np.array([arm.outer_radius, 0.0]), np.array([arm.outer_radius, 0.0]),
-                         np.zeros((0, 2)))
-        return settings
+        except validate.FieldError as exc:
+            if exc.field in overrides:
+                raise
+            # The preset's own value, refused beside a parameter given (elitism and
+            # population_size): say whose value it is.
+            raise validate.FieldError(exc.field, f'{exc.rule} (the value of preset {preset!r})',
+                                      exc.value) from None
+        return cls(joint_names=joint_names, arm=TwoLinkArm(lengths, limits, elbow),
+                   clearance=validate.non_negative(values['clearance'], 'clearance'),
+                   frame_id=frame_id,
+                   mu=validate.number(values['mu'], 'mu', low=0.0, high=1.0, open_low=True,
+                                      open_high=True),
+                   interior_points=validate.integer(values['interior_points'],
+                                                    'interior_points', low=0),
+                   steps=validate.integer(values['steps'], 'steps', low=1),
+                   max_velocity=_per_joint(values['max_velocity'], 'max_velocity'),
+                   max_acceleration=_per_joint(values['max_acceleration'], 'max_acceleration'),
+                   preset=preset, ga=ga, max_planning_time=max_planning_time,
+                   auto_plan=validate.boolean(values['auto_plan'], 'auto_plan'))
+
+    def describe(self) -> str:
+        """Describe the settings in one line, for the node's log."""
+        return (f'arm L = {self.arm.link_lengths.tolist()} m, joints {list(self.joint_names)}, '
+                f'clearance {self.clearance:g} m, frame {self.frame_id!r}, preset '
+                f'{self.preset!r}, max_planning_time {self.max_planning_time:g} s, auto_plan '
+                f'{self.auto_plan}')
 
     def problem(self, start: FloatArray, target: FloatArray,
                 obstacles: FloatArray) -> PlanningProblem:
@@ -323,19 +301,14 @@ class FakeArmSettings:
     @classmethod
     def from_values(cls, values: Mapping[str, Any]) -> 'FakeArmSettings':
         """
-        Validate parameter values (every name of :data:`FAKE_ARM_PARAMETERS`).
+        Check the fake arm's values (every name of :data:`FAKE_ARM_PARAMETERS`) in turn.
 
-        :raises ValueError: naming the first bad parameter and its value.
+        :raises trajga_ros.core.validate.FieldError: for the first bad one.
         """
-        joint_names = _names(values, 'joint_names', None)
-        initial = _floats(values, 'initial_positions', (len(joint_names),))
-        positive = {}
-        for name in ('publish_rate', 'time_scale'):
-            positive[name] = _real(values, name)
-            if positive[name] <= 0:
-                raise ValueError(f'{name}: must be > 0, got {positive[name]}')
-        tolerance = _real(values, 'start_tolerance')
-        if tolerance < 0:
-            raise ValueError(f'start_tolerance: must be >= 0 rad, got {tolerance}')
-        return cls(joint_names, initial, positive['publish_rate'], positive['time_scale'],
-                   tolerance)
+        joint_names = _names(values['joint_names'], 'joint_names', None)
+        return cls(joint_names,
+                   validate.numbers(_list(values['initial_positions']), 'initial_positions',
+                                    len(joint_names)),
+                   validate.positive(values['publish_rate'], 'publish_rate'),
+                   validate.positive(values['time_scale'], 'time_scale'),
+                   validate.non_negative(values['start_tolerance'], 'start_tolerance'))

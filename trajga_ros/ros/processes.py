@@ -2,12 +2,14 @@
 Node executables run as child processes: started, logged to a file, stopped like Ctrl-C.
 
 Used by ``trajga demo``, the load script and the tests, so that every child node is stopped the
-same way: SIGINT (the node's ``main`` shuts down cleanly and exits 0), then SIGKILL if it hangs.
+same way: SIGINT (the node's ``main`` shuts down cleanly and exits 0), then SIGKILL if it hangs;
+:func:`isolate_ros_graph` keeps the demo's and the load's graphs on this machine.
 No ROS here: the child joins the graph, this process only owns it.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 import signal
 import subprocess
@@ -16,6 +18,18 @@ import sys
 #: The console scripts of this package and the modules behind them.
 NODE_MODULES = {'planner_node': 'trajga_ros.ros.planner_node',
                 'fake_arm_node': 'trajga_ros.ros.fake_arm_node'}
+
+
+def isolate_ros_graph() -> None:
+    """
+    Keep this process and its children on this machine, in a DDS domain of their own.
+
+    Sets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, and a ``ROS_DOMAIN_ID`` from the PID
+    (10..99) unless the caller set one; child processes inherit both.
+    """
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    if not os.environ.get('ROS_DOMAIN_ID', '').strip():
+        os.environ['ROS_DOMAIN_ID'] = str(os.getpid() % 90 + 10)
 
 
 class NodeProcess:

@@ -1,217 +1,33 @@
 """
 The planner node's one worker thread: it runs one plan at a time, newest request first.
 
-A request is a :class:`PlanJob`. Submitting a job preempts the plan that is running (its cancel
-flag is set; the GA polls it between generations) and replaces a job still waiting to start
-(finished at once as PREEMPTED). Whoever waits for a job gets a result in bounded time: a
-caller that gives up abandons its job, whose late result is then never delivered. A job whose
-plan runs past its budget is cancelled by :meth:`PlanWorker.enforce_deadline` (the node's
+Submitting a request preempts the plan that is running (its job's cancel flag is set; the GA
+polls it between generations) and replaces a job still waiting to start (finished at once as
+PREEMPTED). Whoever waits for a job gets a result in bounded time: a caller that gives up
+abandons its job (:mod:`trajga_ros.ros.job`), whose late result is then never delivered. A job
+whose plan runs past its budget is cancelled by :meth:`PlanWorker.enforce_deadline` (the node's
 watchdog timer). While a job plans, its progress is reported at most every ``progress_period``
-seconds (the GA calls back after every generation, hundreds of times a second: the throttle
-keeps the reporting cheap). No ROS here, so the threading is unit-tested without a graph.
+seconds (:mod:`trajga_ros.ros.progress`). An exception inside planning is the outcome
+INTERNAL_ERROR, with the exception's text in the reason, and the thread goes on serving. No ROS
+here, so the threading is unit-tested without a graph.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-import dataclasses
-from dataclasses import dataclass, field
-import enum
-import math
 import threading
 import time
 import traceback
-from typing import Any
 
-import numpy as np
 from trajga_ros.core.outcome import Outcome
-from trajga_ros.ga import GAConfig
-from trajga_ros.planning import plan, PlanningProblem, PlanResult
+from trajga_ros.planning import plan, PlanResult
+from trajga_ros.ros.job import CancelReason, internal_error, PlanJob, Plannable, reconcile
+from trajga_ros.ros.progress import Progress, PROGRESS_PERIOD, ProgressThrottle
 
 #: ``plan_function(problem, config, should_stop=..., on_generation=...) -> PlanResult``, like
-#: :func:`planner.plan`; ``on_generation`` is only passed by a worker given ``on_progress``.
+#: :func:`trajga_ros.planning.plan`; ``on_generation`` is only passed by a worker given
+#: ``on_progress``.
 PlanFunction = Callable[..., PlanResult]
-#: Default period (s) of the progress reports: five a second.
-PROGRESS_PERIOD = 0.2
-
-
-class CancelReason(enum.Enum):
-    """Why a job was cancelled before its plan ended on its own."""
-
-    PREEMPTED = 'preempted by a newer request'
-    TIMEOUT = 'stopped by the max_planning_time watchdog'
-    SHUTDOWN = 'the planner is shutting down'
-
-
-@dataclass
-class PlanRequest:
-    """
-    What one job plans, and how it is named in the log.
-
-    :ivar problem: the planning problem.
-    :ivar config: the GA settings (``max_planning_time`` is the budget).
-    :ivar info: anything the caller wants back with the result (the node keeps the inputs
-        for its log line here).
-    """
-
-    problem: PlanningProblem
-    config: GAConfig
-    info: dict[str, Any] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Progress:
-    """
-    Where a running plan stands after a generation of the GA.
-
-    :ivar generation: generations evaluated so far (from 1).
-    :ivar best_cost: best feasible ``T`` so far (rad), inf while none is feasible.
-    :ivar feasible: True once a feasible individual has been found.
-    :ivar elapsed_s: seconds since the GA started.
-    """
-
-    generation: int
-    best_cost: float
-    feasible: bool
-    elapsed_s: float
-
-
-class ProgressThrottle:
-    """
-    Pass on at most one GA progress callback per period; the first one at once.
-
-    :param report: receives the :class:`Progress` let through.
-    :param period: seconds between two reports at least.
-    :param clock: the monotonic clock (s), injectable for tests.
-    """
-
-    def __init__(self, report: Callable[[Progress], None], period: float = PROGRESS_PERIOD,
-                 clock: Callable[[], float] = time.monotonic) -> None:
-        self._report = report
-        self._period = period
-        self._clock = clock
-        self._last = -math.inf
-
-    def __call__(self, generation: int, best_cost: float, feasible: bool,
-                 elapsed_s: float) -> None:
-        """Report the generation, unless the last report is less than a period old."""
-        now = self._clock()
-        if now - self._last < self._period:
-            return
-        self._last = now
-        self._report(Progress(generation, best_cost, feasible, elapsed_s))
-
-
-class PlanJob:
-    """
-    One planning request and, once done, its result.
-
-    :param request: what to plan.
-    :param number: the request's number, for the log.
-    """
-
-    def __init__(self, request: PlanRequest, number: int) -> None:
-        self.request = request
-        self.number = number
-        self.result: PlanResult | None = None
-        self.started_at: float | None = None
-        self._lock = threading.Lock()
-        self._done = threading.Event()
-        self._cancel: CancelReason | None = None
-        self._abandoned = False
-        self._claimed = False
-
-    @property
-    def cancel_reason(self) -> CancelReason | None:
-        """Why the job was cancelled, or None."""
-        return self._cancel
-
-    @property
-    def abandoned(self) -> bool:
-        """True when its caller stopped waiting: the result must not be acted upon."""
-        return self._abandoned
-
-    @property
-    def done(self) -> bool:
-        """True once the result is set."""
-        return self._done.is_set()
-
-    def cancel(self, reason: CancelReason) -> None:
-        """Ask the plan to stop at the next generation; the first reason given is kept."""
-        with self._lock:
-            if self._cancel is None:
-                self._cancel = reason
-
-    def should_stop(self) -> bool:
-        """Tell the GA to stop (polled once per generation)."""
-        return self._cancel is not None
-
-    def wait(self, timeout: float | None = None) -> PlanResult | None:
-        """
-        Wait for the result.
-
-        :param timeout: seconds to wait at most (None: no limit).
-        :return: the result, or None if it is not there yet.
-        """
-        self._done.wait(timeout)
-        return self.result if self._done.is_set() else None
-
-    def abandon(self) -> bool:
-        """
-        Give up waiting: the result, when it comes, is not to be delivered.
-
-        :return: False when it is too late: the worker is already delivering the result, which
-            :meth:`wait` will return shortly.
-        """
-        with self._lock:
-            if self._claimed:
-                return False
-            self._abandoned = True
-            return True
-
-    def _claim(self) -> bool:
-        """Mark the result as being delivered, unless the caller gave up already."""
-        with self._lock:
-            if self._abandoned:
-                return False
-            self._claimed = True
-            return True
-
-    def _finish(self, result: PlanResult) -> None:
-        self.result = result
-        self._done.set()
-
-
-def _without_path(result: PlanResult, outcome: Outcome, reason: str) -> PlanResult:
-    """Return a copy of a result as a failure: no path, no trajectory."""
-    return dataclasses.replace(result, outcome=outcome, reason=reason, note='',
-                               cost=float('inf'), joint_path=np.zeros((0, 2)),
-                               ee_path=np.zeros((0, 2)), trajectory=None)
-
-
-def reconcile(job: PlanJob, result: PlanResult) -> PlanResult:
-    """
-    Word the result of a cancelled plan by why it was cancelled.
-
-    Preempted (by a newer request or a shutdown): PREEMPTED, even when the GA had found a
-    path, since a newer request supersedes it. Stopped by the watchdog: a feasible best path is
-    a success that says so in its note; no feasible path is TIMED_OUT.
-    """
-    reason = job.cancel_reason
-    if reason is None or result.outcome not in (Outcome.SUCCEEDED, Outcome.PREEMPTED):
-        return result
-    done = 'before it started' if result.generations == 0 \
-        else f'after {result.generations} generations, {result.plan_time_s:.3f} s'
-    if reason is CancelReason.TIMEOUT:
-        budget = job.request.config.max_planning_time
-        if result.outcome is Outcome.SUCCEEDED:
-            return dataclasses.replace(result, note=(
-                f'{reason.value} ({budget:g} s) {done}; this is the best collision-free path '
-                f'found so far'))
-        return _without_path(result, Outcome.TIMED_OUT,
-                             f'no collision-free path within max_planning_time {budget:g} s '
-                             f'({reason.value} {done})')
-    return _without_path(result, Outcome.PREEMPTED, f'{reason.value} {done}')
 
 
 class PlanWorker:
@@ -220,7 +36,9 @@ class PlanWorker:
 
     :param on_finished: called with every finished job, in the thread that finished it (the
         worker, or a submitter for a job replaced before it started), before its waiters wake.
-        It must check :attr:`PlanJob.abandoned` before acting on the result.
+        It must check :attr:`PlanJob.abandoned` before acting on the result. It may return a
+        result that replaces the job's (e.g. INTERNAL_ERROR when publishing the plan failed);
+        None keeps it.
     :param plan_function: the planner (injectable for tests).
     :param log_error: receives a message when ``plan_function``, ``on_finished`` or
         ``on_progress`` raise.
@@ -232,7 +50,7 @@ class PlanWorker:
     :param progress_period: seconds between two progress reports at least.
     """
 
-    def __init__(self, on_finished: Callable[[PlanJob], None] | None = None, *,
+    def __init__(self, on_finished: Callable[[PlanJob], PlanResult | None] | None = None, *,
                  plan_function: PlanFunction = plan,
                  log_error: Callable[[str], None] | None = None,
                  warm_up: Callable[[], object] | None = None,
@@ -272,7 +90,7 @@ class PlanWorker:
         """Start the thread."""
         self._thread.start()
 
-    def submit(self, request: PlanRequest, number: int | None = None) -> PlanJob:
+    def submit(self, request: Plannable, number: int | None = None) -> PlanJob:
         """
         Queue a request: it preempts the running plan and replaces a waiting one.
 
@@ -360,11 +178,10 @@ class PlanWorker:
                         else {'on_generation': self._progress_callback(job)}
                     result = self._plan(job.request.problem, job.request.config,
                                         should_stop=job.should_stop, **progress)
-            except Exception:  # noqa: BLE001 - a bug in the core must not end the service
+            except Exception as exc:  # noqa: BLE001 - a bug in the core must not end the service
                 self._log_error(f'request {job.number}: the planner raised:\n'
                                 f'{traceback.format_exc()}')
-                result = PlanResult(Outcome.NO_VALID_PATH,
-                                    'the planner failed with an internal error (see the log)')
+                result = internal_error(exc, seed=job.request.config.seed)
             with self._condition:
                 self._running = None
             self._complete(job, result)
@@ -389,12 +206,13 @@ class PlanWorker:
         if job.done:
             return
         result = reconcile(job, result)
-        job._claim()
+        job.claim()
         job.result = result
         try:
-            if self._on_finished is not None:
-                self._on_finished(job)
+            replacement = self._on_finished(job) if self._on_finished is not None else None
+            if replacement is not None:
+                result = replacement
         except Exception:  # noqa: BLE001 - the waiters must be woken whatever happens
             self._log_error(f'request {job.number}: reporting the result raised:\n'
                             f'{traceback.format_exc()}')
-        job._finish(result)
+        job.finish(result)

@@ -1,44 +1,24 @@
 """
-A picture of one plan: the world-space path and the joint angles over time.
+A picture of one plan (``trajga plan --plot``): the world-space path and the joint angles.
 
-matplotlib is an optional dependency, imported only when a plot is asked for. The figure is
-drawn on an Agg canvas without ``pyplot``, so nothing global (backend, open figures) changes.
-Angles are shown in degrees, lengths in metres.
+One image with two panels, lighter than the paper's figures (:mod:`trajga_ros.viz.figures`).
+matplotlib is loaded by :mod:`trajga_ros.viz.mpl` when the plot is drawn. Angles are shown in
+degrees, lengths in metres.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from trajga_ros.io.scenario import Scenario
+from trajga_ros.io.serialize import cost_text
 from trajga_ros.planning import PlanResult
+from trajga_ros.viz.mpl import require_matplotlib
 
-
-class PlottingUnavailable(RuntimeError):
-    """matplotlib is not installed."""
-
-
-def _matplotlib() -> tuple[Any, Any, Any]:
-    try:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-        from matplotlib.patches import Circle
-    except ImportError as exc:
-        raise PlottingUnavailable(f'plotting needs matplotlib ({exc}); install it with '
-                                  f"'pip install matplotlib'") from None
-    return Figure, FigureCanvasAgg, Circle
-
-
-def require_matplotlib() -> None:
-    """
-    Check that a plot can be drawn, before spending time on a plan.
-
-    :raises PlottingUnavailable: when matplotlib cannot be imported.
-    """
-    _matplotlib()
+#: Size (inches) and resolution (dots per inch) of the image.
+SIZE = (11.0, 5.0)
+DPI = 120
 
 
 def plot_plan(scenario: Scenario, result: PlanResult, path: str | Path) -> Path:
@@ -57,11 +37,11 @@ def plot_plan(scenario: Scenario, result: PlanResult, path: str | Path) -> Path:
     :raises PlottingUnavailable: when matplotlib cannot be imported.
     :raises OSError: when the file cannot be written.
     """
-    figure_class, canvas_class, circle = _matplotlib()
+    mpl = require_matplotlib()
+    circle = mpl.patches.Circle
     problem = scenario.problem
     arm = problem.arm
-    figure = figure_class(figsize=(11.0, 5.0), layout='constrained')
-    canvas_class(figure)
+    figure = mpl.figure(SIZE)
     world, joints = figure.subplots(1, 2)
 
     for radius, label in ((arm.outer_radius, 'reach'), (arm.inner_radius, None)):
@@ -109,8 +89,7 @@ def plot_plan(scenario: Scenario, result: PlanResult, path: str | Path) -> Path:
     joints.set_title('joint angles')
     joints.grid(True, alpha=0.3)
 
-    summary = f'T = {result.cost_deg:.2f} deg' if math.isfinite(result.cost) else result.reason
-    figure.suptitle(f'{scenario.name}: {result.outcome.value}, {summary}')
+    figure.suptitle(f'{scenario.name}: {result.outcome.value}, {cost_text(result)}')
     path = Path(path)
-    figure.savefig(path, dpi=120)
+    figure.savefig(path, dpi=DPI)
     return path

@@ -1,0 +1,42 @@
+"""The objective T = mu T1 + (1 - mu) T2 (eq. 6, 7), tested as the planner calls it."""
+
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
+from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
+from trajga_ros.core.validate import FieldError
+
+
+def test_cost_by_hand():
+    # Joint 1 goes 0 -> 1 -> 0.5 (1.5 rad in all), joint 2 goes 0 -> -2 (2 rad).
+    q = np.array([[0.0, 1.0, 0.5], [0.0, -1.0, -2.0]])            # joint axis first
+    assert joint_motion_cost_axis_first(q, joint_weights(0.25)) == pytest.approx(
+        0.25 * 1.5 + 0.75 * 2.0)
+
+
+def test_cost_of_a_population():
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-1.0, 1.0, (2, 5, 11))
+    weights = joint_weights(0.5)
+    costs = joint_motion_cost_axis_first(q, weights)
+    assert costs.shape == (5,)
+    for i in range(5):
+        assert_allclose(costs[i], joint_motion_cost_axis_first(q[:, i], weights))
+    assert joint_motion_cost_axis_first(q[..., :1], weights).tolist() == [0.0] * 5
+
+
+def test_the_joint_axis_must_come_first():
+    with pytest.raises(ValueError, match='joint axis first'):
+        joint_motion_cost_axis_first(np.zeros((7, 2)), joint_weights(0.5))
+
+
+@pytest.mark.parametrize('mu', [0.0, 1.0, -0.5, np.nan, True, '0.5'])
+def test_mu_is_strictly_between_0_and_1(mu):
+    with pytest.raises(FieldError, match=r'^mu must be a number in \(0, 1\), got '):
+        joint_weights(mu)
+
+
+def test_weights_are_defined_for_two_joints():
+    assert_allclose(joint_weights(0.3), [0.3, 0.7])
+    with pytest.raises(FieldError, match='dof'):
+        joint_weights(0.5, dof=3)

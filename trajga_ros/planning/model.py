@@ -1,0 +1,119 @@
+"""
+The path model: what a GA candidate means for one planning problem, and its score.
+
+A candidate is ``k`` interior points ``(x, y)``; the end-effector path is the Hermite curve
+through start, interior points and target (:func:`trajga_ros.core.hermite.sample_path`), sampled
+at ``m`` steps; the inverse kinematics gives the joint path, scored by ``T`` (eq. 6, 7). A
+candidate is feasible when every sample is reachable within the joint limits and every step
+passes the continuous collision check
+(:func:`trajga_ros.core.collision.interval_safety_axis_first`). Whole populations are scored at
+once, every array with its coordinate or joint axis first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from trajga_ros.core.collision import interval_safety_axis_first
+from trajga_ros.core.hermite import path_positions, sample_path
+from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
+from trajga_ros.planning.problem import PlanningProblem
+
+FloatArray = NDArray[np.float64]
+
+
+class PathModel:
+    """
+    Scores candidate interior points for one problem, a whole population at a time.
+
+    :param problem: the planning problem.
+    :param q_start: joint angles (rad) at the start, where every joint path begins.
+    :param path_space: the coordinates of the Hermite cubic, ``'cartesian'`` or ``'polar'``.
+    """
+
+    def __init__(self, problem: PlanningProblem, q_start: FloatArray,
+                 path_space: str = 'cartesian') -> None:
+        self.problem = problem
+        self.path_space = path_space
+        self.reference_radius = 0.5 * (problem.arm.outer_radius + problem.arm.inner_radius)
+        # The inverse kinematics puts joint angles inside their limits; only a joint whose range
+        # spans a full turn can have samples a whole turn apart that must be stitched together.
+        span = problem.arm.joint_limits[:, 1] - problem.arm.joint_limits[:, 0]
+        self.unwrap = bool(np.any(span >= 2.0 * np.pi))
+        self.arm = problem.arm
+        self.scene = problem.scene.relevant_to(problem.arm.outer_radius)
+        self.weights = joint_weights(problem.mu, problem.arm.dof)
+        self.q_start = np.asarray(q_start, dtype=float)
+
+    def knots(self, values: ArrayLike) -> FloatArray:
+        """
+        Start, interior points and target, coordinate axis first: shape ``(2, n, k + 2)``.
+
+        The interior points are visited in the order of their projection on the line from the
+        start to the target. The paper's ``y = S(x)`` joins its knots in the order of ``x``;
+        ordering them makes every permutation of a chromosome's points the same path, which
+        shrinks the search space ``k!``-fold.
+        """
+        values = np.asarray(values, dtype=float)
+        n = values.shape[0]
+        x, y = values[:, 0::2], values[:, 1::2]
+        direction = self.problem.target - self.problem.start
+        order = np.argsort(x * direction[0] + y * direction[1], axis=1)
+        rows = np.arange(n)[:, None]
+        knots = np.empty((2, n, x.shape[1] + 2))
+        knots[0, :, 1:-1] = x[rows, order]
+        knots[1, :, 1:-1] = y[rows, order]
+        knots[:, :, 0] = self.problem.start[:, None]
+        knots[:, :, -1] = self.problem.target[:, None]
+        return knots
+
+    def interior_points(self, values: ArrayLike) -> FloatArray:
+        """Return one candidate's interior points in the order the path visits them, ``(k, 2)``."""
+        return self.knots(np.asarray(values, dtype=float)[None, :])[:, 0, 1:-1].T.copy()
+
+    def joint_paths(self, values: ArrayLike, steps: int, with_xy: bool = True
+                    ) -> tuple[FloatArray | None, FloatArray, NDArray[np.bool_]]:
+        """
+        End-effector and joint paths of candidates, and which samples are valid.
+
+        :param values: interior points, shape ``(n, 2k)``.
+        :param steps: steps sampled along each path.
+        :param with_xy: False skips the end-effector positions (None then): the GA needs none.
+        :return: ``(xy, q, valid)``, axis first: shapes ``(2, n, steps + 1)``,
+            ``(dof, n, steps + 1)`` and ``(n, steps + 1)``; ``valid`` is False where a sample
+            is unreachable (``q`` is NaN there) or outside the joint limits.
+        """
+        samples = sample_path(self.knots(values), steps, self.path_space, self.reference_radius)
+        if self.path_space == 'polar':
+            # The arm solves polar coordinates directly: no round trip through (x, y).
+            q = self.arm.inverse_polar(*samples)
+        else:
+            q = self.arm.inverse_axis_first(samples)
+        xy = path_positions(samples, self.path_space) if with_xy else None
+        reachable = ~np.isnan(q[0])
+        if self.unwrap:
+            # Unwrapping needs finite angles; the unreachable samples stay invalid below.
+            q = np.unwrap(np.where(reachable, q, self.q_start[:, None, None]), axis=-1)
+            # Every path starts at the start configuration, whatever shift the unwrap chose.
+            q += self.q_start[:, None, None] - q[..., :1]
+        valid = reachable & self.arm.within_limits_axis_first(q)
+        return xy, q, valid
+
+    def evaluate(self, values: ArrayLike, margin: float | None = None,
+                 steps: int | None = None) -> tuple[FloatArray, FloatArray]:
+        """
+        Cost ``T`` (rad) and violation of every candidate (the GA's evaluator).
+
+        The violation counts invalid samples plus steps that fail the continuous collision
+        check; 0 means feasible.
+
+        :param values: interior points, shape ``(n, 2k)``.
+        :param margin: extra distance (m) from the obstacles; default ``path_tolerance``.
+        :param steps: steps sampled along each path; default the problem's ``steps``.
+        :return: ``(cost, violation)``, each of shape ``(n,)``.
+        """
+        margin = self.problem.path_tolerance if margin is None else margin
+        _, q, valid = self.joint_paths(values, steps or self.problem.steps, with_xy=False)
+        safe = interval_safety_axis_first(q, self.arm.link_lengths, self.scene, margin)
+        violation = np.sum(~valid, axis=-1) + np.sum(~safe, axis=-1)
+        return joint_motion_cost_axis_first(q, self.weights), violation.astype(float)

@@ -1,0 +1,108 @@
+"""
+What a planning request produced: the outcome, the path and trajectory, and the GA's run.
+
+The GA's own record (histories, generations, evaluations, stop reason) is not copied: the
+result holds the :class:`trajga_ros.ga.GAResult` and reads those names from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.core.timing import Trajectory
+from trajga_ros.ga import GAResult
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class PlanResult:
+    """
+    What a planning request produced. Angles in radians, lengths in metres, times in seconds.
+
+    :ivar outcome: how the request ended.
+    :ivar reason: a human-readable reason, empty on success.
+    :ivar cost: ``T`` of the reported joint path (rad), inf when there is none.
+    :ivar joint_path: joint angles from start to target, shape ``(n, dof)``, collision-free
+        when executed piecewise linearly; empty when infeasible.
+    :ivar ee_path: end-effector positions of the joint path, shape ``(n, 2)``.
+    :ivar interior_points: the interior points of the best candidate, shape ``(k, 2)``.
+    :ivar trajectory: the time-parameterised joint path (None when infeasible).
+    :ivar note: a remark on a success, e.g. that the time budget ended the search early.
+    :ivar snapshots: best end-effector path so far (``(steps + 1, 2)``, m) after the
+        generations asked for (the GA's own snapshots are its parameters).
+    :ivar plan_time_s: wall time of the planning, the GA included, the timing not.
+    :ivar timing_time_s: wall time of the time parameterisation.
+    :ivar seed: the GA's seed (drawn when the settings had none), None when unknown.
+    :ivar ga: the GA's run; None when none ran (a refused end, a trivial plan).
+    """
+
+    outcome: Outcome
+    reason: str = ''
+    cost: float = math.inf
+    joint_path: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    ee_path: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    interior_points: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    trajectory: Trajectory | None = None
+    note: str = ''
+    snapshots: dict[int, FloatArray] = field(default_factory=dict)
+    plan_time_s: float = 0.0
+    timing_time_s: float = 0.0
+    seed: int | None = None
+    ga: GAResult | None = None
+
+    @property
+    def feasible(self) -> bool:
+        """True when a collision-free path was found."""
+        return self.outcome is Outcome.SUCCEEDED
+
+    @property
+    def cost_deg(self) -> float:
+        """``T`` in degrees."""
+        return math.degrees(self.cost)
+
+    @property
+    def generations(self) -> int:
+        """Generations the GA evaluated (0 when none ran)."""
+        return self.ga.generations if self.ga else 0
+
+    @property
+    def evaluations(self) -> int:
+        """Candidates the GA scored, repeats included (0 when none ran)."""
+        return self.ga.evaluations if self.ga else 0
+
+    @property
+    def unique_evaluations(self) -> int:
+        """Distinct chromosomes the GA scored (0 when none ran)."""
+        return self.ga.unique_evaluations if self.ga else 0
+
+    @property
+    def best_history(self) -> list[float]:
+        """Best feasible T so far (rad) after each generation, inf before any."""
+        return self.ga.best_history if self.ga else []
+
+    @property
+    def mean_history(self) -> list[float]:
+        """Mean T (rad) of each generation's feasible individuals (nan if none)."""
+        return self.ga.mean_history if self.ga else []
+
+    @property
+    def feasible_history(self) -> list[float]:
+        """Fraction of feasible individuals in each generation."""
+        return self.ga.feasible_history if self.ga else []
+
+    @property
+    def stop_reason(self) -> str:
+        """
+        What ended the GA (see :class:`trajga_ros.ga.GAResult`).
+
+        Without a GA run: ``'trivial'`` for a success (start and target coincide), ``''``
+        otherwise (the request was refused before the search).
+        """
+        if self.ga:
+            return self.ga.stop_reason
+        return 'trivial' if self.outcome is Outcome.SUCCEEDED else ''

@@ -1,0 +1,303 @@
+"""
+One request to the planner node, typed: where it came from, its inputs as read, its problem.
+
+A service call (``plan``, ``plan_latest``) or a new target with ``auto_plan`` becomes a
+:class:`Request`: the settings in force when it arrived, its start (and where the start came
+from), target and obstacles as read from the messages, then the planning problem. The readers
+here refuse a bad input with :class:`RequestRefused` (an outcome and a reason) before anything
+is planned. :class:`LatestInputs` subscribes the node's input topics and keeps the latest
+message of each, for the subscriptions' threads and the requests' threads alike.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+import threading
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseArray, PoseStamped
+import numpy as np
+from numpy.typing import NDArray
+from rclpy.callback_groups import CallbackGroup
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import JointState
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.ga import GAConfig
+from trajga_ros.planning import check_endpoint, PlanningProblem
+from trajga_ros.ros import conversions
+from trajga_ros.ros.node_support import LATCHED_QOS, RELIABLE_QOS
+from trajga_ros.ros.parameters import PlannerSettings
+
+FloatArray = NDArray[np.float64]
+
+#: Inputs: reliable (an obstacle list must not be lost), volatile (any publisher matches).
+INPUT_QOS = RELIABLE_QOS
+#: Largest difference (rad) between the arm's joint state and the inverse kinematics of its
+#: end-effector position for the state to be a start (same elbow branch, inside the limits).
+JOINT_STATE_TOLERANCE = 1e-4
+
+
+class RequestRefused(Exception):
+    """
+    A request that fails validation, answered without planning.
+
+    :param outcome: the outcome reported.
+    :param reason: why, for a human.
+    """
+
+    def __init__(self, outcome: Outcome, reason: str) -> None:
+        super().__init__(reason)
+        self.outcome = outcome
+        self.reason = reason
+
+
+@dataclass
+class Request:
+    """
+    One request to the planner node, filled in as its inputs are read.
+
+    :ivar number: the request's number (from 1), in the log and the statuses.
+    :ivar source: the service or trigger: ``plan``, ``plan_latest`` or ``auto_plan``.
+    :ivar settings: the node's parameters when the request arrived.
+    :ivar stamp: the GetPlan goal's ``header.stamp``, which identifies the call's statuses.
+    :ivar start: end-effector start (m), shape ``(2,)``, once read.
+    :ivar start_source: ``request``, ``start_pose`` or ``joint_states``.
+    :ivar target: end-effector target (m), shape ``(2,)``, once read.
+    :ivar obstacles: point obstacles (m), shape ``(n, 2)``, once read.
+    :ivar start_msg: the ``start_pose`` message used, if any (it is used until a plan from it
+        succeeds).
+    :ivar problem: the planning problem, once built.
+    """
+
+    number: int
+    source: str
+    settings: PlannerSettings
+    stamp: Time | None = None
+    start: FloatArray | None = None
+    start_source: str = ''
+    target: FloatArray | None = None
+    obstacles: FloatArray | None = None
+    start_msg: PoseStamped | None = None
+    problem: PlanningProblem | None = None
+
+    @property
+    def config(self) -> GAConfig:
+        """The GA settings; ``max_planning_time`` is the request's budget."""
+        return self.settings.ga
+
+    def build_problem(self) -> PlanningProblem:
+        """
+        Build the planning problem from the inputs read, and check its start and target.
+
+        :raises RequestRefused: when the start or the target is unreachable or in collision.
+        :raises ValueError: when the core refuses a value.
+        """
+        problem = self.settings.problem(self.start, self.target, self.obstacles)
+        for which in ('start', 'target'):
+            outcome, reason, _ = check_endpoint(problem.arm, problem.scene,
+                                                getattr(self, which), which)
+            if outcome is not Outcome.SUCCEEDED:
+                raise RequestRefused(outcome, reason)
+        self.problem = problem
+        return problem
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The latest message of every input topic (None: none received yet)."""
+
+    start_pose: PoseStamped | None
+    start_pose_fresh: bool
+    target_pose: PoseStamped | None
+    obstacles: PoseArray | None
+    joint_state: JointState | None
+
+
+class LatestInputs:
+    """The latest message of every subscribed topic, thread-safe."""
+
+    def subscribe(self, node: Node, on_target_pose: Callable[[PoseStamped], None],
+                  group: CallbackGroup) -> None:
+        """
+        Create the node's input subscriptions, which store every message here.
+
+        :param on_target_pose: also called with every new target, once it is stored.
+        :param group: the callback group of the subscriptions.
+        """
+        def target(msg: PoseStamped) -> None:
+            self.set_target_pose(msg)
+            on_target_pose(msg)
+
+        node.create_subscription(PoseStamped, 'start_pose', self.set_start_pose, INPUT_QOS,
+                                 callback_group=group)
+        node.create_subscription(PoseStamped, 'target_pose', target, INPUT_QOS,
+                                 callback_group=group)
+        # Obstacles describe the scene, like a map: a latched publisher's last list must reach a
+        # planner that starts (or restarts) after it. A transient_local subscription matches
+        # only transient_local publishers, so a volatile one is kept beside it; a list that
+        # arrives through both is stored twice, which is harmless. Start and target stay
+        # volatile: a replayed old target must never trigger auto_plan after a restart.
+        for qos in (INPUT_QOS, LATCHED_QOS):
+            node.create_subscription(PoseArray, 'obstacles', self.set_obstacles, qos,
+                                     callback_group=group)
+        node.create_subscription(JointState, 'joint_states', self.set_joint_state,
+                                 qos_profile_sensor_data, callback_group=group)
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._start_pose: PoseStamped | None = None
+        self._start_pose_fresh = False
+        self._target_pose: PoseStamped | None = None
+        self._obstacles: PoseArray | None = None
+        self._joint_state: JointState | None = None
+
+    def set_start_pose(self, msg: PoseStamped) -> None:
+        """Store a new start pose: it is used until a plan from it succeeds."""
+        with self._lock:
+            self._start_pose, self._start_pose_fresh = msg, True
+
+    def set_target_pose(self, msg: PoseStamped) -> None:
+        """Store a new target pose."""
+        with self._lock:
+            self._target_pose = msg
+
+    def set_obstacles(self, msg: PoseArray) -> None:
+        """Store a new obstacle list (it replaces the previous one)."""
+        with self._lock:
+            self._obstacles = msg
+
+    def set_joint_state(self, msg: JointState) -> None:
+        """Store the arm's latest joint state."""
+        with self._lock:
+            self._joint_state = msg
+
+    def snapshot(self) -> Snapshot:
+        """Return the latest messages, read together."""
+        with self._lock:
+            return Snapshot(self._start_pose, self._start_pose_fresh, self._target_pose,
+                            self._obstacles, self._joint_state)
+
+    def start_pose_used(self, msg: PoseStamped | None) -> None:
+        """Note that a plan from ``msg`` succeeded: later plans start from the arm's state."""
+        with self._lock:
+            if msg is not None and self._start_pose is msg:
+                self._start_pose_fresh = False
+
+
+def pose_xy(msg: PoseStamped, what: str, settings: PlannerSettings) -> FloatArray:
+    """
+    Read a pose in the planning frame (an empty frame is the planning frame).
+
+    :param what: the pose's name in a refusal, e.g. ``goal``.
+    :raises RequestRefused: INVALID_INPUT for another frame or a non-finite value.
+    """
+    frame = msg.header.frame_id.strip().lstrip('/')
+    if frame and frame != settings.frame_id:
+        raise RequestRefused(Outcome.INVALID_INPUT,
+                             f'{what} is in frame {frame!r} but the planner plans in '
+                             f'{settings.frame_id!r} (there is no tf lookup: send poses '
+                             f'in the planning frame)')
+    try:
+        return conversions.pose_to_xy(msg.pose, what)
+    except ValueError as exc:
+        raise RequestRefused(Outcome.INVALID_INPUT, str(exc)) from None
+
+
+def read_current_start(request: Request, msg: JointState | None) -> None:
+    """
+    Take the request's start from the arm's joint state.
+
+    :raises RequestRefused: when there is no usable joint state, or it is not a start the
+        planner can use (outside the limits, on the other elbow branch).
+    """
+    settings = request.settings
+    request.start_source = 'joint_states'
+    if msg is None:
+        raise RequestRefused(Outcome.INVALID_INPUT,
+                             'no start: no start pose was given (an empty frame_id means '
+                             "the arm's current state) and no joint_states message has "
+                             'been received')
+    try:
+        q, _ = conversions.joint_state_positions(msg, settings.joint_names)
+    except ValueError as exc:
+        raise RequestRefused(Outcome.INVALID_INPUT,
+                             f'the latest joint_states cannot be used: {exc}') from None
+    arm = settings.arm
+    request.start = arm.forward(q)
+    q_back = arm.inverse(request.start)
+    if not arm.within_limits(q) or not np.all(np.abs(q_back - q) <= JOINT_STATE_TOLERANCE):
+        raise RequestRefused(Outcome.START_UNREACHABLE,
+                             f"the arm's current joint state "
+                             f'{np.degrees(q).round(2).tolist()} deg is outside the joint '
+                             f'limits or not on the elbow-{arm.elbow} branch the planner uses')
+
+
+def read_obstacles(request: Request, msg: PoseArray | None) -> None:
+    """
+    Take the request's obstacles from the latest list (none received: no obstacles).
+
+    :raises RequestRefused: INVALID_INPUT for another frame or a non-finite value.
+    """
+    settings = request.settings
+    if msg is None:
+        request.obstacles = np.zeros((0, 2))
+        return
+    frame = msg.header.frame_id.strip().lstrip('/')
+    if frame and frame != settings.frame_id:
+        raise RequestRefused(Outcome.INVALID_INPUT,
+                             f'the obstacles are in frame {frame!r} but the planner plans '
+                             f'in {settings.frame_id!r} (there is no tf lookup)')
+    try:
+        request.obstacles = conversions.pose_array_to_points(msg)
+    except ValueError as exc:
+        raise RequestRefused(Outcome.INVALID_INPUT, f'obstacles: {exc}') from None
+
+
+def read_get_plan(request: Request, goal: PoseStamped, start: PoseStamped,
+                  inputs: Snapshot) -> None:
+    """Read a GetPlan call: from ``start`` (the arm's state when its frame is empty) to goal."""
+    request.target = pose_xy(goal, 'goal', request.settings)
+    if start.header.frame_id.strip():
+        request.start = pose_xy(start, 'start', request.settings)
+        request.start_source = 'request'
+    else:
+        read_current_start(request, inputs.joint_state)
+    read_obstacles(request, inputs.obstacles)
+
+
+def read_latest(request: Request, inputs: Snapshot) -> None:
+    """Read a request from the topics: the latest target, start pose (or arm state), obstacles."""
+    if inputs.target_pose is None:
+        raise RequestRefused(Outcome.INVALID_INPUT,
+                             'no target: nothing has been received on target_pose')
+    request.target = pose_xy(inputs.target_pose, 'target_pose', request.settings)
+    # A start pose is used until a plan from it succeeds: the arm then moves away from it, so
+    # later plans start from the arm's joint state (or again from it, with no arm).
+    start = inputs.start_pose
+    if start is not None and (inputs.start_pose_fresh or inputs.joint_state is None):
+        request.start = pose_xy(start, 'start_pose', request.settings)
+        request.start_source = 'start_pose'
+        request.start_msg = start
+    else:
+        read_current_start(request, inputs.joint_state)
+    read_obstacles(request, inputs.obstacles)
+
+
+def start_offset(msg: JointState | None, settings: PlannerSettings,
+                 q_start: FloatArray) -> float | None:
+    """
+    Return how far (rad, largest over the joints) a trajectory starts from the arm's state.
+
+    :param msg: the arm's latest joint state.
+    :param q_start: the trajectory's first configuration (rad).
+    :return: the offset, or None without a usable joint state.
+    """
+    if msg is None:
+        return None
+    try:
+        q, _ = conversions.joint_state_positions(msg, settings.joint_names)
+    except ValueError:
+        return None
+    return float(np.max(np.abs(q - q_start)))
