@@ -22,6 +22,11 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>action_msgs</exec_depend>
+  <!-- The typed interface (PlanOutcome, PlanTrajectory, ComputeTrajectory): the interface
+       package in trajga_interfaces/ of this repository, built by colcon alongside. -->
+  <exec_depend>trajga_interfaces</exec_depend>
 
   <!-- The numpy core. -->
   <exec_depend>python3-numpy</exec_depend>

@@ -84,8 +84,10 @@ setup(
     entry_points={
         'console_scripts': [
             'trajga = trajga_ros.cli.main:main',
-            'planner_node = trajga_ros.ros.planner_node:main',
-            'fake_arm_node = trajga_ros.ros.fake_arm_node:main',
+            # The launchers check the nodes' run-time packages before importing them, so a
+            # missing one ends in one line, not a traceback (trajga_ros.ros.dependencies).
+            'planner_node = trajga_ros.ros.dependencies:planner_node',
+            'fake_arm_node = trajga_ros.ros.dependencies:fake_arm_node',
         ],
     },
 )

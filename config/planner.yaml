@@ -3,7 +3,14 @@
 # SI units (REP 103): metres, radians, seconds. Doubles must be written with a decimal point
 # (1.0, not 1): ROS parameters are typed and an integer is refused for a double.
 # The arm is the paper's (Tian & Collins 2004): L = 1, 1 m, both joints limited to 0..pi.
-trajga_planner:
+# When a URDF arrives on robot_description (e.g. from robot_state_publisher, or the fake arm's
+# robot_description parameter), its joint names, link lengths, joint limits and velocity limits
+# replace the arm section's values below; a URDF the planner cannot use is refused (logged) and
+# the geometry stays as it was.
+# The key /**/trajga_planner applies these values to a node named trajga_planner in any
+# namespace (e.g. --ros-args -r __ns:=/arm1); a second --params-file or -p name:=value given
+# after this file overrides single values.
+/**/trajga_planner:
   ros__parameters:
     # --- arm
     joint_names: [joint1, joint2]          # base first; as in joint_states and the trajectory
@@ -14,6 +21,7 @@ trajga_planner:
     # --- scene
     clearance: 0.02                        # m kept between every link and every obstacle
     frame_id: base_link                    # poses in another frame are refused (no tf)
+    tip_link: tool0                        # URDF: the arm is read from frame_id down to this link
     # --- objective and sampling
     mu: 0.5                                # weight of joint 1 in T = mu T1 + (1 - mu) T2
     interior_points: 2                     # k: interior points of the Hermite path
@@ -41,5 +49,10 @@ trajga_planner:
     mutation_rate: -1.0                    # -1: preset's (0.03 / 0.005); 0..1 per bit
     elitism: -1                            # -1: preset's (2 / 0); best individuals kept
     stagnation_generations: -1             # -1: preset's (20 / 0); 0 never stops early
+    # --- the arm's state and execution (action plan_trajectory with execute: true)
+    max_joint_state_age: 1.0               # s; older joint_states: START_STATE_STALE; 0: off
+    goal_tolerance: 0.01                   # rad per joint from the last point to have arrived
+    execution_start_timeout: 2.0           # s for the arm to start moving, else CONTROL_FAILED
+    execution_time_margin: 2.0             # s beyond the trajectory's duration to arrive
     # --- behaviour
     auto_plan: false                       # plan whenever a new target_pose arrives

@@ -2,7 +2,7 @@
 <!--
   The arm of Tian & Collins (2004): two revolute joints about +z in the x-y plane of base_link,
   links of 1.0 m, both joints limited to 0..pi rad, 1.0 rad/s. trajga_ros reads joint names,
-  link lengths and limits from this (topic robot_description); the convention is in docs/ros.md.
+  link lengths and limits from this (topic robot_description); the convention is in docs/ros.md ("The arm from a URDF").
   The links are stacked 5 cm apart in z so that they can cross over each other when drawn.
 -->
 <robot name="two_link_arm">

@@ -32,13 +32,18 @@ from nav_msgs.srv import GetPlan  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import rclpy  # noqa: E402
+from rclpy.action import ActionClient  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
+from support.typed_goals import GoalRecord, typed_request  # noqa: E402, F401
+from support.waiting import WAIT, wait_for  # noqa: E402, F401
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
+from trajga_interfaces.action import PlanTrajectory  # noqa: E402
+from trajga_interfaces.srv import ComputeTrajectory  # noqa: E402
 from trajga_ros.io.paths import config_path  # noqa: E402
 from trajga_ros.ros import conversions  # noqa: E402
 from trajga_ros.ros.executor import ThreadedExecutor  # noqa: E402
@@ -50,23 +55,10 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
-#: Seconds a test waits for discovery, a service or a message before it fails.
-WAIT = 10.0
-
 
 def pytest_report_header() -> str:
     return (f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]} '
             f'ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]}')
-
-
-def wait_for(predicate: Callable[[], Any], timeout: float = WAIT, period: float = 0.005) -> Any:
-    """Poll ``predicate`` until it returns something truthy (returned) or ``timeout`` ends."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = predicate()
-        if value or time.monotonic() > deadline:
-            return value
-        time.sleep(period)
 
 
 def check_trajectory_is_acceptable(msg: JointTrajectory, q_start: Any) -> None:
@@ -180,6 +172,8 @@ class TestClient(Node):
         self.create_subscription(DiagnosticArray, '/diagnostics', self._record_diagnostics, 100)
         self.plan_client = self.create_client(GetPlan, 'plan')
         self.latest_client = self.create_client(Trigger, 'plan_latest')
+        self.compute_client = self.create_client(ComputeTrajectory, 'compute_trajectory')
+        self.plan_action = ActionClient(self, PlanTrajectory, 'plan_trajectory')
 
     def _record(self, into: list[Any]) -> Callable[[Any], None]:
         def record(msg: Any) -> None:
@@ -255,6 +249,18 @@ class TestClient(Node):
     def latest_state(self) -> JointState | None:
         with self.lock:
             return self.joint_states[-1][1] if self.joint_states else None
+
+    # --- the typed interface ------------------------------------------------------------------
+
+    def send_goal(self, goal: PlanTrajectory.Goal) -> 'GoalRecord':
+        """Send a goal of plan_trajectory, wait for its acceptance, record its feedback."""
+        assert self.plan_action.wait_for_server(timeout_sec=WAIT), 'no plan_trajectory server'
+        return GoalRecord(self, goal)
+
+    def compute(self, request: ComputeTrajectory.Request,
+                timeout: float = 30.0) -> ComputeTrajectory.Response:
+        """Call compute_trajectory and wait for the answer."""
+        return self.call(self.compute_client, request, timeout)
 
 
 @pytest.fixture

@@ -30,10 +30,19 @@ def test_the_joint_axis_must_come_first():
         joint_motion_cost_axis_first(np.zeros((7, 2)), joint_weights(0.5))
 
 
-@pytest.mark.parametrize('mu', [0.0, 1.0, -0.5, np.nan, True, '0.5'])
-def test_mu_is_strictly_between_0_and_1(mu):
-    with pytest.raises(FieldError, match=r'^mu must be a number in \(0, 1\), got '):
+@pytest.mark.parametrize('mu', [-0.5, 1.5, np.nan, True, '0.5'])
+def test_mu_is_between_0_and_1(mu):
+    with pytest.raises(FieldError, match=r'^mu must be a number in \[0, 1\], got '):
         joint_weights(mu)
+
+
+@pytest.mark.parametrize('mu, weights', [(0.0, [0.0, 1.0]), (1.0, [1.0, 0.0])])
+def test_mu_may_be_0_or_1(mu, weights):
+    """The objective is defined at the ends: only one joint's motion counts."""
+    assert_allclose(joint_weights(mu), weights)
+    q = np.array([[0.0, 1.0, 3.0], [0.0, -2.0, -2.0]])
+    assert joint_motion_cost_axis_first(q, joint_weights(mu)) == pytest.approx(
+        3.0 if mu == 1.0 else 2.0)
 
 
 def test_weights_are_defined_for_two_joints():

@@ -97,7 +97,7 @@ def _problem(start=(1.7, 0.8), target=(-1.8, 0.2), obstacles=((-0.2, 1.5),), cle
 
 @pytest.mark.parametrize(('kwargs', 'text'), [
     ({'start': (1.0,)}, 'start must be an [x, y] pair, got [1.0]'),
-    ({'mu': 0.0}, 'mu must be a number in (0, 1), got 0.0'),
+    ({'mu': 1.5}, 'mu must be a number in [0, 1], got 1.5'),
     ({'interior_points': -1}, 'interior_points must be an integer >= 0, got -1'),
     ({'steps': 2.0}, 'steps must be an integer >= 1, got 2.0'),
     ({'dense_factor': 0}, 'dense_factor must be an integer >= 1, got 0'),

@@ -59,7 +59,8 @@ def test_request_without_a_planner_fails_clearly(ros_context: object) -> None:
 def test_the_demo_executes_the_papers_case() -> None:
     done = trajga('demo', '--time-scale', '10', '--seed', '3', timeout=120.0)
     assert done.returncode == 0, done.stdout + done.stderr
-    assert 'trajga demo: plan: succeeded: T = ' in done.stdout
+    assert 'trajga demo: result: SUCCEEDED [request 1]' in done.stdout
+    assert 'trajga demo: result: executed: yes, the arm reached the last point' in done.stdout
     assert 'arm reached the target' in done.stdout
     assert 'stopped planner_node (exit 0) and fake_arm_node (exit 0)' in done.stdout
 

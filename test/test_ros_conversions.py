@@ -251,3 +251,32 @@ def test_trajectory_with_positions_only_has_no_derivatives() -> None:
     arrays = conversions.trajectory_from_msg(_command(edit=strip), NAMES)
     assert arrays.qd is None and arrays.qdd is None
     assert arrays.duration == 1.0
+
+
+# --- joint signs (a URDF joint about -z turns the other way) ---------------------------------
+
+def test_joint_signs_turn_joint_states_into_the_planners_angles() -> None:
+    msg = conversions.joint_state(NAMES, [0.4, -0.7], [0.1, -0.2])
+    q, qd = conversions.joint_state_positions(msg, NAMES, (1, -1))
+    assert_array_equal(q, [0.4, 0.7])
+    assert_array_equal(qd, [0.1, 0.2])
+    q, qd = conversions.joint_state_positions(conversions.joint_state(NAMES, [0.4, -0.7]),
+                                              NAMES, (-1, -1))
+    assert_array_equal(q, [-0.4, 0.7]) and qd is None
+
+
+def test_joint_signs_turn_a_trajectory_into_the_arms_convention(trajectory: Trajectory) -> None:
+    msg = conversions.trajectory_to_msg(trajectory, NAMES, 'base_link', (1, -1))
+    arrays = conversions.trajectory_from_msg(msg, NAMES)
+    assert_array_equal(arrays.q, trajectory.q * [1, -1])
+    assert_array_equal(arrays.qd, trajectory.qd * [1, -1])
+    assert_array_equal(arrays.qdd, trajectory.qdd * [1, -1])
+    signed = conversions.signed_trajectory(trajectory, (1, -1))
+    assert_array_equal(signed.t, trajectory.t)
+    unsigned = conversions.trajectory_from_msg(conversions.trajectory_to_msg(signed, NAMES),
+                                               NAMES)
+    assert_array_equal(unsigned.q, arrays.q)
+    # Read back through the same signs, the arm's state is the planner's trajectory again.
+    state = conversions.joint_state(NAMES, arrays.q[-1], arrays.qd[-1])
+    q, qd = conversions.joint_state_positions(state, NAMES, (1, -1))
+    assert_array_equal(q, trajectory.q[-1]) and np.all(qd == trajectory.qd[-1])

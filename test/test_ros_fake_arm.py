@@ -5,11 +5,15 @@ from __future__ import annotations
 import math
 import time
 
-from conftest import RosGraph, TestClient, wait_for
+from conftest import LATCHED, RosGraph, TestClient, wait_for
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
+from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+from std_msgs.msg import String
+from support.urdfs import other_arm_urdf, shipped_urdf
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ros import conversions
@@ -181,3 +185,58 @@ def test_parameters_are_validated(ros_graph: RosGraph) -> None:
     assert arm.publish_period == pytest.approx(1.0 / 200.0)  # the new rate is in force
     client = ros_graph.client()
     assert wait_for(lambda: len(client.joint_states) > 40, timeout=10.0)  # and it publishes
+
+
+# --- robot_description -------------------------------------------------------------------------
+
+def test_the_arm_publishes_its_urdf_latched_and_takes_its_joint_names(
+        ros_graph: RosGraph) -> None:
+    urdf = other_arm_urdf(0.8, 0.5, ('shoulder', 'elbow'))
+    arm = ros_graph.fake_arm(robot_description=urdf, time_scale=10.0)
+    # Subscribed after the arm published it: transient_local, as robot_state_publisher's.
+    late = ros_graph.add(Node('late_joiner', context=ros_graph.context))
+    received: list[String] = []
+    late.create_subscription(String, 'robot_description', received.append, LATCHED)
+    assert wait_for(lambda: received), 'robot_description is not latched'
+    time.sleep(0.2)
+    assert [msg.data for msg in received] == [urdf]  # once
+    [info] = late.get_publishers_info_by_topic('/robot_description')
+    assert info.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert info.qos_profile.reliability == ReliabilityPolicy.RELIABLE  # (depth is not shown)
+    # The joints are the URDF's, in joint_states and for the trajectories it accepts.
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    assert list(client.latest_state().name) == ['shoulder', 'elbow']
+    target = Q0 + 0.2
+    send(client, command(Q0, target, names=['shoulder', 'elbow']))
+    assert wait_for(lambda: np.max(np.abs(positions(client) - target)) < 1e-9)
+    send(client, command(target, Q0))  # joint1, joint2: not this arm's joints
+    assert wait_for(lambda: arm.rejected_count == 1)
+    assert 'joint1' in arm.last_rejection
+    [result] = arm.set_parameters([Parameter('robot_description', value='')])
+    assert not result.successful and 'read-only' in result.reason
+
+
+def test_without_robot_description_nothing_is_published_on_it(ros_graph: RosGraph) -> None:
+    ros_graph.fake_arm()
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    assert client.count_publishers('/robot_description') == 0
+    assert list(client.latest_state().name) == NAMES
+
+
+@pytest.mark.parametrize('overrides, reason', [
+    ({'robot_description': '<robot name="arm"/>'}, "robot_description refused: no chain from "
+                                                   "'base_link' to tip link 'tool0'"),
+    ({'tip_link': 'flange'}, "robot_description refused: no chain from 'base_link' to tip "
+                             "link 'flange'"),
+    ({'joint_names': ['a', 'b']}, "joint_names ['a', 'b'] disagree with the joints of "
+                                  "robot_description ['joint1', 'joint2']"),
+])
+def test_a_urdf_the_arm_cannot_stand_for_stops_it_at_start_up(
+        ros_graph: RosGraph, overrides: dict[str, object], reason: str) -> None:
+    given = {'robot_description': shipped_urdf(), **overrides}
+    with pytest.raises(ConfigurationError) as refused:
+        FakeArmNode(context=ros_graph.context,
+                    parameter_overrides=[Parameter(k, value=v) for k, v in given.items()])
+    assert reason in str(refused.value)

@@ -10,13 +10,21 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
+import re
 import shutil
 import subprocess
 import sys
 import time
 from typing import Any, Callable
 
-from conftest import check_trajectory_is_acceptable, config_file, RosGraph, TestClient, wait_for
+from conftest import (
+    check_trajectory_is_acceptable,
+    config_file,
+    RosGraph,
+    TestClient,
+    typed_request,
+    wait_for,
+)
 import numpy as np
 import pytest
 from rclpy.context import Context
@@ -24,6 +32,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
+from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.io.paths import config_path
 from trajga_ros.ros import conversions
 
@@ -85,8 +94,20 @@ def check_motion(states: list[Any], obstacles: list[tuple[float, float]]) -> Non
     assert np.all(rates <= MAX_VELOCITY * 1.05), rates.max(axis=0)
 
 
+def wait_until_the_planner_hears_the_arm(client: TestClient, timeout: float = 20.0) -> None:
+    """
+    Wait until the planner has a joint state (discovery between processes takes its time).
+
+    A goal beyond the reach from the arm's state is refused START_STATE_STALE while the
+    planner has no joint state, GOAL_UNREACHABLE (without planning) once it has one.
+    """
+    probe = typed_request(ComputeTrajectory.Request, (3.0, 0.0))
+    assert wait_for(lambda: client.compute(probe).outcome.name == 'GOAL_UNREACHABLE', timeout)
+
+
 def plan_and_execute(client: TestClient) -> tuple[dict[str, str], list[Any]]:
     assert wait_for(client.latest_state), 'no joint_states from the fake arm'
+    wait_until_the_planner_hears_the_arm(client)
     client.set_obstacles([OBSTACLE])
     with client.lock:
         since = len(client.joint_states)
@@ -131,8 +152,8 @@ def test_as_processes_the_arm_reaches_the_target_around_the_obstacle(
     assert planner.stop() == 0, planner.output()
     assert arm.stop() == 0, arm.output()
     log = planner.output()
-    assert 'request 1 (plan): start (1.700, 0.800) from joint_states, target (-1.800, 0.200), ' \
-           '1 obstacle(s) -> SUCCEEDED: cost' in log, log
+    assert re.search(r'request \d+ \(plan\): start \(1.700, 0.800\) from joint_states, target '
+                     r'\(-1.800, 0.200\), 1 obstacle\(s\) -> SUCCEEDED: cost', log), log
     assert 'playing a trajectory' in arm.output()
 
 

@@ -8,23 +8,36 @@ import threading
 import time
 from typing import Any
 
-from conftest import check_trajectory_is_acceptable, parameters, RosGraph, TestClient, wait_for
+from conftest import (
+    check_trajectory_is_acceptable,
+    LATCHED,
+    parameters,
+    RosGraph,
+    TestClient,
+    typed_request,
+    wait_for,
+)
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseArray, PoseStamped
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from rcl_interfaces.msg import ParameterType
+from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from support.ros_results import fake_result
+from support.urdfs import other_arm_urdf
+from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import plan, PlanResult
-from trajga_ros.ros import conversions, planner_node
+from trajga_ros.ros import conversions, planner_node, request_path
 from trajga_ros.ros.node_support import ConfigurationError
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS
 from trajga_ros.ros.planner_node import PlannerNode, PROGRESS_PERIOD, WATCHDOG_GRACE
@@ -87,6 +100,33 @@ def test_publishers_have_the_documented_qos(ros_graph: RosGraph) -> None:
         [info] = planner.get_publishers_info_by_topic(topic)
         assert info.qos_profile.durability == durability, topic
         assert info.qos_profile.reliability == ReliabilityPolicy.RELIABLE, topic
+
+
+def test_each_input_topic_has_one_subscription_any_publisher_matches(ros_graph: RosGraph) -> None:
+    """A default and a latched publisher (and best effort on joint_states): no QoS warning."""
+    planner = ros_graph.planner()
+    node = ros_graph.add(Node('qos_publishers', context=ros_graph.context))
+    topics = {'start_pose': (PoseStamped, ReliabilityPolicy.RELIABLE),
+              'target_pose': (PoseStamped, ReliabilityPolicy.RELIABLE),
+              'obstacles': (PoseArray, ReliabilityPolicy.RELIABLE),
+              'joint_states': (JointState, ReliabilityPolicy.BEST_EFFORT)}
+    best_effort = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+    incompatible: list[str] = []
+    publishers = []
+    for topic, (msg_type, reliability) in topics.items():
+        [info] = [i for i in planner.get_subscriptions_info_by_topic(f'/{topic}')
+                  if i.node_name == 'trajga_planner']
+        assert info.qos_profile.reliability == reliability, topic
+        assert info.qos_profile.durability == DurabilityPolicy.VOLATILE, topic
+        for qos in [10, LATCHED] + ([best_effort] if topic == 'joint_states' else []):
+            events = PublisherEventCallbacks(
+                incompatible_qos=lambda event, topic=topic: incompatible.append(topic))
+            publishers.append(node.create_publisher(msg_type, topic, qos,
+                                                    event_callbacks=events))
+    for publisher in publishers:
+        assert wait_for(lambda: publisher.get_subscription_count() == 1), publisher.topic_name
+    time.sleep(0.5)  # an incompatible match is reported after discovery
+    assert not incompatible
 
 
 def test_a_plan_from_a_start_pose_is_published_as_a_valid_trajectory(
@@ -258,7 +298,7 @@ def test_a_caller_is_answered_even_when_the_planner_hangs(ros_graph: RosGraph,
         release.wait(10.0)  # ignores should_stop: stuck outside the GA loop
         return fake_result(Outcome.SUCCEEDED, generations=1)
 
-    monkeypatch.setattr(planner_node, 'ANSWER_GRACE', 0.5)
+    monkeypatch.setattr(request_path, 'ANSWER_GRACE', 0.5)
     planner = ros_graph.add(PlannerNode(context=ros_graph.context, plan_function=hangs,
                                         parameter_overrides=parameters(max_planning_time=0.2)))
     client = ros_graph.client()
@@ -339,7 +379,7 @@ def test_a_plan_that_cannot_be_published_is_an_internal_error(
 
 # --- markers and diagnostics -------------------------------------------------------------------
 
-PLANNING = 'trajga_planner: planning'
+PLANNING = '/trajga_planner: planning'
 
 
 def values_of(status: DiagnosticStatus) -> dict[str, str]:
@@ -350,7 +390,7 @@ def diagnostics_of(client: TestClient, request: str) -> list[DiagnosticStatus]:
     """Return the /diagnostics statuses of one request, in the order they arrived."""
     with client.lock:
         statuses = list(client.diagnostics)
-    return [s for s in statuses if s.name == PLANNING and values_of(s)['request'] == request]
+    return [s for s in statuses if s.name == PLANNING and values_of(s).get('request') == request]
 
 
 def final_status(client: TestClient, request: str) -> DiagnosticStatus:
@@ -457,3 +497,31 @@ def test_a_failure_is_an_error_and_its_markers_replace_the_previous_path(
     assert final.message.startswith("INVALID_INPUT: goal is in frame 'map'")
     time.sleep(0.3)
     assert len(client.markers) == 2
+
+
+# --- the arm from robot_description -------------------------------------------------------------
+
+def test_the_urdfs_arm_is_planned_with_after_parameter_changes_and_a_bad_urdf_keeps_it(
+        ros_graph: RosGraph) -> None:
+    planner = ros_graph.planner(**QUICK)
+    client = ros_graph.client()
+    description = client.create_publisher(String, 'robot_description', LATCHED)
+    near = compute_request((-0.3, 0.5))  # 0.58 m from the base
+    assert client.compute(near).outcome.name == 'SUCCEEDED'
+    client.publish(description, String(data=other_arm_urdf(1.5, 0.5)))
+    assert wait_for(lambda: planner.settings.arm.link_lengths.tolist() == [1.5, 0.5])
+    assert planner.settings.geometry_source.startswith('robot_description: ')
+    # |L1 - L2| = 1 m: the new arm cannot reach that close to its base.
+    response = client.compute(near)
+    assert response.outcome.name == 'GOAL_UNREACHABLE', response.outcome
+    assert planner.set_parameters([Parameter('clearance', value=0.03)])[0].successful
+    assert planner.settings.clearance == 0.03
+    assert planner.settings.arm.link_lengths.tolist() == [1.5, 0.5]  # still the URDF's
+    client.publish(description, String(data='<robot name="nothing"/>'))
+    time.sleep(0.3)
+    assert planner.settings.arm.link_lengths.tolist() == [1.5, 0.5]  # refused: kept
+    assert client.compute(near).outcome.name == 'GOAL_UNREACHABLE'
+
+
+def compute_request(goal: Any) -> ComputeTrajectory.Request:
+    return typed_request(ComputeTrajectory.Request, goal, start=START)

@@ -498,14 +498,22 @@ def test_a_restarted_planner_replays_no_command_and_latches_its_last_path(
     assert second.stop() == 0, second.output()
 
 
-def test_a_planner_started_after_latched_obstacles_plans_around_them(
+def test_a_latched_obstacle_list_reaches_a_running_planner_but_is_not_replayed_to_a_late_one(
         ros_graph: RosGraph) -> None:
+    # obstacles is subscribed reliable and volatile: a latched publisher matches it (no QoS
+    # warning) and its lists reach the planner, but one published before the planner started
+    # is not replayed: the scene is published again after a (re)start.
     client = ros_graph.client()
     publisher = client.create_publisher(PoseArray, 'obstacles', LATCHED)
-    publisher.publish(pose_array([OBSTACLE]))
+    publisher.publish(pose_array([OBSTACLE, (0.0, 0.5)]))  # a blocked scene, before the planner
     ros_graph.planner(seed=2)
     assert wait_for(lambda: publisher.get_subscription_count() >= 1)
     time.sleep(0.5)
+    _, status = client.plan(TARGET, start=START)
+    assert status['outcome'] == 'SUCCEEDED' and status['obstacles'] == '0', status
+    client.publish(publisher, pose_array([OBSTACLE]))
+    with client.lock:
+        client.trajectories.clear()
     _, status = client.plan(TARGET, start=START)
     assert status['outcome'] == 'SUCCEEDED' and status['obstacles'] == '1', status
     check_published_plan(client, [OBSTACLE])

@@ -97,3 +97,22 @@ def test_progress_values() -> None:
     assert values['max_generations'] == str(SETTINGS.ga.generations)
     assert values['best_cost_deg'] == '120.0000' and values['feasible'] == 'true'
     assert values['request_stamp'] == '12.000000345'
+
+
+def test_status_names_carry_the_nodes_fully_qualified_name() -> None:
+    assert status.status_name('/arm1/trajga_planner', status.PLANNING_TASK) \
+        == '/arm1/trajga_planner: planning'
+    assert status.status_name('/trajga_planner', status.PLAN_TASK) == '/trajga_planner: plan'
+    msg = status.plan_status('/arm2/trajga_planner', request(), success())
+    assert msg.name == '/arm2/trajga_planner: plan'
+
+
+def test_the_heartbeat_says_idle_and_what_the_last_request_ended_with() -> None:
+    assert status.heartbeat_message(None, '') == 'idle, no request yet'
+    assert status.heartbeat_message(3, 'SUCCEEDED') == 'idle, last request 3: SUCCEEDED'
+    assert status.heartbeat_values(None, '', 'parameters') == {
+        'state': 'idle', 'last_request': '', 'last_outcome': '', 'geometry_source': 'parameters'}
+    values = status.heartbeat_values(7, 'GOAL_IN_COLLISION', 'robot_description: joint1, ...')
+    assert values['last_request'] == '7' and values['last_outcome'] == 'GOAL_IN_COLLISION'
+    assert values['geometry_source'] == 'robot_description: joint1, ...'
+    assert 'request' not in values  # a heartbeat is no request's status

@@ -16,7 +16,7 @@ from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import PlanResult
-from trajga_ros.ros.job import CancelReason, PlanJob, PlanRequest
+from trajga_ros.ros.job import CancelReason, PlanJob, PlanRequest, reconcile
 from trajga_ros.ros.progress import Progress, ProgressThrottle
 from trajga_ros.ros.worker import PlanWorker
 
@@ -339,3 +339,19 @@ def wait_for_count(items: list[Any], count: int, timeout: float = 5.0) -> bool:
             return False
         time.sleep(0.002)
     return True
+
+
+def test_a_job_canceled_by_its_client_ends_canceled(make_worker: Any) -> None:
+    worker = make_worker()
+    job = worker.submit(request(ENDLESS))
+    assert wait_running(worker, job)
+    job.cancel(CancelReason.CANCELED)
+    job.cancel(CancelReason.PREEMPTED)  # the first reason is kept
+    result = job.wait(5.0)
+    assert result is not None and result.outcome is Outcome.CANCELED
+    assert result.reason.startswith('canceled by the client after ')
+    assert result.trajectory is None and len(result.joint_path) == 0
+    queued = PlanJob(request(), 9)
+    queued.cancel(CancelReason.CANCELED)
+    assert reconcile(queued, PlanResult(Outcome.PREEMPTED)).reason \
+        == 'canceled by the client before it started'

@@ -155,8 +155,8 @@ BAD = [
     (('clearance',), '0.1', 'clearance'),
     (('clearance',), math.inf, 'clearance'),
     # the objective and the sampling
-    (('mu',), 0.0, 'mu'),
-    (('mu',), 1.0, 'mu'),
+    (('mu',), -0.1, 'mu'),
+    (('mu',), 1.5, 'mu'),
     (('mu',), True, 'mu'),
     (('mu',), math.nan, 'mu'),
     (('interior_points',), -1, 'interior_points'),
@@ -204,8 +204,8 @@ def test_message_gives_the_range_and_the_value() -> None:
 @pytest.mark.parametrize(('path', 'value', 'build'), [
     (('clearance',), -1, lambda: Scene(np.zeros((0, 2)), -1)),
     (('ga', 'bits'), 0, lambda: GAConfig(bits=0)),
-    (('mu',), 1.0, lambda: PlanningProblem(TwoLinkArm(), Scene([]), [1.7, 0.8], [-1.8, 0.2],
-                                           mu=1.0)),
+    (('mu',), 1.5, lambda: PlanningProblem(TwoLinkArm(), Scene([]), [1.7, 0.8], [-1.8, 0.2],
+                                           mu=1.5)),
 ], ids=['clearance', 'ga.bits', 'mu'])
 def test_the_scenario_and_the_core_state_a_rule_alike(path: tuple[str, ...], value: Any,
                                                       build: Any) -> None:

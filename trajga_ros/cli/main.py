@@ -89,32 +89,53 @@ def _add_ros_commands(commands: Any) -> None:
     """Add ``request`` and ``demo``, the commands that join a ROS graph."""
     request = commands.add_parser(
         'request', help='ask a running planner node for a plan (ROS client)',
-        description="Set the obstacles, then call the planner node's plan service (or, with "
+        description="With --plan-only or --execute, send a goal to the planner node's "
+        'plan_trajectory action (typed outcome; feedback on a terminal; Ctrl-C cancels). '
+        "Without them, set the obstacles, then call the planner node's plan service (or, with "
         '--latest, publish start_pose/target_pose and call plan_latest) and print the outcome. '
-        'Exit status 0: success, 1: no collision-free path, 2: bad input or no planner.')
+        'Exit status 0: success, 1: no collision-free path (also canceled, or the arm did not '
+        'execute the trajectory), 2: bad input or no planner, 3: internal error of the planner.')
+    mode = request.add_mutually_exclusive_group()
+    mode.add_argument('--plan-only', action='store_true',
+                      help='plan_trajectory action, execute false: plan, send nothing to the arm')
+    mode.add_argument('--execute', action='store_true',
+                      help='plan_trajectory action, execute true: plan, send the trajectory, '
+                      'wait until the arm reached its last point (or report why not)')
+    mode.add_argument('--latest', action='store_true',
+                      help='publish start/target on the topics and call plan_latest')
     request.add_argument('--scenario', metavar='SCENARIO.yaml',
                          help='take obstacles, start and target from a scenario file (the '
                          "planner's own parameters give the arm and the clearance)")
     request.add_argument('--obstacle', nargs=2, type=float, action='append', metavar=('X', 'Y'),
-                         help='a point obstacle (m); repeat for more')
-    request.add_argument('--no-obstacles', action='store_true', help='clear the obstacles')
+                         help='a point obstacle (m); repeat for more (with the action: sent in '
+                         "the goal, added to the planner's obstacles topic)")
+    request.add_argument('--no-obstacles', action='store_true',
+                         help='clear the obstacles (with the action: no goal obstacles and '
+                         '--ignore-obstacles-topic)')
+    request.add_argument('--ignore-obstacles-topic', action='store_true',
+                         help="action only: plan among the goal's obstacles alone")
     request.add_argument('--start', nargs=2, type=float, metavar=('X', 'Y'),
                          help="end-effector start (m) (default: the arm's current state)")
     request.add_argument('--from-current', action='store_true',
                          help="start from the arm's current state even with --scenario")
     request.add_argument('--target', nargs=2, type=float, metavar=('X', 'Y'),
                          help='end-effector target (m)')
-    request.add_argument('--latest', action='store_true',
-                         help='publish start/target on the topics and call plan_latest')
+    request.add_argument('--preset', choices=('paper', 'default'),
+                         help="action only: the GA preset (default: the node's parameter)")
+    request.add_argument('--max-planning-time', type=positive_float, metavar='SECONDS',
+                         help="action only: the planning budget (default: the node's "
+                         'parameter)')
     request.add_argument('--frame-id', default='base_link',
                          help='frame of the poses sent (default: base_link)')
     request.add_argument('--namespace', default='', help="the planner's namespace")
-    request.add_argument('--wait', type=positive_float, default=10.0, metavar='SECONDS',
-                         help="how long to wait for the planner's topics and services "
-                         '(default: 10)')
+    request.add_argument('--wait', type=positive_float, metavar='SECONDS',
+                         help="how long to wait for the planner's action server (default: 5) "
+                         'or its topics and services (default: 10)')
     request.add_argument('--timeout', type=positive_float, default=120.0, metavar='SECONDS',
-                         help='how long to wait for the answer (default: 120)')
-    request.add_argument('--json', action='store_true', help='print the result as JSON')
+                         help='how long to wait for the answer, planning and execution '
+                         'included (default: 120); with the action the goal is then canceled')
+    request.add_argument('--json', action='store_true',
+                         help='print the result as one JSON object (no feedback line)')
     request.set_defaults(command=_request_command)
 
     demo = commands.add_parser(

@@ -13,11 +13,12 @@ def joint_weights(mu: float, dof: int = 2) -> FloatArray:
     """
     Weights of the joints in the objective: ``(mu, 1 - mu)`` for the paper's two joints.
 
-    :param mu: weight of joint 1, ``0 < mu < 1`` (eq. 6).
+    :param mu: weight of joint 1, ``0 <= mu <= 1``. The paper writes ``0 < mu < 1`` (eq. 6); the
+        ends are defined too (only one joint's motion counts) and are accepted.
     :param dof: number of joints; only 2 is defined by the paper.
     :return: weights, shape ``(dof,)``.
     """
-    mu = validate.number(mu, 'mu', low=0.0, high=1.0, open_low=True, open_high=True)
+    mu = validate.number(mu, 'mu', low=0.0, high=1.0)
     if dof != 2:
         raise validate.FieldError('dof', 'must be 2 (the paper weighs two joints)', dof)
     return np.array([mu, 1.0 - mu])

@@ -2,7 +2,8 @@
 The one vocabulary of planning outcomes, shared by the core, the command line and the nodes.
 
 Modelled on MoveIt's error codes and Nav2's planner errors: a request ends in exactly one of
-these, with a human-readable reason beside it.
+these, with a human-readable reason beside it. The names are those of the constants of
+``trajga_interfaces/msg/PlanOutcome``, which the typed ROS interface reports.
 """
 
 from __future__ import annotations
@@ -22,6 +23,14 @@ class Outcome(enum.Enum):
     NO_VALID_PATH = 'no_valid_path'
     TIMED_OUT = 'timed_out'
     PREEMPTED = 'preempted'
+    #: The client canceled the request (the typed interface's cancel).
+    CANCELED = 'canceled'
+    #: The request was to start from the arm's state, but the latest joint_states is missing
+    #: or older than ``max_joint_state_age``.
+    START_STATE_STALE = 'start_state_stale'
+    #: The plan was sent to the arm, which did not execute it: it did not start moving, or did
+    #: not reach the last point (within the goal tolerance, at rest) in time.
+    CONTROL_FAILED = 'control_failed'
     #: The planner failed with an exception (a bug, not the request's fault); the reason holds
     #: the exception's text.
     INTERNAL_ERROR = 'internal_error'

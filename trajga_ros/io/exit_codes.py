@@ -5,10 +5,11 @@ The exit statuses of every ``trajga`` command, defined once, and the outcome eac
 status  name                       meaning
 ======  =========================  ========================================================
 0       ``EXIT_SUCCEEDED``         a collision-free path was found (``SUCCEEDED``)
-1       ``EXIT_NO_PATH``           the search ended without one: ``NO_VALID_PATH``,
-                                   ``TIMED_OUT``, ``PREEMPTED`` and every other outcome of
-                                   the search itself; ``trajga bench``: a case that must
-                                   fail was reported feasible
+1       ``EXIT_NO_PATH``           no path, or not executed: ``NO_VALID_PATH``,
+                                   ``TIMED_OUT``, ``PREEMPTED``, ``CANCELED``,
+                                   ``START_STATE_STALE``, ``CONTROL_FAILED`` and every
+                                   other outcome that is not an input error;
+                                   ``trajga bench``: a must-fail case reported feasible
 2       ``EXIT_BAD_INPUT``         the request cannot be planned: a usage error, a bad
                                    scenario file, ``INVALID_INPUT``, ``START_UNREACHABLE``,
                                    ``GOAL_UNREACHABLE``, ``START_IN_COLLISION``,

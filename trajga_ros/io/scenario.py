@@ -13,7 +13,7 @@ seconds::
     target: [-1.8, 0.2]             # end-effector target (x, y) (m)
     obstacles: [[-0.2, 1.5]]        # optional, default []: point obstacles (x, y) (m)
     clearance: 0.0                  # optional, default 0: distance (m) links keep from obstacles
-    mu: 0.5                         # optional, default 0.5: weight of joint 1 in T, 0 < mu < 1
+    mu: 0.5                         # optional, default 0.5: weight of joint 1 in T, 0 <= mu <= 1
     interior_points: 2              # optional, default 2: k >= 0
     steps: 40                       # optional, default 40: steps m sampled along a path
     timing:                         # optional: limits of the time parameterisation
@@ -192,8 +192,7 @@ def _build(data: Any, source: str, default_name: str) -> Scenario:
                     validate.non_negative(data.get('clearance', 0.0), 'clearance')),
         start=validate.pair(data['start'], 'start'),
         target=validate.pair(data['target'], 'target'),
-        mu=validate.number(data.get('mu', 0.5), 'mu', low=0.0, high=1.0, open_low=True,
-                           open_high=True),
+        mu=validate.number(data.get('mu', 0.5), 'mu', low=0.0, high=1.0),
         interior_points=validate.integer(data.get('interior_points', 2), 'interior_points',
                                          low=0),
         steps=validate.integer(data.get('steps', 40), 'steps', low=1),

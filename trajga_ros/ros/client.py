@@ -1,16 +1,18 @@
 """
 ``trajga request``: a small client of the planner node, for machines without the ``ros2`` CLI.
 
-It sets the obstacles (a latched ``PoseArray``, published once the planner subscribes and
+With ``--plan-only`` or ``--execute`` it sends one goal to the ``plan_trajectory`` action
+(:mod:`trajga_ros.ros.action_client`): typed outcome, feedback, cancel on Ctrl-C. Without them
+it sets the obstacles (a latched ``PoseArray``, published once the planner subscribes and
 acknowledged before the call), then calls ``plan`` (``nav_msgs/GetPlan``, from ``--start`` or
 the arm's current state) or, with ``--latest``, publishes ``start_pose``/``target_pose`` and
 calls ``plan_latest`` (``std_srvs/Trigger``). It prints the outcome, with the reason of a
 failure, which it reads from ``plan_status`` (a GetPlan response has no message field). When no
 status arrives it says so and reports only what the service answered: a path, or none, with
 the outcome unknown. Exit status like ``trajga plan`` (:mod:`trajga_ros.io.exit_codes`): 0 on
-success, 1 when no collision-free path was found (no valid path, timed out, preempted) or the
-outcome is unknown, 2 on bad input or when the planner cannot be reached, 3 on an internal
-error of the planner.
+success, 1 when no collision-free path was found (no valid path, timed out, preempted,
+canceled, a controller that did not execute the trajectory) or the outcome is unknown, 2 on bad
+input or when the planner cannot be reached, 3 on an internal error of the planner.
 """
 
 from __future__ import annotations
@@ -34,8 +36,8 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.io.exit_codes import EXIT_BAD_INPUT, exit_code, EXIT_NO_PATH
-from trajga_ros.io.scenario import load_scenario
 from trajga_ros.ros import conversions
+from trajga_ros.ros.client_inputs import request_inputs
 from trajga_ros.ros.node_support import LATCHED_QOS
 
 #: Seconds to wait for a request's plan_status once the service has answered.
@@ -239,28 +241,6 @@ def format_result(result: dict[str, Any]) -> str:
     return '\n'.join(lines)
 
 
-def _inputs(args: argparse.Namespace) -> dict[str, Any]:
-    """Gather obstacles, start and target from a scenario and the options (options win)."""
-    inputs: dict[str, Any] = {'obstacles': None, 'start': None, 'target': None}
-    if args.scenario is not None:
-        problem = load_scenario(args.scenario).problem
-        inputs.update(obstacles=problem.scene.obstacles, start=problem.start,
-                      target=problem.target)
-    if args.obstacle:
-        inputs['obstacles'] = np.array(args.obstacle, dtype=float)
-    if args.no_obstacles:
-        inputs['obstacles'] = np.zeros((0, 2))
-    if args.start is not None:
-        inputs['start'] = np.array(args.start, dtype=float)
-    if args.from_current:
-        inputs['start'] = None
-    if args.target is not None:
-        inputs['target'] = np.array(args.target, dtype=float)
-    if inputs['target'] is None and not args.latest:
-        raise ValueError('give a --target (or a --scenario), or use --latest')
-    return inputs
-
-
 def run(args: argparse.Namespace) -> int:
     """
     Run ``trajga request`` with parsed arguments (see :func:`trajga_ros.cli.main.build_parser`).
@@ -268,14 +248,17 @@ def run(args: argparse.Namespace) -> int:
     :return: the exit status.
     """
     try:
-        inputs = _inputs(args)
+        inputs = request_inputs(args)
     except ValueError as exc:  # ScenarioError is a ValueError
         print(f'trajga: error: {exc}', file=sys.stderr)
         return EXIT_BAD_INPUT
+    if args.plan_only or args.execute:
+        from trajga_ros.ros import action_client  # the typed interface's package only here
+        return action_client.run(args, inputs)
     rclpy.init(args=['trajga_request'])
     node = None
     try:
-        node = PlannerClient(wait=args.wait, namespace=args.namespace)
+        node = PlannerClient(wait=args.wait or 10.0, namespace=args.namespace)
         frame = args.frame_id
         if inputs['obstacles'] is not None:
             node.publish_input('obstacles',

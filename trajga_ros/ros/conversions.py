@@ -182,15 +182,18 @@ def _column_order(names: Sequence[str], expected: Sequence[str], what: str) -> l
     return [names.index(name) for name in expected]
 
 
-def joint_state_positions(msg: JointState, joint_names: Sequence[str]
+def joint_state_positions(msg: JointState, joint_names: Sequence[str],
+                          signs: ArrayLike | None = None
                           ) -> tuple[FloatArray, FloatArray | None]:
     """
     Read the positions (and velocities, if given) of ``joint_names`` from a ``JointState``.
 
     Other joints in the message are ignored: a robot's joint_states may hold more joints.
 
+    :param signs: +1 or -1 per joint (default all +1): the planner's angle is ``sign *`` the
+        joint's position (a URDF joint whose axis is -Z turns the other way).
     :return: ``(q, qd)``: positions (rad) and velocities (rad/s, None when the message has
-        none), both in the order of ``joint_names``.
+        none), both in the order of ``joint_names`` and the planner's sense of rotation.
     :raises ValueError: when a joint is missing or named twice, when the arrays do not match
         the names, or when a position of ours is NaN or infinite.
     """
@@ -207,6 +210,9 @@ def joint_state_positions(msg: JointState, joint_names: Sequence[str]
     if not np.all(np.isfinite(q)):
         raise ValueError(f'the joint state has non-finite positions {q.tolist()}')
     qd = velocity[columns] if len(velocity) else None
+    if signs is not None:
+        sign = np.asarray(signs, dtype=float)
+        q, qd = q * sign, (None if qd is None else qd * sign)
     return q, qd
 
 
@@ -230,7 +236,7 @@ def joint_state(joint_names: Sequence[str], q: ArrayLike, qd: ArrayLike | None =
 # --- joint trajectories -----------------------------------------------------------------------
 
 def trajectory_to_msg(trajectory: Trajectory, joint_names: Sequence[str],
-                      frame_id: str = '') -> JointTrajectory:
+                      frame_id: str = '', signs: ArrayLike | None = None) -> JointTrajectory:
     """
     Build the ``JointTrajectory`` command for a time-parameterised joint path.
 
@@ -242,8 +248,12 @@ def trajectory_to_msg(trajectory: Trajectory, joint_names: Sequence[str],
     :param trajectory: the trajectory (s, rad, rad/s, rad/s^2).
     :param joint_names: the joints, in the order of the trajectory's columns.
     :param frame_id: written to ``header.frame_id``.
+    :param signs: +1 or -1 per joint (default all +1): positions, velocities and
+        accelerations are multiplied by them on the way to the arm (see
+        :func:`joint_state_positions`).
     :raises ValueError: when the columns do not match the names.
     """
+    sign = np.ones(len(joint_names)) if signs is None else np.asarray(signs, dtype=float)
     q = np.asarray(trajectory.q, dtype=float)
     if q.ndim != 2 or q.shape[1] != len(joint_names):
         raise ValueError(f'the trajectory has {q.shape[-1]} joints but {len(joint_names)} '
@@ -257,12 +267,19 @@ def trajectory_to_msg(trajectory: Trajectory, joint_names: Sequence[str],
         nanoseconds = max(int(round(float(t) * _NS_PER_S)), previous + 1)
         previous = nanoseconds
         point = JointTrajectoryPoint()
-        point.positions = position.tolist()
-        point.velocities = np.asarray(velocity, dtype=float).tolist()
-        point.accelerations = np.asarray(acceleration, dtype=float).tolist()
+        point.positions = (position * sign).tolist()
+        point.velocities = (np.asarray(velocity, dtype=float) * sign).tolist()
+        point.accelerations = (np.asarray(acceleration, dtype=float) * sign).tolist()
         point.time_from_start = duration_from_seconds(nanoseconds / _NS_PER_S)
         msg.points.append(point)
     return msg
+
+
+def signed_trajectory(trajectory: Trajectory, signs: ArrayLike) -> Trajectory:
+    """Return a trajectory in the arm's joint convention: every column times its sign."""
+    sign = np.asarray(signs, dtype=float)
+    return Trajectory(trajectory.t, trajectory.q * sign, trajectory.qd * sign,
+                      trajectory.qdd * sign)
 
 
 def trajectory_from_msg(msg: JointTrajectory,

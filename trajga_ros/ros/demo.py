@@ -3,12 +3,13 @@
 
 It starts ``planner_node`` and ``fake_arm_node`` with ``--ros-args --params-file
 config/planner.yaml`` (and ``fake_arm.yaml``), sends a scenario (by default the paper's
-one-obstacle case), calls ``plan``, follows the arm's ``joint_states`` until it is within
-1e-3 rad of the trajectory's last point, prints what happened and stops both nodes with SIGINT
-(then SIGKILL if one hangs). Every step is bounded in time; the exit status is 0 only when the
-arm reached the target and both nodes stopped cleanly. Like every process here it stays on
-this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) in a DDS domain of its own (a
-``ROS_DOMAIN_ID`` from its PID unless one is set), which the node processes inherit.
+one-obstacle case) as one ``plan_trajectory`` goal with ``execute: true``, prints the feedback
+twice a second (with the arm's joints while it moves) and the result, checks on the arm's own
+``joint_states`` that it is within 1e-3 rad of the trajectory's last point, and stops both
+nodes with SIGINT (then SIGKILL if one hangs). Every step is bounded in time; the exit status
+is 0 only when the arm reached the target and both nodes stopped cleanly. Like every process
+here it stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) in a DDS domain of
+its own (a ``ROS_DOMAIN_ID`` from its PID unless one is set), which the node processes inherit.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+import signal
 import sys
 import tempfile
 import time
@@ -82,80 +84,88 @@ def run(args: argparse.Namespace) -> int:
 
 def _drive(scenario: Any, nodes: list[NodeProcess], deadline: float,
            time_scale: float) -> bool:
-    """Send the scenario, plan, follow the arm; tell whether it reached the target."""
+    """Send the scenario as a plan_trajectory goal that executes; tell whether the arm arrived."""
     import rclpy
+    from rclpy.signals import SignalHandlerOptions
     from sensor_msgs.msg import JointState
-    from trajectory_msgs.msg import JointTrajectory
     from trajga_ros.core.collision import link_distances
-    from trajga_ros.ros import conversions
-    from trajga_ros.ros.client import format_result, PlannerClient, PlannerUnavailable
+    from trajga_ros.ros import action_client, action_report
 
     problem = scenario.problem
-    rclpy.init(args=['trajga_demo'])
+    # Ctrl-C cancels the goal (as in trajga request); rclpy's handlers would shut down first.
+    interrupts = action_client.Interrupts()
+    previous = signal.signal(signal.SIGINT, interrupts)
+    rclpy.init(args=['trajga_demo'], signal_handler_options=SignalHandlerOptions.NO)
     client = None
     try:
-        client = PlannerClient('trajga_demo',
-                               wait=max(1.0, min(20.0, deadline - time.monotonic())))
+        client = action_client.PlanTrajectoryClient(
+            'trajga_demo', interrupts=interrupts,
+            wait=max(1.0, min(20.0, deadline - time.monotonic())))
         states: list[JointState] = []
-        trajectories: list[JointTrajectory] = []
         client.create_subscription(JointState, 'joint_states', states.append, 10)
-        client.create_subscription(JointTrajectory, 'joint_trajectory', trajectories.append, 10)
-
-        def spin_until(condition: Any, limit: float) -> bool:
-            end = min(deadline, time.monotonic() + limit)
-            while not condition():
-                if time.monotonic() > end or not all(node.alive() for node in nodes):
-                    return False
-                client.spin_once(0.05)
-            return True
-
-        if not spin_until(lambda: states, 20.0):
+        end = min(deadline, time.monotonic() + 20.0)
+        while not states and time.monotonic() < end and not interrupts.count \
+                and all(node.alive() for node in nodes):
+            client.spin_once(0.05)
+        if interrupts.count:
+            _say('interrupted')
+            return False
+        if not states:
             _say('no joint_states from the fake arm (did a node fail to start?)')
             return False
         obstacles = problem.scene.obstacles
         _say(f'scenario {scenario.name}: start ({problem.start[0]:.3f}, {problem.start[1]:.3f})'
              f' -> target ({problem.target[0]:.3f}, {problem.target[1]:.3f}), '
              f'{len(obstacles)} obstacle(s)')
-        client.publish_input('obstacles', conversions.points_to_pose_array(obstacles,
-                                                                         'base_link'))
-        result = client.plan(problem.target, problem.start, 'base_link',
-                             timeout=max(1.0, deadline - time.monotonic()))
-        for line in format_result(result).splitlines():
-            _say(f'plan: {line.strip()}')
-        if not result['success'] or not spin_until(lambda: trajectories, 5.0):
-            return False
-        final = np.array(trajectories[-1].points[-1].positions)
-        duration = conversions.seconds_from_duration(trajectories[-1].points[-1].time_from_start)
-        _say(f'the arm executes a {duration:.2f} s trajectory (time_scale {time_scale:g})')
-        seen: list[np.ndarray] = []
-        next_report = time.monotonic()
+        _say(f'goal sent to plan_trajectory (execute: true, time_scale {time_scale:g})')
+        first = len(states)  # the states from here on are the execution's
+        next_report = [time.monotonic()]
 
-        def arrived() -> bool:
-            nonlocal next_report
-            q = np.array(states[-1].position)
-            seen.append(q)
-            if time.monotonic() >= next_report:
-                next_report += 0.5
+        def report(feedback: Any) -> None:
+            if time.monotonic() < next_report[0]:
+                return
+            next_report[0] = time.monotonic() + 0.5
+            line = action_report.describe_feedback(feedback)
+            if feedback.state == 'EXECUTING' and states:
+                q = np.array(states[-1].position)
                 xy = problem.arm.forward(q)
-                _say(f'  joints {np.degrees(q).round(1).tolist()} deg, end-effector '
-                     f'({xy[0]:.3f}, {xy[1]:.3f}) m')
-            return bool(np.max(np.abs(q - final)) < ARRIVAL_TOLERANCE)
+                line += (f', joints {np.degrees(q).round(1).tolist()} deg, end-effector '
+                         f'({xy[0]:.3f}, {xy[1]:.3f}) m')
+            _say(f'  {line}')
 
-        if not spin_until(arrived, duration / time_scale + 15.0):
-            _say(f'the arm did not reach {final.tolist()} rad in time')
+        goal = action_client.build_goal(problem.target, problem.start, obstacles, execute=True,
+                          ignore_obstacles_topic=True)
+        answer = client.send(goal, timeout=max(1.0, deadline - time.monotonic()),
+                             on_feedback=report)
+        data = action_report.answer_json(answer)
+        for line in action_report.format_answer(data).splitlines():
+            _say(f'result: {line.strip()}')
+        if not data['success'] or not data['trajectory'] or interrupts.count:
             return False
-        executed = np.array(seen)
+        # The planner says the arm arrived; check it here too, on the arm's own joint_states.
+        final = np.array(data['trajectory'][-1]['positions'])
+        end = time.monotonic() + 5.0
+        while time.monotonic() < end and np.max(np.abs(states[-1].position - final)) \
+                >= ARRIVAL_TOLERANCE:
+            client.spin_once(0.05)
+        q = np.array(states[-1].position)
+        if np.max(np.abs(q - final)) >= ARRIVAL_TOLERANCE:
+            _say(f'the arm is at {q.tolist()} rad, not within {ARRIVAL_TOLERANCE:g} rad of '
+                 f'{final.tolist()}')
+            return False
+        executed = np.array([state.position for state in states[first:]])
         distance = float(link_distances(executed, problem.arm.link_lengths, obstacles).min()) \
             if len(obstacles) else float('inf')
-        xy = problem.arm.forward(executed[-1])
-        _say(f'arm reached the target: joints {np.degrees(executed[-1]).round(2).tolist()} deg '
+        xy = problem.arm.forward(q)
+        _say(f'arm reached the target: joints {np.degrees(q).round(2).tolist()} deg '
              f'(within {ARRIVAL_TOLERANCE:g} rad), end-effector ({xy[0]:.4f}, {xy[1]:.4f}) m; '
              f'closest approach of a link to an obstacle {distance:.3f} m')
         return True
-    except PlannerUnavailable as exc:
+    except action_client.ActionUnavailable as exc:
         _say(f'error: {exc}')
         return False
     finally:
         if client is not None:
             client.destroy_node()
         rclpy.try_shutdown()
+        signal.signal(signal.SIGINT, previous)

@@ -6,10 +6,15 @@ and publishes ``joint_states`` (positions, and velocities in trajectory time) at
 ``publish_rate`` Hz. Trajectories are played like ros2_controllers' joint_trajectory_controller
 plays them (:mod:`trajga_ros.ros.playback`): interpolated in time, a new trajectory replacing
 the one playing from the current state, the last point held at the end; ``time_scale`` speeds
-the playback clock up for tests. A malformed trajectory, or one whose first point is farther
-than ``start_tolerance`` from the current state (MoveIt's check), is refused with a logged
-reason and the arm keeps its state. Nothing blocks here: all callbacks share the node's default
-mutually exclusive group, and the single-threaded executor is enough.
+the playback clock up for tests. With ``robot_description`` (URDF XML) set, it stands in for
+robot_state_publisher: the URDF is published once on ``robot_description`` (std_msgs/String,
+reliable, transient_local, depth 1, so later subscribers get it too), and the joint names are
+the URDF's; a URDF that is not a planar two-revolute chain from ``base_frame`` to ``tip_link``,
+or ``joint_names`` other than the default that disagree with it, make the node refuse to start
+(:mod:`trajga_ros.ros.fake_arm_parameters`). A malformed trajectory, or one whose first point
+is farther than ``start_tolerance`` from the current state (MoveIt's check), is refused with a
+logged reason and the arm keeps its state. Nothing blocks here: all callbacks share the node's
+default mutually exclusive group, and the single-threaded executor is enough.
 """
 
 from __future__ import annotations
@@ -23,21 +28,25 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.ros import conversions
+from trajga_ros.ros.fake_arm_parameters import FAKE_ARM_PARAMETERS, FakeArmSettings
 from trajga_ros.ros.node_support import (
     declare_parameters,
+    LATCHED_QOS,
     RELIABLE_QOS,
     spin_node,
     watch_parameters,
 )
-from trajga_ros.ros.parameters import FAKE_ARM_PARAMETERS, FakeArmSettings
 from trajga_ros.ros.playback import JointSample, Playback
 
 #: Like joint_state_broadcaster: reliable, volatile.
 STATE_QOS = RELIABLE_QOS
 #: The planner's command publisher uses the same profile.
 COMMAND_QOS = RELIABLE_QOS
+#: robot_state_publisher's: reliable, transient_local, depth 1.
+DESCRIPTION_QOS = LATCHED_QOS
 
 
 class FakeArmNode(Node):
@@ -63,15 +72,23 @@ class FakeArmNode(Node):
         self.last_rejection = ''
 
         self._publisher = self.create_publisher(JointState, 'joint_states', STATE_QOS)
+        self._description = None
+        if self._settings.robot_description:
+            self._description = self.create_publisher(String, 'robot_description',
+                                                      DESCRIPTION_QOS)
+            self._description.publish(String(data=self._settings.robot_description))
         self.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
                                  COMMAND_QOS)
         self._timer = self.create_timer(1.0 / self._settings.publish_rate, self._on_timer)
         watch_parameters(self, FAKE_ARM_PARAMETERS, FakeArmSettings.from_values,
                          self._apply_settings)
+        arm = self._settings.arm
+        described = '' if arm is None else \
+            f', publishing robot_description ({arm.summary()})'
         self.get_logger().info(
             f'ready: joints {list(self._settings.joint_names)} at '
             f'{self._settings.initial_positions.tolist()} rad, {self._settings.publish_rate:g} '
-            f'Hz, time_scale {self._settings.time_scale:g}')
+            f'Hz, time_scale {self._settings.time_scale:g}{described}')
 
     @property
     def state(self) -> JointSample:

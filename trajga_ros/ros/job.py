@@ -29,6 +29,7 @@ class CancelReason(enum.Enum):
     PREEMPTED = 'preempted by a newer request'
     TIMEOUT = 'stopped by the max_planning_time watchdog'
     SHUTDOWN = 'the planner is shutting down'
+    CANCELED = 'canceled by the client'
 
 
 class Plannable(Protocol):
@@ -166,7 +167,8 @@ def reconcile(job: PlanJob, result: PlanResult) -> PlanResult:
     Word the result of a cancelled plan by why it was cancelled.
 
     Preempted (by a newer request or a shutdown): PREEMPTED, even when the GA had found a
-    path, since a newer request supersedes it. Stopped by the watchdog: a feasible best path is
+    path, since a newer request supersedes it. Canceled by its client: CANCELED, likewise.
+    Stopped by the watchdog: a feasible best path is
     a success that says so in its note; no feasible path is TIMED_OUT. Any other outcome (a
     search that ended on its own, an internal error) is kept as it is.
     """
@@ -184,7 +186,8 @@ def reconcile(job: PlanJob, result: PlanResult) -> PlanResult:
         return without_path(result, Outcome.TIMED_OUT,
                             f'no collision-free path within max_planning_time {budget:g} s '
                             f'({reason.value} {done})')
-    return without_path(result, Outcome.PREEMPTED, f'{reason.value} {done}')
+    outcome = Outcome.CANCELED if reason is CancelReason.CANCELED else Outcome.PREEMPTED
+    return without_path(result, outcome, f'{reason.value} {done}')
 
 
 def internal_error(exc: BaseException, what: str = 'the planner raised',

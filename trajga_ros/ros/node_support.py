@@ -5,7 +5,8 @@ One definition of each QoS keeps a publisher and its subscribers compatible by c
 (the planner's ``joint_trajectory`` and the fake arm's subscription, latched inputs and their
 readers). Parameter loading and changes (validated into settings before they are accepted) and
 the Jazzy ``main()`` shape (init, spin, Ctrl-C, destroy, try_shutdown) are the same for every
-node, with one exit status for refused parameters.
+node, with one exit status for refused parameters and for a missing run-time package
+(:mod:`trajga_ros.ros.dependencies`: one line naming it, before the node is built).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from trajga_ros.ros import dependencies
 
 #: Reliable and volatile: commands (a late joiner must never replay an old plan), inputs (any
 #: publisher matches), joint states like joint_state_broadcaster's, diagnostics like
@@ -106,16 +108,32 @@ def watch_parameters(node: Node, specs: Sequence[ParameterSpecLike],
     node.add_post_set_parameters_callback(after)
 
 
+def program_of(make_node: Callable[[], Node]) -> str:
+    """Return the executable of a node's class: its module's name (``planner_node``)."""
+    return str(getattr(make_node, '__module__', '') or '').rpartition('.')[2] or 'node'
+
+
 def spin_node(make_node: Callable[[], Node], args: list[str] | None = None,
-              executor: Callable[[], Executor] | None = None) -> int:
+              executor: Callable[[], Executor] | None = None, *,
+              requires: Sequence[str] | None = None) -> int:
     """
     Run a node until interrupted: the body of every executable's ``main()``.
 
-    :param make_node: builds the node (after ``rclpy.init``).
+    First the packages the node needs at run time are checked: a missing one ends it at once,
+    with one line on stderr (``planner_node: missing Python package toppra (pip install
+    toppra)``) and exit status 1, before ``rclpy.init``.
+
+    :param make_node: builds the node (after ``rclpy.init``); its module names the executable
+        (``trajga_ros.ros.planner_node``: ``planner_node``).
     :param args: command-line arguments (default: ``sys.argv``).
     :param executor: builds the executor (default: rclpy's single-threaded one).
-    :return: the exit status: 0, or 1 when a parameter was refused at start-up.
+    :param requires: the packages to check (default: the executable's in
+        :data:`trajga_ros.ros.dependencies.NODE_REQUIREMENTS`).
+    :return: the exit status: 0, or 1 when a package is missing or a parameter was refused at
+        start-up.
     """
+    if dependencies.check(program_of(make_node), requires):
+        return 1
     rclpy.init(args=args)
     node = None
     status = 0

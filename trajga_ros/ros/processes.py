@@ -15,9 +15,7 @@ import signal
 import subprocess
 import sys
 
-#: The console scripts of this package and the modules behind them.
-NODE_MODULES = {'planner_node': 'trajga_ros.ros.planner_node',
-                'fake_arm_node': 'trajga_ros.ros.fake_arm_node'}
+from trajga_ros.ros.dependencies import NODE_MODULES
 
 
 def isolate_ros_graph() -> None:
@@ -42,10 +40,12 @@ class NodeProcess:
     :param log_dir: where ``<executable>.log`` goes (created when missing).
     :param launcher: a command to run the executable through (it receives the executable's
         path and arguments after its own), e.g. to tie the child's life to this process.
+    :param log_name: the log file's name without ``.log`` (default: the executable's), e.g.
+        ``arm1_planner_node`` when two planners log into one folder.
     """
 
     def __init__(self, executable: str, args: list[str], log_dir: Path,
-                 launcher: list[str] | None = None) -> None:
+                 launcher: list[str] | None = None, *, log_name: str | None = None) -> None:
         self.name = executable
         script = Path(sys.executable).parent / executable
         if script.is_file():
@@ -55,7 +55,7 @@ class NodeProcess:
         else:
             raise FileNotFoundError(f'{script} is not installed (pip install -e .)')
         log_dir.mkdir(parents=True, exist_ok=True)
-        self.log_path = log_dir / f'{executable}.log'
+        self.log_path = log_dir / f'{log_name or executable}.log'
         with open(self.log_path, 'wb') as log:
             self.process = subprocess.Popen([*command, *args], stdout=log,
                                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)

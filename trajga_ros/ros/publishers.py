@@ -6,19 +6,29 @@ What the planner node publishes, with the QoS of each, in one place.
 - ``plan_status`` (diagnostic_msgs/DiagnosticStatus, latched): every request's outcome
   (:mod:`trajga_ros.ros.status`);
 - ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, reliable, volatile like
-  diagnostic_updater's): progress while planning, the outcome after. The name is absolute, as
-  diagnostic_updater's is: diagnostic_aggregator and rqt_robot_monitor listen on
-  ``/diagnostics`` whatever the namespace of the node; it can still be remapped;
+  diagnostic_updater's): progress while planning, the outcome after, and a heartbeat every
+  :data:`HEARTBEAT_PERIOD` seconds between requests (level OK, ``idle, last request 3:
+  SUCCEEDED``, with the last outcome and where the geometry comes from), so that an aggregator
+  does not mark an idle planner stale. The heartbeat is quiet while a request runs (from its
+  first progress status to its outcome, or while the node's ``busy`` says so) and for a period
+  after any other status. Every status is named after the node's fully qualified name
+  (``/arm1/trajga_planner: planning``): the topic is absolute, as diagnostic_updater's is
+  (diagnostic_aggregator and rqt_robot_monitor listen on ``/diagnostics`` whatever the
+  namespace of the node; it can still be remapped), so the name tells the planners apart;
 - ``planner_markers`` (visualization_msgs/MarkerArray, latched): the picture of every request
   that reached planning (:mod:`trajga_ros.ros.markers`); the newest request's picture wins.
 """
 
 from __future__ import annotations
 
+from collections import deque
+from collections.abc import Callable
 import threading
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Path
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.planning import PlanResult
@@ -34,17 +44,27 @@ DIAGNOSTICS_TOPIC = '/diagnostics'
 COMMAND_QOS = RELIABLE_QOS
 #: Diagnostics: reliable and volatile like diagnostic_updater's (the aggregator subscribes so).
 DIAGNOSTICS_QOS = RELIABLE_QOS
+#: Period (s) of the heartbeat between requests: diagnostic_updater's default rate, 1 Hz.
+HEARTBEAT_PERIOD = 1.0
 
 
 class PlannerPublishers:
     """
     The planner node's publishers, and the messages they send.
 
-    :param node: the node that owns the publishers (its name names the statuses).
+    :param node: the node that owns the publishers and the heartbeat's timer (its fully
+        qualified name names the statuses; its ``settings``, when it has them, give the
+        heartbeat's ``geometry_source``).
+    :param busy: returns True while the node works on a request the publishers cannot see
+        (e.g. an execution being followed): the heartbeat stays quiet then. None: only the
+        statuses sent here tell (progress until the outcome).
+    :param clock: the monotonic clock (s) of the heartbeat's quiet period.
     """
 
-    def __init__(self, node: Node) -> None:
+    def __init__(self, node: Node, *, busy: Callable[[], bool] | None = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
         self._node = node
+        self._name = node.get_fully_qualified_name()
         self._trajectory = node.create_publisher(JointTrajectory, 'joint_trajectory',
                                                  COMMAND_QOS)
         self._path = node.create_publisher(Path, 'planned_path', LATCHED_QOS)
@@ -56,6 +76,16 @@ class PlannerPublishers:
         # in the submitter's thread, which may come after the newer job has published.
         self._markers_lock = threading.Lock()
         self._markers_number = 0
+        # The heartbeat: what the last request ended with, and whether one is running.
+        self._busy = busy
+        self._clock = clock
+        self._beat_lock = threading.Lock()
+        self._running: set[int] = set()
+        self._answered: deque[int] = deque(maxlen=32)
+        self._last: tuple[int, str] | None = None
+        self._last_sent = -float('inf')
+        self.heartbeat_timer = node.create_timer(HEARTBEAT_PERIOD, self.publish_heartbeat,
+                                                 callback_group=MutuallyExclusiveCallbackGroup())
 
     def publish_plan(self, request: Request, result: PlanResult) -> None:
         """Send a successful plan: the trajectory command and the end-effector path."""
@@ -68,12 +98,19 @@ class PlannerPublishers:
 
     def publish_result(self, request: Request, result: PlanResult) -> None:
         """Send a finished request's ``plan_status``, then its final ``/diagnostics`` status."""
-        msg = status.plan_status(self._node.get_name(), request, result)
+        msg = status.plan_status(self._name, request, result)
         self._status.publish(msg)
+        with self._beat_lock:
+            self._running.discard(request.number)
+            self._answered.append(request.number)
+            self._last = (request.number, result.outcome.name)
         self._publish_diagnostics(msg.level, msg.message, status.done_values(msg, result))
 
     def publish_progress(self, request: Request, progress: Progress) -> None:
         """Send where a running plan stands on ``/diagnostics`` (level OK)."""
+        with self._beat_lock:
+            if request.number not in self._answered:  # not a late report of an answered one
+                self._running.add(request.number)
         self._publish_diagnostics(DiagnosticStatus.OK,
                                   status.progress_message(progress, request.config.generations),
                                   status.progress_values(request, progress))
@@ -88,9 +125,32 @@ class PlannerPublishers:
             self._markers_number = request.number
             self._markers.publish(msg)
 
+    def publish_heartbeat(self) -> bool:
+        """
+        Send the idle status on ``/diagnostics``, unless a request runs or a status is recent.
+
+        Called by the heartbeat's timer every :data:`HEARTBEAT_PERIOD` seconds.
+
+        :return: True when it was sent.
+        """
+        with self._beat_lock:
+            quiet = (self._running or self._clock() - self._last_sent < HEARTBEAT_PERIOD * 0.9
+                     or (self._busy is not None and self._busy()))
+            last = self._last
+        if quiet:
+            return False
+        settings = getattr(self._node, 'settings', None)
+        source = getattr(settings, 'geometry_source', '')
+        number, outcome = last if last is not None else (None, '')
+        self._publish_diagnostics(DiagnosticStatus.OK, status.heartbeat_message(number, outcome),
+                                  status.heartbeat_values(number, outcome, source))
+        return True
+
     def _publish_diagnostics(self, level: bytes, message: str, values: dict[str, str]) -> None:
         msg = DiagnosticArray(status=[status.diagnostic_status(
-            f'{self._node.get_name()}: planning', level, message, values,
-            self._node.get_fully_qualified_name())])
+            status.status_name(self._name, status.PLANNING_TASK), level, message, values,
+            self._name)])
         msg.header.stamp = self._node.get_clock().now().to_msg()
+        with self._beat_lock:
+            self._last_sent = self._clock()
         self._diagnostics.publish(msg)

@@ -1,39 +1,37 @@
 """
 One request to the planner node, typed: where it came from, its inputs as read, its problem.
 
-A service call (``plan``, ``plan_latest``) or a new target with ``auto_plan`` becomes a
-:class:`Request`: the settings in force when it arrived, its start (and where the start came
-from), target and obstacles as read from the messages, then the planning problem. The readers
-here refuse a bad input with :class:`RequestRefused` (an outcome and a reason) before anything
-is planned. :class:`LatestInputs` subscribes the node's input topics and keeps the latest
-message of each, for the subscriptions' threads and the requests' threads alike.
+A service call (``plan``, ``plan_latest``, ``compute_trajectory``), a goal of the
+``plan_trajectory`` action or a new target with ``auto_plan`` becomes a :class:`Request`: the
+settings in force when it arrived, what is done with a plan (sent to the arm or not, its
+execution followed or not), its start (and where the start came from), target and obstacles as
+read from the messages, then the planning problem. The readers here refuse a bad input with
+:class:`RequestRefused` (an outcome and a reason) before anything is planned; those of the
+typed interface are in :mod:`trajga_ros.ros.typed_request`. The inputs themselves are kept by
+:class:`trajga_ros.ros.inputs.LatestInputs`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-import threading
+from typing import Any
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseArray, PoseStamped
 import numpy as np
 from numpy.typing import NDArray
-from rclpy.callback_groups import CallbackGroup
-from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import GAConfig
 from trajga_ros.planning import check_endpoint, PlanningProblem
 from trajga_ros.ros import conversions
-from trajga_ros.ros.node_support import LATCHED_QOS, RELIABLE_QOS
+from trajga_ros.ros.inputs import Snapshot
 from trajga_ros.ros.parameters import PlannerSettings
+from trajga_ros.ros.progress import Progress
 
 FloatArray = NDArray[np.float64]
 
-#: Inputs: reliable (an obstacle list must not be lost), volatile (any publisher matches).
-INPUT_QOS = RELIABLE_QOS
 #: Largest difference (rad) between the arm's joint state and the inverse kinematics of its
 #: end-effector position for the state to be a start (same elbow branch, inside the limits).
 JOINT_STATE_TOLERANCE = 1e-4
@@ -58,10 +56,20 @@ class Request:
     """
     One request to the planner node, filled in as its inputs are read.
 
-    :ivar number: the request's number (from 1), in the log and the statuses.
-    :ivar source: the service or trigger: ``plan``, ``plan_latest`` or ``auto_plan``.
+    :ivar number: the request's number (from 1), in the log and the statuses; the typed
+        interface's ``request_id``.
+    :ivar source: the service, action or trigger: ``plan``, ``plan_latest``,
+        ``compute_trajectory``, ``plan_trajectory`` or ``auto_plan``.
     :ivar settings: the node's parameters when the request arrived.
-    :ivar stamp: the GetPlan goal's ``header.stamp``, which identifies the call's statuses.
+    :ivar stamp: the goal's ``header.stamp``, which identifies a GetPlan call's statuses.
+    :ivar send: True when a successful plan is sent on ``joint_trajectory``.
+    :ivar follow: True when its execution is followed (the action with ``execute``).
+    :ivar ga: the request's own GA settings (a preset or budget of its own), None for the
+        parameters'.
+    :ivar on_progress: called in the worker thread with the GA's progress, a few times a
+        second (the action's feedback), None for nothing.
+    :ivar follower: the execution being followed once the plan was sent (``follow``), an
+        :class:`~trajga_ros.ros.execution.ExecutionFollower`.
     :ivar start: end-effector start (m), shape ``(2,)``, once read.
     :ivar start_source: ``request``, ``start_pose`` or ``joint_states``.
     :ivar target: end-effector target (m), shape ``(2,)``, once read.
@@ -81,11 +89,16 @@ class Request:
     obstacles: FloatArray | None = None
     start_msg: PoseStamped | None = None
     problem: PlanningProblem | None = None
+    send: bool = True
+    follow: bool = False
+    ga: GAConfig | None = None
+    on_progress: Callable[[Progress], None] | None = None
+    follower: Any = None
 
     @property
     def config(self) -> GAConfig:
         """The GA settings; ``max_planning_time`` is the request's budget."""
-        return self.settings.ga
+        return self.ga if self.ga is not None else self.settings.ga
 
     def build_problem(self) -> PlanningProblem:
         """
@@ -102,88 +115,6 @@ class Request:
                 raise RequestRefused(outcome, reason)
         self.problem = problem
         return problem
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """The latest message of every input topic (None: none received yet)."""
-
-    start_pose: PoseStamped | None
-    start_pose_fresh: bool
-    target_pose: PoseStamped | None
-    obstacles: PoseArray | None
-    joint_state: JointState | None
-
-
-class LatestInputs:
-    """The latest message of every subscribed topic, thread-safe."""
-
-    def subscribe(self, node: Node, on_target_pose: Callable[[PoseStamped], None],
-                  group: CallbackGroup) -> None:
-        """
-        Create the node's input subscriptions, which store every message here.
-
-        :param on_target_pose: also called with every new target, once it is stored.
-        :param group: the callback group of the subscriptions.
-        """
-        def target(msg: PoseStamped) -> None:
-            self.set_target_pose(msg)
-            on_target_pose(msg)
-
-        node.create_subscription(PoseStamped, 'start_pose', self.set_start_pose, INPUT_QOS,
-                                 callback_group=group)
-        node.create_subscription(PoseStamped, 'target_pose', target, INPUT_QOS,
-                                 callback_group=group)
-        # Obstacles describe the scene, like a map: a latched publisher's last list must reach a
-        # planner that starts (or restarts) after it. A transient_local subscription matches
-        # only transient_local publishers, so a volatile one is kept beside it; a list that
-        # arrives through both is stored twice, which is harmless. Start and target stay
-        # volatile: a replayed old target must never trigger auto_plan after a restart.
-        for qos in (INPUT_QOS, LATCHED_QOS):
-            node.create_subscription(PoseArray, 'obstacles', self.set_obstacles, qos,
-                                     callback_group=group)
-        node.create_subscription(JointState, 'joint_states', self.set_joint_state,
-                                 qos_profile_sensor_data, callback_group=group)
-
-    def __init__(self) -> None:
-        self._lock = threading.Lock()
-        self._start_pose: PoseStamped | None = None
-        self._start_pose_fresh = False
-        self._target_pose: PoseStamped | None = None
-        self._obstacles: PoseArray | None = None
-        self._joint_state: JointState | None = None
-
-    def set_start_pose(self, msg: PoseStamped) -> None:
-        """Store a new start pose: it is used until a plan from it succeeds."""
-        with self._lock:
-            self._start_pose, self._start_pose_fresh = msg, True
-
-    def set_target_pose(self, msg: PoseStamped) -> None:
-        """Store a new target pose."""
-        with self._lock:
-            self._target_pose = msg
-
-    def set_obstacles(self, msg: PoseArray) -> None:
-        """Store a new obstacle list (it replaces the previous one)."""
-        with self._lock:
-            self._obstacles = msg
-
-    def set_joint_state(self, msg: JointState) -> None:
-        """Store the arm's latest joint state."""
-        with self._lock:
-            self._joint_state = msg
-
-    def snapshot(self) -> Snapshot:
-        """Return the latest messages, read together."""
-        with self._lock:
-            return Snapshot(self._start_pose, self._start_pose_fresh, self._target_pose,
-                            self._obstacles, self._joint_state)
-
-    def start_pose_used(self, msg: PoseStamped | None) -> None:
-        """Note that a plan from ``msg`` succeeded: later plans start from the arm's state."""
-        with self._lock:
-            if msg is not None and self._start_pose is msg:
-                self._start_pose_fresh = False
 
 
 def pose_xy(msg: PoseStamped, what: str, settings: PlannerSettings) -> FloatArray:
@@ -205,22 +136,35 @@ def pose_xy(msg: PoseStamped, what: str, settings: PlannerSettings) -> FloatArra
         raise RequestRefused(Outcome.INVALID_INPUT, str(exc)) from None
 
 
-def read_current_start(request: Request, msg: JointState | None) -> None:
+def read_current_start(request: Request, inputs: Snapshot,
+                       missing: Outcome = Outcome.INVALID_INPUT,
+                       why: str = "no start pose was given (an empty frame_id means the arm's "
+                                  'current state)') -> None:
     """
-    Take the request's start from the arm's joint state.
+    Take the request's start from the arm's latest joint state.
 
-    :raises RequestRefused: when there is no usable joint state, or it is not a start the
-        planner can use (outside the limits, on the other elbow branch).
+    :param missing: the outcome when no joint state was received (the typed interface
+        reports START_STATE_STALE, the older services INVALID_INPUT).
+    :param why: why the start is the arm's state, for the reason when there is none.
+    :raises RequestRefused: when there is no joint state, it is older than
+        ``max_joint_state_age`` (START_STATE_STALE), or it is not a start the planner can use
+        (outside the limits, on the other elbow branch).
     """
     settings = request.settings
     request.start_source = 'joint_states'
+    msg, age = inputs.joint_state, inputs.joint_state_age
     if msg is None:
-        raise RequestRefused(Outcome.INVALID_INPUT,
-                             'no start: no start pose was given (an empty frame_id means '
-                             "the arm's current state) and no joint_states message has "
-                             'been received')
+        raise RequestRefused(missing, f'no start: {why} and no joint_states message has been '
+                                      f'received')
+    limit = settings.max_joint_state_age
+    if limit > 0 and age is not None and age > limit:
+        raise RequestRefused(Outcome.START_STATE_STALE,
+                             f'the latest joint_states was received {age:.2f} s ago, longer '
+                             f'than max_joint_state_age {limit:g} s: is the arm driver '
+                             f'publishing?')
     try:
-        q, _ = conversions.joint_state_positions(msg, settings.joint_names)
+        q, _ = conversions.joint_state_positions(msg, settings.joint_names,
+                                                 settings.joint_signs)
     except ValueError as exc:
         raise RequestRefused(Outcome.INVALID_INPUT,
                              f'the latest joint_states cannot be used: {exc}') from None
@@ -263,7 +207,7 @@ def read_get_plan(request: Request, goal: PoseStamped, start: PoseStamped,
         request.start = pose_xy(start, 'start', request.settings)
         request.start_source = 'request'
     else:
-        read_current_start(request, inputs.joint_state)
+        read_current_start(request, inputs)
     read_obstacles(request, inputs.obstacles)
 
 
@@ -281,7 +225,7 @@ def read_latest(request: Request, inputs: Snapshot) -> None:
         request.start_source = 'start_pose'
         request.start_msg = start
     else:
-        read_current_start(request, inputs.joint_state)
+        read_current_start(request, inputs)
     read_obstacles(request, inputs.obstacles)
 
 
@@ -297,7 +241,8 @@ def start_offset(msg: JointState | None, settings: PlannerSettings,
     if msg is None:
         return None
     try:
-        q, _ = conversions.joint_state_positions(msg, settings.joint_names)
+        q, _ = conversions.joint_state_positions(msg, settings.joint_names,
+                                                 settings.joint_signs)
     except ValueError:
         return None
     return float(np.max(np.abs(q - q_start)))

@@ -4,12 +4,15 @@ The planner node's words for a request: its log line, ``plan_status`` and ``/dia
 One request gives one line in the log, one ``plan_status`` (diagnostic_msgs/DiagnosticStatus,
 named ``<node>: plan``) whose key-value pairs are what a client reads (the outcome, reason and
 figures, matched to a GetPlan call by ``request_stamp``), and on ``/diagnostics`` (status
-``<node>: planning``) its progress while the GA runs, then the same values with
-``state: done``. Levels: OK on success (WARN when the search was cut short: the result has a
-note), WARN when preempted by a newer request (nothing is wrong), ERROR otherwise, refusals and
-internal errors included. The result's own words (its one-line summary, its fields) are the
-shared serializer's, :mod:`trajga_ros.io.serialize`, as in ``trajga plan``; the request's are
-added here. No node here: unit-tested without a graph.
+``<node>: planning``) its progress while the GA runs, then the same values with ``state: done``;
+between requests the same status is a heartbeat with ``state: idle``. The ``<node>`` of a name
+is the node's fully qualified name (``/arm1/trajga_planner``), so that the statuses of two
+planners in two namespaces differ on the one ``/diagnostics`` topic. Levels: OK on success (WARN
+when the search was cut short: the result has a note), WARN when preempted by a newer request
+(nothing is wrong), ERROR otherwise, refusals and internal errors included. The result's own
+words (its one-line summary, its fields) are the shared serializer's,
+:mod:`trajga_ros.io.serialize`, as in ``trajga plan``; the request's are added here. No node
+here: unit-tested without a graph.
 """
 
 from __future__ import annotations
@@ -24,6 +27,21 @@ from trajga_ros.io.serialize import status_fields, summary_line
 from trajga_ros.planning import PlanResult
 from trajga_ros.ros.progress import Progress
 from trajga_ros.ros.request import Request
+
+#: The task of ``plan_status``, after the node's name.
+PLAN_TASK = 'plan'
+#: The task of the ``/diagnostics`` statuses (progress, outcome, heartbeat).
+PLANNING_TASK = 'planning'
+
+
+def status_name(node: str, task: str) -> str:
+    """
+    Name a status of a node, diagnostic_updater's way: ``'<node>: <task>'``.
+
+    :param node: the node's fully qualified name, e.g. ``/arm1/trajga_planner``.
+    :param task: :data:`PLAN_TASK` or :data:`PLANNING_TASK`.
+    """
+    return f'{node}: {task}'
 
 
 def xy_text(xy: Any) -> str:
@@ -129,6 +147,35 @@ def done_values(status: DiagnosticStatus, result: PlanResult) -> dict[str, str]:
             **{kv.key: kv.value for kv in status.values}}
 
 
+def heartbeat_message(last_request: int | None, last_outcome: str) -> str:
+    """
+    Describe the planner between requests in one line.
+
+    :param last_request: the number of the last request answered, None before the first.
+    :param last_outcome: its outcome's name.
+    :return: e.g. ``idle, last request 3: SUCCEEDED``, or ``idle, no request yet``.
+    """
+    if last_request is None:
+        return 'idle, no request yet'
+    return f'idle, last request {last_request}: {last_outcome}'
+
+
+def heartbeat_values(last_request: int | None, last_outcome: str,
+                     geometry_source: str) -> dict[str, str]:
+    """
+    Return the key-value pairs of a heartbeat on ``/diagnostics``.
+
+    :param last_request: the number of the last request answered, None before the first.
+    :param last_outcome: its outcome's name (``''`` before the first).
+    :param geometry_source: where the arm's geometry comes from (``parameters`` or
+        ``robot_description: ...``).
+    """
+    return {'state': 'idle',
+            'last_request': '' if last_request is None else str(last_request),
+            'last_outcome': last_outcome,
+            'geometry_source': geometry_source}
+
+
 def diagnostic_status(name: str, level: bytes, message: str, values: dict[str, str],
                       hardware_id: str = '') -> DiagnosticStatus:
     """Build a DiagnosticStatus from its key-value pairs."""
@@ -137,6 +184,10 @@ def diagnostic_status(name: str, level: bytes, message: str, values: dict[str, s
 
 
 def plan_status(node_name: str, request: Request, result: PlanResult) -> DiagnosticStatus:
-    """Build the ``plan_status`` of a finished request (named ``<node_name>: plan``)."""
-    return diagnostic_status(f'{node_name}: plan', status_level(result), summary_line(result),
-                             result_values(request, result))
+    """
+    Build the ``plan_status`` of a finished request, named ``<node_name>: plan``.
+
+    :param node_name: the node's fully qualified name (see :func:`status_name`).
+    """
+    return diagnostic_status(status_name(node_name, PLAN_TASK), status_level(result),
+                             summary_line(result), result_values(request, result))

@@ -1,0 +1,52 @@
+"""
+What ``trajga request`` is asked: target, start and obstacles, from a scenario and the options.
+
+No ROS here. The options win over the scenario: ``--obstacle`` (repeatable) replaces its
+obstacles, ``--no-obstacles`` clears them, ``--start`` replaces its start, ``--from-current``
+starts from the arm's state, ``--target`` replaces its target. The options of the
+``plan_trajectory`` action (:data:`ACTION_OPTIONS`) need ``--plan-only`` or ``--execute``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+from trajga_ros.io.scenario import load_scenario
+
+#: The options that only the action has, by their attribute names.
+ACTION_OPTIONS = {'ignore_obstacles_topic': '--ignore-obstacles-topic', 'preset': '--preset',
+                  'max_planning_time': '--max-planning-time'}
+
+
+def request_inputs(args: argparse.Namespace) -> dict[str, Any]:
+    """
+    Gather obstacles, start and target from a scenario and the options (options win).
+
+    :raises ValueError: for a bad scenario, a missing target or an option of the action given
+        without ``--plan-only`` or ``--execute``.
+    """
+    action = getattr(args, 'plan_only', False) or getattr(args, 'execute', False)
+    for name, flag in ACTION_OPTIONS.items():
+        if getattr(args, name, None) and not action:
+            raise ValueError(f'{flag} needs --plan-only or --execute (the plan_trajectory '
+                             f'action)')
+    inputs: dict[str, Any] = {'obstacles': None, 'start': None, 'target': None}
+    if args.scenario is not None:
+        problem = load_scenario(args.scenario).problem
+        inputs.update(obstacles=problem.scene.obstacles, start=problem.start,
+                      target=problem.target)
+    if args.obstacle:
+        inputs['obstacles'] = np.array(args.obstacle, dtype=float)
+    if args.no_obstacles:
+        inputs['obstacles'] = np.zeros((0, 2))
+    if args.start is not None:
+        inputs['start'] = np.array(args.start, dtype=float)
+    if args.from_current:
+        inputs['start'] = None
+    if args.target is not None:
+        inputs['target'] = np.array(args.target, dtype=float)
+    if inputs['target'] is None and not args.latest:
+        raise ValueError('give a --target (or a --scenario), or use --latest')
+    return inputs

@@ -1,0 +1,305 @@
+"""
+The planner node's typed interface: the ``plan_trajectory`` action, ``compute_trajectory``.
+
+Both go through the node's one request path (a :class:`~trajga_ros.ros.request.Request`
+planned by the worker thread, like ``plan`` and ``plan_latest``) and answer with a
+``PlanOutcome`` (code, name, reason) and the plan (``INTERFACES.md``, "Typed interface").
+
+``compute_trajectory`` plans only: nothing is sent to the arm. A goal of ``plan_trajectory``
+is accepted, then read: a bad one ends at once (ABORTED with its outcome) and leaves the
+running goal alone; a good one preempts the running goal (PREEMPTED, status ABORTED), whether
+that one is planning or executing, as in ros2/examples' ``action_server_single_goal``. While it
+plans, the feedback (state PLANNING: generation, best cost, feasible, elapsed) comes from the
+worker's throttled progress, five a second. Plan only (``execute`` false): the result is the
+plan. With ``execute``, this goal's thread (an executor thread, not the worker, which is free
+to plan the next request) sends the plan on ``joint_trajectory`` once that has a subscriber
+(up to ``execution_start_timeout``: a command sent before the controller is matched is lost),
+then follows its execution (:mod:`trajga_ros.ros.execution`), waiting on an event; feedback
+EXECUTING with the progress, five a second. The arm arrived: SUCCEEDED, ``executed`` true;
+it did not: CONTROL_FAILED with the reason. Another trajectory sent to the arm (by any
+request) ends the following: PREEMPTED.
+
+A cancel stops the GA within a generation (CANCELED, status CANCELED). During the execution it
+stops the following only: ``joint_trajectory`` has no cancel, and a controller refuses a hold
+point that the moving arm has already left, so the arm is not stopped and goes on to the
+trajectory's last point; the reason says so (a client stops it by sending a new trajectory).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+import dataclasses
+import threading
+import time
+import traceback
+from typing import Any
+
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.action.server import ServerGoalHandle
+from rclpy.callback_groups import CallbackGroup
+from rclpy.node import Node
+from trajga_interfaces.action import PlanTrajectory
+from trajga_interfaces.srv import ComputeTrajectory
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.planning import PlanResult
+from trajga_ros.ros.execution import ExecutionFollower
+from trajga_ros.ros.execution_monitor import Execution
+from trajga_ros.ros.inputs import Snapshot
+from trajga_ros.ros.job import CancelReason, internal_error, PlanJob
+from trajga_ros.ros.progress import Progress, PROGRESS_PERIOD
+from trajga_ros.ros.request import Request
+from trajga_ros.ros.request_path import RequestPath
+from trajga_ros.ros.typed_messages import (
+    execution_feedback,
+    fill_result,
+    outcome_msg,
+    planning_feedback,
+    read_typed,
+)
+
+#: Seconds between two feedback messages while executing (as the GA's progress: 5 Hz).
+FEEDBACK_PERIOD = PROGRESS_PERIOD
+#: A trajectory starting farther (rad) from the arm's state is named in a CONTROL_FAILED reason.
+START_OFFSET_NOTE = 0.01
+#: Seconds between two looks for the controller's subscription before a plan is sent.
+CONTROLLER_POLL = 0.05
+
+
+class GoalRun:
+    """
+    One goal of the action: its job, then its execution, and why it was interrupted.
+
+    :param goal_handle: the goal.
+    """
+
+    def __init__(self, goal_handle: ServerGoalHandle) -> None:
+        self.goal_handle = goal_handle
+        self.accepted_at = time.monotonic()
+        self.call: Request | None = None
+        self._job: PlanJob | None = None
+        self._lock = threading.Lock()
+        self.interruption: tuple[Outcome, str] | None = None
+
+    @property
+    def elapsed(self) -> float:
+        """Seconds since the goal was accepted."""
+        return time.monotonic() - self.accepted_at
+
+    def attach(self, job: PlanJob) -> None:
+        """Note the goal's planning job (interrupted at once if the goal already was)."""
+        with self._lock:
+            self._job = job
+        if self.interruption is not None:
+            self.interrupt(*self.interruption)
+
+    def interrupt(self, outcome: Outcome, reason: str) -> None:
+        """Cancel (CANCELED) or preempt (PREEMPTED) the goal: its plan, or its following."""
+        with self._lock:
+            if self.interruption is None:
+                self.interruption = (outcome, reason)
+            outcome, reason = self.interruption
+            job, call = self._job, self.call
+        if job is not None:
+            job.cancel(CancelReason.CANCELED if outcome is Outcome.CANCELED
+                       else CancelReason.PREEMPTED)
+        follower = call.follower if call is not None else None
+        if follower is not None:
+            follower.stop(outcome, reason)
+
+
+class TypedInterface:
+    """
+    Serve ``plan_trajectory`` and ``compute_trajectory`` for a planner node.
+
+    :param node: the planner node.
+    :param path: the node's request path.
+    :param values: returns the node's parameter values, by name.
+    :param group: the callback group: a reentrant one, since goals and calls wait.
+    """
+
+    def __init__(self, node: Node, path: RequestPath,
+                 values: Callable[[], Mapping[str, Any]], group: CallbackGroup) -> None:
+        self._node = node
+        self._path = path
+        self._values = values
+        self._lock = threading.Lock()
+        self._runs: dict[bytes, GoalRun] = {}
+        self._current: GoalRun | None = None
+        self._server = ActionServer(node, PlanTrajectory, 'plan_trajectory',
+                                    execute_callback=self._execute,
+                                    goal_callback=lambda goal: GoalResponse.ACCEPT,
+                                    cancel_callback=self._cancel, callback_group=group)
+        self._service = node.create_service(ComputeTrajectory, 'compute_trajectory',
+                                            self._compute, callback_group=group)
+
+    def destroy(self) -> None:
+        """Destroy the action server and the service."""
+        self._server.destroy()
+        self._node.destroy_service(self._service)
+
+    def _reader(self, msg: Any) -> Any:
+        values = self._values()
+
+        def read(call: Request, inputs: Snapshot) -> None:
+            read_typed(call, msg, inputs, values)
+        return read
+
+    def _stamp(self) -> Any:
+        return self._node.get_clock().now().to_msg()
+
+    # --- the service ------------------------------------------------------------------------
+
+    def _compute(self, request: ComputeTrajectory.Request,
+                 response: ComputeTrajectory.Response) -> ComputeTrajectory.Response:
+        """Plan only: return the trajectory without sending it."""
+        call, result = self._path.handle('compute_trajectory', self._reader(request),
+                                         stamp=request.goal.header.stamp, send=False)
+        return fill_result(response, call, result, self._stamp())
+
+    # --- the action -------------------------------------------------------------------------
+
+    def _cancel(self, goal_handle: ServerGoalHandle) -> CancelResponse:
+        with self._lock:
+            run = self._runs.get(bytes(goal_handle.goal_id.uuid))
+        if run is not None:
+            run.interrupt(Outcome.CANCELED, 'canceled by the client')
+        return CancelResponse.ACCEPT
+
+    def _execute(self, goal_handle: ServerGoalHandle) -> PlanTrajectory.Result:
+        goal = goal_handle.request
+        run = GoalRun(goal_handle)
+        key = bytes(goal_handle.goal_id.uuid)
+        with self._lock:
+            self._runs[key] = run
+        try:
+            return self._run(run, goal)
+        except Exception as exc:  # noqa: BLE001 - a goal must end with an outcome, whatever
+            self._node.get_logger().error(f'plan_trajectory: the goal raised:\n'
+                                          f'{traceback.format_exc()}')
+            result = internal_error(exc, 'the plan_trajectory goal raised')
+            msg = PlanTrajectory.Result(outcome=outcome_msg(result.outcome, result.reason),
+                                        cost=result.cost)
+            msg.request_id = run.call.number if run.call is not None else 0
+            if goal_handle.is_active:
+                goal_handle.abort()
+            return msg
+        finally:
+            with self._lock:
+                self._runs.pop(key, None)
+                if self._current is run:
+                    self._current = None
+
+    def _run(self, run: GoalRun, goal: PlanTrajectory.Goal) -> PlanTrajectory.Result:
+        def feedback(progress: Progress) -> None:
+            run.goal_handle.publish_feedback(
+                planning_feedback(progress, call.config.generations, run.elapsed))
+
+        call, refused = self._path.prepare('plan_trajectory', self._reader(goal),
+                                           stamp=goal.goal.header.stamp, send=goal.execute,
+                                           follow=goal.execute, on_progress=feedback)
+        run.call = call
+        if refused is not None:
+            return self._finish(run, call, refused)
+        with self._lock:
+            previous, self._current = self._current, run
+        if previous is not None:
+            previous.interrupt(Outcome.PREEMPTED, f'preempted by a newer goal (request '
+                                                  f'{call.number})')
+        run.goal_handle.publish_feedback(planning_feedback(None, call.config.generations,
+                                                           run.elapsed))
+        if run.goal_handle.is_cancel_requested:
+            run.interrupt(Outcome.CANCELED, 'canceled by the client')
+        job = self._path.submit(call)
+        run.attach(job)
+        result = self._path.wait(job)
+        executed = False
+        if result.outcome is Outcome.SUCCEEDED and call.follow:
+            result, executed = self._execute_plan(run, call, result)
+        return self._finish(run, call, result, executed)
+
+    def _execute_plan(self, run: GoalRun, call: Request,
+                      result: PlanResult) -> tuple[PlanResult, bool]:
+        """Send the plan once the arm's controller is there, follow its execution."""
+        heard = self._await_controller(run, call.settings.execution_start_timeout)
+        if run.interruption is not None:
+            outcome, why = run.interruption
+            return dataclasses.replace(result, outcome=outcome, note='',
+                                       reason=f'{why} before the plan was sent to the arm'), False
+        try:
+            follower = self._path.send(call, result)
+        except Exception as exc:  # noqa: BLE001 - a success not sent is not a success
+            self._node.get_logger().error(f'request {call.number}: sending the plan raised:\n'
+                                          f'{traceback.format_exc()}')
+            return internal_error(exc, 'sending the plan raised', result.seed), False
+        return self._follow(run, call, result, follower, heard)
+
+    def _await_controller(self, run: GoalRun, timeout: float) -> bool:
+        """
+        Wait (up to ``timeout`` s) for a subscriber of ``joint_trajectory``.
+
+        A command is volatile: sent before the controller's subscription is matched (a
+        controller starting, discovery under load), it is lost. Polled every
+        :data:`CONTROLLER_POLL` s, since the match has no event here; a cancel ends the wait.
+
+        :return: True when there is one.
+        """
+        deadline = time.monotonic() + timeout
+        while self._path.trajectory_subscribers() == 0:
+            if run.goal_handle.is_cancel_requested:
+                run.interrupt(Outcome.CANCELED, 'canceled by the client')
+            if run.interruption is not None or time.monotonic() > deadline:
+                return False
+            time.sleep(CONTROLLER_POLL)
+        return True
+
+    def _follow(self, run: GoalRun, call: Request, result: PlanResult,
+                follower: ExecutionFollower, heard: bool) -> tuple[PlanResult, bool]:
+        """Follow the execution of the plan sent; return its result and whether it arrived."""
+        try:
+            if run.interruption is not None:
+                follower.stop(*run.interruption)
+            while True:
+                if run.goal_handle.is_cancel_requested:
+                    run.interrupt(Outcome.CANCELED, 'canceled by the client')
+                verdict = follower.wait(FEEDBACK_PERIOD)
+                if follower.stopped is not None or verdict.state is not Execution.RUNNING:
+                    break
+                run.goal_handle.publish_feedback(execution_feedback(
+                    result, call.config.generations, verdict.progress, run.elapsed))
+        finally:
+            self._path.executions.finish(follower)
+        logger = self._node.get_logger()
+        if verdict.state is Execution.ARRIVED:
+            logger.info(f'request {call.number} ({call.source}): executed, the arm arrived')
+            return result, True
+        if follower.stopped is not None:
+            outcome, why = follower.stopped
+            reason = f'{why} at {100 * verdict.progress:.0f}% of the execution'
+            if outcome is Outcome.CANCELED:
+                reason += ('; the arm was not stopped: it goes on to the last point of the '
+                           'trajectory (send a new trajectory to stop it)')
+        else:
+            outcome, reason = Outcome.CONTROL_FAILED, verdict.reason
+            if follower.start_offset > START_OFFSET_NOTE:
+                reason += (f"; the trajectory started {follower.start_offset:.3f} rad from the "
+                           f"arm's state, which a controller may refuse")
+            if not heard:
+                reason += ('; nobody subscribed joint_trajectory when the plan was sent (is the '
+                           "arm's controller running?)")
+        logger.warning(f'request {call.number} ({call.source}): execution: '
+                       f'{outcome.name}: {reason}')
+        return dataclasses.replace(result, outcome=outcome, reason=reason, note=''), False
+
+    def _finish(self, run: GoalRun, call: Request, result: PlanResult,
+                executed: bool = False) -> PlanTrajectory.Result:
+        """End the goal with its result: SUCCEEDED, CANCELED, or ABORTED with the outcome."""
+        msg = fill_result(PlanTrajectory.Result(), call, result, self._stamp())
+        msg.executed, msg.replans = executed, 0
+        handle = run.goal_handle
+        if result.outcome is Outcome.SUCCEEDED:
+            handle.succeed()
+        elif result.outcome is Outcome.CANCELED and handle.is_cancel_requested:
+            handle.canceled()
+        else:
+            handle.abort()
+        return msg
