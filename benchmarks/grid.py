@@ -1,13 +1,14 @@
 """
 The C-space grid optimum: Dijkstra on a joint grid with the weighted-L1 cost ``T``.
 
-The joint box of the limits is cut into cells of about ``resolution`` (deg); nodes are the cell
-corners, edges join 4-neighbours. An edge is kept when both ends are inside the limits (always,
-by construction) and :func:`trajga_ros.core.collision.interval_safety_axis_first` certifies the
-straight motion between them with margin 0 (the exact model: both links, the clearance,
-continuously). The start and the target, which are generally not nodes, are joined to the
-corners of their cells by certified straight segments. Dijkstra
-(:func:`scipy.sparse.csgraph.dijkstra`) gives the cheapest certified path.
+The search is the planner's own (:func:`trajga_ros.planning.cspace.search`, one implementation
+for both): the joint box of the limits is cut into cells of about ``resolution`` (deg); nodes
+are the cell corners, edges join 4-neighbours. An edge is kept when
+:func:`trajga_ros.core.collision.interval_safety_axis_first` certifies the straight motion
+between them with margin 0 (the exact model: both links, the clearance, continuously). The
+start and the target, which are generally not nodes, are joined to the corners of their cells
+by certified straight segments. Dijkstra (:func:`scipy.sparse.csgraph.dijkstra`) gives the
+cheapest certified path.
 
 **Why 4 neighbours suffice.** ``T = mu |dq1| + (1 - mu) |dq2|`` summed along the path is an L1
 length. Every monotone staircase between two nodes has exactly the L1 length of the straight
@@ -21,9 +22,10 @@ it as the cells shrink; a planner can beat it by a few tenths of a degree, which
 ``T / T_opt`` can dip just below 1. ``config/optima.yaml`` caches the values of the cases of
 ``trajga bench`` (:mod:`benchmarks.optima`).
 
-**No path.** When Dijkstra finds no path the scene has none at this resolution. For the
-benchmark's must-fail scenes this is backed by an argument independent of the grid
-(:mod:`benchmarks.scenes`).
+**No path.** When Dijkstra finds no path the scene has none at this resolution, which is no
+proof. For the benchmark's must-fail scenes the proof is an argument independent of the grid
+(:mod:`benchmarks.scenes`), and the planner's optimistic model
+(:mod:`trajga_ros.planning.proof`) proves them too.
 
 Results are cached on disk (``benchmarks/results/grid_cache.json``), keyed by a hash of
 everything that determines them, so that reruns skip the second or two each scene takes.
@@ -36,14 +38,11 @@ import hashlib
 import json
 import math
 from pathlib import Path
-import time
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
-from trajga_ros.core.collision import interval_safety_axis_first
+from trajga_ros.planning import cspace
 
 from benchmarks.model import path_cost, Task, verify_path
 from benchmarks.polyline import merge_collinear, polyline_duration
@@ -52,8 +51,6 @@ FloatArray = NDArray[np.float64]
 
 #: The grid of the full benchmark (deg).
 FINE_RESOLUTION_DEG = 0.25
-#: Edges certified per call of the collision check: bounds the memory to some 100 MB.
-CHUNK = 250_000
 #: Changes to this module that change results bump this, invalidating the cache.
 _VERSION = 1
 
@@ -88,27 +85,6 @@ class GridResult:
         return math.degrees(self.cost)
 
 
-def _axes(limits: FloatArray, resolution: float) -> list[FloatArray]:
-    """Grid coordinates of every joint: equal cells of at most ``resolution`` (rad)."""
-    axes = []
-    for lower, upper in limits:
-        cells = max(1, math.ceil((upper - lower) / resolution - 1e-9))
-        axes.append(np.linspace(lower, upper, cells + 1))
-    return axes
-
-
-def _certified(task: Task, qa: FloatArray, qb: FloatArray) -> NDArray[np.bool_]:
-    """Certify straight motions ``qa -> qb`` (rows, rad), in chunks, margin 0."""
-    problem = task.problem
-    safe = np.empty(len(qa), dtype=bool)
-    for begin in range(0, len(qa), CHUNK):
-        end = begin + CHUNK
-        q = np.stack([qa[begin:end].T, qb[begin:end].T], axis=-1)   # (dof, edges, 2)
-        safe[begin:end] = interval_safety_axis_first(
-            q, problem.arm.link_lengths, problem.scene, 0.0)[:, 0]
-    return safe
-
-
 def grid_optimum(task: Task, resolution_deg: float = FINE_RESOLUTION_DEG) -> GridResult:
     """
     Compute the cheapest certified 4-connected path on the joint grid.
@@ -119,57 +95,15 @@ def grid_optimum(task: Task, resolution_deg: float = FINE_RESOLUTION_DEG) -> Gri
     """
     if not resolution_deg > 0:
         raise ValueError(f'resolution_deg must be positive, got {resolution_deg}')
-    started = time.perf_counter()
     problem = task.problem
-    weights = task.weights
-    axis1, axis2 = _axes(problem.arm.joint_limits, math.radians(resolution_deg))
-    n1, n2 = len(axis1), len(axis2)
-    index = np.arange(n1 * n2).reshape(n1, n2)
-    grid = np.stack(np.meshgrid(axis1, axis2, indexing='ij'), axis=-1)   # (n1, n2, 2)
-
-    rows, cols, costs = [], [], []
-    flat = grid.reshape(-1, 2)
-    for a, b, step in ((index[:-1, :], index[1:, :], weights[0] * np.diff(axis1)[:, None]),
-                       (index[:, :-1], index[:, 1:], weights[1] * np.diff(axis2)[None, :])):
-        cost = np.broadcast_to(step, a.shape).ravel()
-        a, b = a.ravel(), b.ravel()
-        ok = _certified(task, flat[a], flat[b])
-        rows.append(a[ok])
-        cols.append(b[ok])
-        costs.append(cost[ok])
-    edges = int(sum(len(r) for r in rows))
-
-    # The start and the target: two extra nodes, joined to the corners of their cells.
-    source, sink = n1 * n2, n1 * n2 + 1
-    for node, q in ((source, task.q_start), (sink, task.q_goal)):
-        corners = []
-        for axis, value in ((axis1, q[0]), (axis2, q[1])):
-            i = int(np.clip(np.searchsorted(axis, value) - 1, 0, len(axis) - 2))
-            corners.append((i, i + 1))
-        targets = np.array([index[i, j] for i in corners[0] for j in corners[1]])
-        ends = flat[targets]
-        ok = _certified(task, np.repeat(q[None], len(ends), axis=0), ends)
-        cost = np.abs(ends - q) @ weights
-        rows.append(np.full(int(ok.sum()), node))
-        cols.append(targets[ok])
-        # Dijkstra reads an explicit zero as a missing edge: an end exactly on a node.
-        costs.append(np.maximum(cost[ok], 1e-12))
-    graph = coo_matrix((np.concatenate(costs), (np.concatenate(rows), np.concatenate(cols))),
-                       shape=(n1 * n2 + 2, n1 * n2 + 2)).tocsr()
-    distance, predecessors = dijkstra(graph, directed=False, indices=source,
-                                      return_predecessors=True)
-    if not np.isfinite(distance[sink]):
-        return GridResult(False, math.inf, np.zeros((0, 2)), resolution_deg, n1 * n2, edges,
-                          time.perf_counter() - started)
-    nodes = [sink]
-    while nodes[-1] != source:
-        nodes.append(int(predecessors[nodes[-1]]))
-    nodes.reverse()
-    path = np.array([task.q_start if n == source else task.q_goal if n == sink else flat[n]
-                     for n in nodes])
-    path = merge_collinear(path)
-    return GridResult(True, path_cost(problem, path), path, resolution_deg, n1 * n2, edges,
-                      time.perf_counter() - started)
+    found = cspace.search(problem.arm, problem.scene, task.weights, task.q_start[None, :],
+                          task.q_goal[None, :], math.radians(resolution_deg), 0.0)
+    if not found.found:
+        return GridResult(False, math.inf, np.zeros((0, 2)), resolution_deg, found.nodes,
+                          found.edges, found.elapsed_s)
+    path = merge_collinear(found.path)
+    return GridResult(True, path_cost(problem, path), path, resolution_deg, found.nodes,
+                      found.edges, found.elapsed_s)
 
 
 def cache_key(task: Task, resolution_deg: float) -> str:

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.core.collision import interval_safety_axis_first
 from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
-from trajga_ros.planning import check_endpoint, EXECUTION_MARGIN, PlanningProblem
+from trajga_ros.planning import check_endpoint, PlanningProblem
 
 from benchmarks import independent_check
 
@@ -79,8 +79,8 @@ def task_from_problem(name: str, group: str, problem: PlanningProblem, *,
     """
     ends = []
     for which, xy in (('start', problem.start), ('target', problem.target)):
-        margin = max(problem.path_tolerance, EXECUTION_MARGIN)
-        outcome, reason, q = check_endpoint(problem.arm, problem.scene, xy, which, margin)
+        outcome, reason, q = check_endpoint(problem.arm, problem.scene, xy, which,
+                                            problem.endpoint_margin)
         if q is None:
             raise ValueError(f'{name}: {outcome.value}: {reason}')
         ends.append(q)

@@ -18,7 +18,8 @@ be unsolvable, or solvable only through passages narrower than a coarse cell).
 strictly between the start's and the target's joint 1 angles. Joint 1 moves continuously
 within limits that span less than a turn, so every path passes through ``theta1 = alpha``,
 where link 1 (from the base, ``L1 > r`` long) contains the obstacle: no collision-free path
-exists, whatever the planner. The fine grid confirms it (no path).
+exists, whatever the planner. The fine grid confirms it (no path), and the planner's own
+optimistic model (:mod:`trajga_ros.planning.proof`) proves it too.
 """
 
 from __future__ import annotations

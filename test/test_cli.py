@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import math
 import os
@@ -295,12 +296,15 @@ def test_bench_statistics_and_table() -> None:
     assert summary['median_unique_evaluations_per_s'] == pytest.approx(500.0)
     strict = bench_results.CaseResult('paper_near_start_strict', 'default',
                                       [_run(0, Outcome.NO_VALID_PATH, math.inf, 0.3)])
+    strict.runs[0] = dataclasses.replace(strict.runs[0], proven=True)
+    assert strict.summary()['proven'] == 1
     assert not bench_results.bench_failed([solvable, strict])
     optima = bench_results.GridOptima(0.25, {'paper_four_obstacles': 104.25})
     table = bench_results.format_table([solvable, strict], optima)
     assert table.index('paper_four_obstacles') < table.index('Must fail') \
         < table.index('paper_near_start_strict')
     assert '115.00' in table and '104.25' in table and 'no_valid_path x1' in table
+    assert 'proven' in table and '  1/1 ' in table
     assert 'grid T' in table and 'upper bound on the optimum' in table
     assert '0.25-deg C-space grid' in table and 'opt T' not in table
     strict.runs.append(_run(1, Outcome.SUCCEEDED, 140.0, 0.3))

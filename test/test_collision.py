@@ -148,3 +148,32 @@ def test_a_scene_takes_any_array_of_pairs():
     assert Scene([]).obstacles.shape == (0, 2)
     with pytest.raises(FieldError, match='obstacles must be a list of'):
         Scene(np.zeros(3))
+
+
+# --- long intervals are halved, not rejected (issue 12) ---------------------------------------
+
+def test_halving_certifies_long_free_intervals_and_never_a_colliding_one():
+    """Random long joint motions among the paper's four obstacles, against the dense check."""
+    rng = np.random.default_rng(3)
+    scene = Scene(np.array([[-1.2, 1.1], [-0.6, 1.5], [0.4, 1.5], [1.2, 1.2]]), 0.01)
+    q = rng.uniform(0.0, np.pi, (2, 300, 2))
+    plain = interval_safety_axis_first(q, LENGTHS, scene)[:, 0]
+    halved = interval_safety_axis_first(q, LENGTHS, scene, subdivisions=6)[:, 0]
+    free = np.array([path_violations(q[:, i].T, LENGTHS, scene.obstacles, 0.01) == (0, 0)
+                     for i in range(300)])
+    assert np.all(halved >= plain)                       # halving only adds certificates
+    assert not np.any(halved & ~free)                    # and never a false one
+    assert plain.sum() < 0.5 * free.sum() < halved.sum()  # the plain check misses most
+
+
+def test_an_interval_proven_to_collide_is_not_halved(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Link 1 sweeps over a point inside its length: proven at once, no halving."""
+    from trajga_ros.core import collision
+
+    calls = []
+    verdicts = collision._verdicts
+    monkeypatch.setattr(collision, '_verdicts', lambda *a: calls.append(1) or verdicts(*a))
+    q = np.array([[0.2, 1.4], [0.5, 0.5]])[:, None, :]   # theta1 sweeps over 45 deg
+    scene = Scene(np.array([[0.5, 0.5]]), 0.0)           # 0.71 m out along 45 deg
+    assert not interval_safety_axis_first(q, LENGTHS, scene, subdivisions=6)[0, 0]
+    assert len(calls) == 2                                # the check, then the proof

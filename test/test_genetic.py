@@ -172,3 +172,33 @@ def test_snapshots_record_the_best_so_far():
     assert_array_equal(result.snapshots[30], result.best)
     cost = [_sphere(result.snapshots[g][None, :])[0][0] for g in (1, 10, 30)]
     assert cost[0] >= cost[1] >= cost[2]
+
+
+@pytest.mark.parametrize('gray', [False, True])
+def test_encoding_is_the_inverse_of_decoding(gray):
+    from trajga_ros.ga.coding import encode
+
+    rng = np.random.default_rng(0)
+    lower, upper = np.array([-2.0, 0.5, 0.0]), np.array([2.0, 1.5, 3.0])
+    bits = rng.integers(0, 2, (20, 36), dtype=np.uint8)
+    values = decode(bits, 12, lower, upper, gray)
+    assert_array_equal(encode(values, 12, lower, upper, gray), bits)
+    # Any value is coded to the nearest gene value; outside the box, to a bound.
+    step = (upper - lower) / 4095
+    near = decode(encode(values + 0.3 * step, 12, lower, upper, gray), 12, lower, upper, gray)
+    assert_allclose(near, values)
+    assert_allclose(decode(encode([[9.0, -9.0, 1.0]], 12, lower, upper, gray), 12, lower,
+                           upper, gray)[0, :2], [2.0, 0.5])
+
+
+def test_seeds_enter_the_first_population():
+    """A seed at the optimum is found at once, by a GA that would not find it by chance."""
+    optimum = np.array([0.1234, -0.4321])
+
+    def evaluate(values):
+        return np.sum((values - optimum) ** 2, axis=1), np.zeros(len(values))
+
+    config = PRESETS['default'].with_overrides(generations=1, seed=0)
+    seeded = run_ga(evaluate, [-1.0, -1.0], [1.0, 1.0], config, seeds=[optimum])
+    blind = run_ga(evaluate, [-1.0, -1.0], [1.0, 1.0], config)
+    assert seeded.best_cost < 1e-6 < blind.best_cost

@@ -116,3 +116,23 @@ def test_bad_arguments():
         sample_path(np.zeros((2, 3)), 0)
     with pytest.raises(ValueError):
         sample_path(np.zeros((2, 3)), 5, space='spherical')
+
+
+@pytest.mark.parametrize('space', PATH_SPACES)
+def test_flat_ends_leave_and_reach_the_ends_with_no_radial_velocity(space):
+    """From the stretched arm, radial velocity would swing the joints infinitely fast."""
+    knots = np.array([[2.0, 1.0, -0.5, -1.9], [0.0, 0.8, 1.2, 0.3]])[:, None, :]
+    plain = sample_path(knots, 6000, space, 1.5)
+    flat = sample_path(knots, 6000, space, 1.5, flat_ends=(True, True))
+    radius = np.hypot(*path_positions(flat, space)[:, 0])
+    plain_radius = np.hypot(*path_positions(plain, space)[:, 0])
+    step = 3.0 / 6000
+    # The radial speed at each end: zero for the flat path, not for the plain one.
+    for first, second in ((0, 1), (-1, -2)):
+        assert abs(radius[second] - radius[first]) / step < 1e-2
+        assert abs(plain_radius[second] - plain_radius[first]) / step > 0.1
+    assert_allclose(path_positions(flat, space)[:, 0, [0, -1]], knots[:, 0, [0, -1]],
+                    atol=1e-12)
+    # Only the end segments change.
+    middle = slice(2500, 3500)
+    assert_allclose(flat[..., middle], plain[..., middle])

@@ -102,3 +102,36 @@ def test_bad_arms_are_refused(kwargs, text):
 def test_arm_values_are_normalised():
     arm = TwoLinkArm([1, 2], [[0, 3], [-1, 1]])
     assert arm.link_lengths.dtype == np.float64 and arm.joint_limits.shape == (2, 2)
+
+
+# --- limits with a tolerance, the representative inside them (issue 12) ----------------------
+
+@pytest.mark.parametrize('q', [(np.pi, np.radians(60.0)), (0.0, np.radians(60.0)),
+                               (np.pi, 0.0), (np.pi, np.pi / 2)])
+def test_a_pose_on_a_limit_is_solved_inside_the_limits(q):
+    """theta1 = pi, not -pi; 0, not -1.7e-16; nothing within rounding is refused."""
+    arm = TwoLinkArm()                                   # both joints in [0, pi]
+    solved = arm.inverse(arm.forward(np.array(q)))
+    assert arm.within_limits(solved)
+    assert np.all(solved >= 0.0) and np.all(solved <= np.pi)
+    assert_allclose(solved, q, atol=1e-6)
+    assert not np.signbit(solved).any()                  # -0.0 is 0
+
+
+def test_limits_have_a_tolerance_of_rounding_only():
+    arm = TwoLinkArm()
+    assert arm.within_limits([-1e-12, np.pi + 1e-12])
+    assert not arm.within_limits([-1e-6, 0.5])
+    assert wrap_into(-1e-12, (0.0, np.pi)) == 0.0
+    assert wrap_into(-np.pi, (0.0, np.pi)) == np.pi
+
+
+def test_representatives_list_every_turn_inside_the_limits():
+    wide = TwoLinkArm(joint_limits=np.radians([[-200.0, 200.0], [0.0, 180.0]]))
+    q = wide.inverse(wide.forward(np.radians([168.5, 30.0])))
+    assert_allclose(np.degrees(wide.representatives(q)), [[-191.5, 30.0], [168.5, 30.0]])
+    assert_allclose(wide.forward(wide.representatives(q)), wide.forward(q[None]).repeat(2, 0))
+    narrow = TwoLinkArm()
+    assert_allclose(narrow.representatives([-np.pi, 0.2]), [[np.pi, 0.2]])
+    assert narrow.representatives([-0.5, 0.2]).shape == (0, 2)      # no turn fits
+    assert narrow.representatives([0.5, -0.2]).shape == (0, 2)      # joint 2 outside

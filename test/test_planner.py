@@ -22,7 +22,7 @@ from trajga_ros.core.validate import FieldError
 from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
-from trajga_ros.planning import plan, PlanningProblem
+from trajga_ros.planning import PathModel, plan, PlanningProblem
 
 SEEDS = range(10)
 PAPER_T = {'paper_one_obstacle_neg': 158.4, 'paper_one_obstacle_pos': 158.4,
@@ -133,12 +133,20 @@ def test_bad_endpoints_are_reported_with_a_reason(kwargs, outcome):
 
 def test_no_interior_points_plans_the_direct_path():
     arm = TwoLinkArm(joint_limits=np.array([[-np.pi, np.pi], [0.0, np.pi]]))
-    result = plan(_problem(obstacles=(), interior_points=0, arm=arm), 'paper')
+    problem = _problem(obstacles=(), interior_points=0, arm=arm)
+    result = plan(problem, 'paper')
     assert result.feasible and result.generations == 1 and len(result.interior_points) == 0
-    # Without obstacles, the Hermite path through two knots is the straight line.
-    xy = result.ee_path
+    # Without obstacles the straight joint motion is free: it has the least T of any path.
+    assert result.path_source == 'straight_joint_motion'
+    q = result.joint_path
+    assert result.cost == pytest.approx(0.5 * np.abs(q[-1] - q[0]).sum())
+    # The GA's own candidate, the Hermite path through two knots, is the straight line.
+    model = PathModel(problem, q[0], 'cartesian')
+    xy, _, valid = model.joint_paths(np.zeros((1, 0)), 40)
+    xy = xy[:, 0].T
     direction = (xy[-1] - xy[0]) / np.linalg.norm(xy[-1] - xy[0])
     offset = xy - xy[0]
+    assert valid.all()
     assert_allclose(offset[:, 0] * direction[1] - offset[:, 1] * direction[0], 0.0, atol=1e-9)
 
 
@@ -253,9 +261,14 @@ def test_a_path_through_the_unreachable_hole_is_never_feasible():
     problem = _problem(start=(1.0, 0.3), target=(-0.3, -1.0), obstacles=(), arm=arm,
                        interior_points=0)
     # The paper preset's Cartesian line from start to target passes 0.49 m from the base,
-    # inside the hole of radius 0.5 m.
+    # inside the hole of radius 0.5 m: the GA's one candidate is infeasible.
+    model = PathModel(problem, arm.inverse(problem.start), 'cartesian')
+    _, violation = model.evaluate(np.zeros((1, 0)))
+    assert violation[0] > 0
+    # The plan is the straight joint motion, which goes round the hole.
     result = plan(problem, 'paper')
-    assert result.outcome is Outcome.NO_VALID_PATH
+    assert result.path_source == 'straight_joint_motion'
+    assert_valid_plan(problem, result)
 
 
 def test_dozens_of_obstacles_with_clearance():

@@ -33,7 +33,7 @@ from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ga import PRESETS
-from trajga_ros.planning import EXECUTION_MARGIN, PathModel, plan, PlanningProblem
+from trajga_ros.planning import attempt, PathModel, plan, PlanningProblem
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -261,16 +261,23 @@ def test_10000_obstacles_within_reach_are_answered_within_the_budget(
 
 
 def test_duplicate_interior_points_zero_length_segments_are_planned(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+        capsys: pytest.CaptureFixture[str], tmp_path: Path,
+        monkeypatch: pytest.MonkeyPatch) -> None:
     """With 1 bit per coordinate, 5 interior points share the 4 corners of a small box."""
-    data = changed(obstacles=[], arm_joint_limits=WIDE_LIMITS, interior_points=5,
+    # The GA alone: the coarse grid next to it and a GA of 3 points first have far better paths,
+    # and the refinement would move the points off the box's corners.
+    monkeypatch.setattr(attempt, 'COARSE_NODES', 0)
+    monkeypatch.setattr(attempt, 'STAGED_POINTS', 8)
+    monkeypatch.setattr(attempt, 'REFINE', False)
+    # The obstacle blocks the straight joint motion, which would otherwise be the plan.
+    data = changed(obstacles=[[-0.3, 1.82]], arm_joint_limits=WIDE_LIMITS, interior_points=5,
                    search_bounds=[[0.2, 0.3], [1.3, 1.4]],
                    ga={'bits': 1, 'population_size': 16, 'generations': 10, 'seed': 2})
     for preset in ('default', 'paper'):
         result = answered(capsys, tmp_path, data, '--preset', preset)
         points = np.array(result['interior_points']).round(9)
         assert len(np.unique(points, axis=0)) < len(points)  # some coincide
-        assert result['feasible'], result['reason']  # no obstacle: the corners are all reachable
+        assert result['feasible'], result['reason']  # the corners are all reachable
         t = np.array([point['t'] for point in result['trajectory']])
         assert np.all(np.diff(t) > 0) and np.all(np.isfinite(t))
 
@@ -282,21 +289,26 @@ def test_no_interior_points_plans_the_direct_path(capsys: pytest.CaptureFixture[
     assert result['feasible'] and result['interior_points'] == [] and result['generations'] == 1
 
 
-def test_no_interior_points_around_an_obstacle_is_a_clear_failure(
+def test_no_interior_points_around_an_obstacle_is_planned_by_the_joint_space_search(
         capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    result = answered(capsys, tmp_path, changed(interior_points=0))
-    assert result['outcome'] == 'no_valid_path'
+    """The direct Hermite path hits the obstacle: the joint-space grid's path is reported."""
+    data = changed(interior_points=0)
+    result = answered(capsys, tmp_path, data)
+    assert result['outcome'] == 'succeeded' and result['interior_points'] == []
+    assert independent_violations(np.array(result['joint_path']), data['obstacles'],
+                                  data['clearance']) == (0, 0)
 
 
-# The outcomes are those of the seed (FAST_GA's); with 1 bit every interior point is a corner
-# of the search box, outside the reach: no path can be found.
+# The GA's outcome is that of the seed (FAST_GA's); with 1 bit every interior point is a corner
+# of the search box, outside the reach, and a GA of 2 rarely finds a path: where it finds none,
+# the joint-space search does, so every setting is planned.
 @pytest.mark.parametrize(('ga', 'preset', 'outcome'), [
-    ({'population_size': 2, 'generations': 20}, 'paper', 'no_valid_path'),
-    ({'bits': 1}, 'default', 'no_valid_path'),
+    ({'population_size': 2, 'generations': 20}, 'paper', 'succeeded'),
+    ({'bits': 1}, 'default', 'succeeded'),
     ({'bits': 30}, 'default', 'succeeded'),
     ({'bits': 30}, 'paper', 'succeeded'),
     ({'generations': 1}, 'default', 'succeeded'),
-    ({'generations': 1, 'population_size': 2, 'elitism': 1}, 'default', 'no_valid_path'),
+    ({'generations': 1, 'population_size': 2, 'elitism': 1}, 'default', 'succeeded'),
 ], ids=['population_2_paper', 'bits_1', 'bits_30', 'bits_30_paper', 'generations_1',
         'generations_1_population_2'])
 def test_ga_settings_at_their_limits_are_planned(capsys: pytest.CaptureFixture[str],
@@ -351,7 +363,7 @@ def test_10000_obstacles_near_the_arm_take_megabytes_not_gigabytes() -> None:
     scene = Scene(obstacles, 0.02)
     tracemalloc.start()
     try:
-        safe = interval_safety_axis_first(q, ARM.link_lengths, scene, EXECUTION_MARGIN)
+        safe = interval_safety_axis_first(q, ARM.link_lengths, scene, 1e-3)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()

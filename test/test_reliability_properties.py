@@ -128,7 +128,8 @@ def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
 
     The GA is deterministic and checks the clock between generations, so the plan is what
     that generation count gives: the best collision-free path so far, or TIMED_OUT where
-    the count alone gives NO_VALID_PATH; never a colliding path.
+    the count alone gives NO_VALID_PATH; never a colliding path. The joint-space search, which
+    would follow a GA that finds nothing, has no time left here: the reference goes without.
     """
     problem = random_problem(seed, count, clearance, k)
     config = PRESETS[preset].with_overrides(seed=seed, generations=10**6,
@@ -139,7 +140,8 @@ def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
     if result.outcome.is_input_error:
         return
     reference = plan(problem, config.with_overrides(generations=result.generations,
-                                                    max_planning_time=60.0))
+                                                    max_planning_time=60.0),
+                     joint_space_search=False)
     assert result.feasible == reference.feasible
     assert_array_equal(result.joint_path, reference.joint_path)
     if result.feasible:
@@ -147,8 +149,7 @@ def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
         if result.stop_reason == 'time':
             assert 'best collision-free path found so far' in result.note
     else:
-        assert result.outcome is Outcome.TIMED_OUT or (
-            problem.interior_points == 0 and result.outcome is reference.outcome), result.outcome
+        assert result.outcome is Outcome.TIMED_OUT, result.outcome
         assert result.reason and len(result.joint_path) == 0 and result.trajectory is None
 
 

@@ -302,8 +302,10 @@ def test_bad_parameter_changes_are_refused_and_extremes_are_planned(
     assert planner.settings == before
     # Accepted extremes: every one is planned and answered, with the outcome of its seed.
     accepted = [
-        ('interior_points', 0, 'NO_VALID_PATH', ''),   # the direct path hits the obstacle
-        ('bits', 1, 'NO_VALID_PATH', ''),              # interior points at the box's corners
+        # The direct path (k = 0) and 1-bit genes (interior points at the box's corners) hit
+        # the obstacle; the joint-space search finds a certified path all the same.
+        ('interior_points', 0, 'SUCCEEDED', ''),
+        ('bits', 1, 'SUCCEEDED', ''),
         ('bits', 30, 'SUCCEEDED', ''),
         ('generations', 1, 'SUCCEEDED', ''),           # seed 1's first generation has a path
         ('generations', 0, 'SUCCEEDED', ''),           # 0 takes the preset's (100)

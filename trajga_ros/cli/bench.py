@@ -9,8 +9,9 @@ upper bound on the true optimum, which a plan may beat by a few tenths of a degr
 and worst planning time (s, ``PlanResult.plan_time_s``: the search and the final check, not the
 time parameterisation) and the path evaluations per second (all scored paths, and the unique
 ones actually evaluated: the GA scores a duplicate chromosome once).
-``paper_near_start_strict`` has no collision-free path at all: it is reported apart, and any
-feasible result there is a bug (exit status 1). The statistics, the table and the JSON are
+``paper_near_start_strict`` has no collision-free path at all: it is reported apart, with how
+many runs proved it (``PlanResult.proven_infeasible``), and any feasible result there is a bug
+(exit status 1). The statistics, the table and the JSON are
 :mod:`trajga_ros.cli.bench_results`.
 """
 
@@ -78,7 +79,7 @@ def run_case(case: str, preset: str, seeds: Iterable[int],
         planned = plan(scenario.problem, scenario.ga_config(preset, seed=seed))
         result.runs.append(Run(seed, planned.outcome, planned.cost_deg, planned.plan_time_s,
                                planned.evaluations, planned.unique_evaluations,
-                               planned.generations))
+                               planned.generations, planned.proven_infeasible))
     result.wall_time_s = time.perf_counter() - started
     return result
 

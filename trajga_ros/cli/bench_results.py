@@ -54,6 +54,7 @@ class Run:
     :ivar evaluations: paths scored by the GA (population x generations).
     :ivar unique_evaluations: paths actually evaluated (the GA scores duplicates once).
     :ivar generations: generations run.
+    :ivar proven: True when the failure was proven (no collision-free path exists).
     """
 
     seed: int
@@ -63,6 +64,7 @@ class Run:
     evaluations: int
     unique_evaluations: int
     generations: int
+    proven: bool = False
 
     @property
     def feasible(self) -> bool:
@@ -121,6 +123,7 @@ class CaseResult:
             'run_count': len(self.runs),
             'successes': len(costs),
             'outcomes': dict(Counter(run.outcome.value for run in self.runs)),
+            'proven': sum(run.proven for run in self.runs),
             'median_cost_deg': median_cost,
             'worst_cost_deg': max(costs) if costs else None,
             'grid_cost_deg': grid,
@@ -178,14 +181,16 @@ def format_table(results: Sequence[CaseResult], optima: GridOptima | None = None
     if must_fail:
         if lines:
             lines.append('')
-        lines += ['Must fail (no collision-free path exists; a feasible result is a bug)',
-                  f'{"case":<{width}}  preset   feasible  med s   worst s  evals/s  uniq/s  '
-                  f'outcomes']
+        lines += ['Must fail (no collision-free path exists; a feasible result is a bug; '
+                  'proven: the failure says it is a proof)',
+                  f'{"case":<{width}}  preset   feasible  proven  med s   worst s  evals/s  '
+                  f'uniq/s  outcomes']
         for row in must_fail:
             outcomes = ', '.join(f'{name} x{count}' for name, count in row['outcomes'].items())
             lines.append(
                 f'{row["case"]:<{width}}  {row["preset"]:<7}  '
                 f'{row["successes"]:>3}/{row["run_count"]:<4}  '
+                f'{row["proven"]:>3}/{row["run_count"]:<2}  '
                 f'{_cell(row["median_plan_time_s"], 3):>6}  '
                 f'{_cell(row["worst_plan_time_s"], 3):>7}  '
                 f'{_cell(row["median_evaluations_per_s"], 0):>7}  '
@@ -210,6 +215,7 @@ def bench_json(results: Sequence[CaseResult], seeds: int,
             'cost_deg': run.cost_deg if math.isfinite(run.cost_deg) else None,
             'plan_time_s': run.plan_time_s, 'evaluations': run.evaluations,
             'unique_evaluations': run.unique_evaluations, 'generations': run.generations,
+            'proven': run.proven,
         } for run in result.runs]
         cases.append(row)
     return {'seeds': list(range(seeds)), 'cases': cases, 'failed': bench_failed(results),

@@ -103,6 +103,24 @@ def knot_tangents(knots: ArrayLike) -> FloatArray:
 
 
 @functools.lru_cache(maxsize=64)
+def end_tangent_weights(knot_count: int, steps: int) -> FloatArray:
+    """
+    Weights of the end tangents ``m_0`` and ``m_n`` in every sample (the ``h10``, ``h11`` terms).
+
+    :return: read-only array of shape ``(2, steps + 1)``: row 0 for ``m_0`` (non-zero on the
+        first segment only), row 1 for ``m_n`` (on the last segment).
+    """
+    segments = knot_count - 1
+    t = np.linspace(0.0, float(segments), steps + 1)
+    segment = np.minimum(np.floor(t).astype(int), segments - 1)
+    _, h10, _, h11 = hermite_basis(t - segment)
+    weights = np.stack([np.where(segment == 0, h10, 0.0),
+                        np.where(segment == segments - 1, h11, 0.0)])
+    weights.setflags(write=False)
+    return weights
+
+
+@functools.lru_cache(maxsize=64)
 def sampling_matrix(knot_count: int, steps: int) -> FloatArray:
     """
     Build the matrix ``W`` with ``samples = W @ knots`` (the rule of the module docstring).
@@ -132,7 +150,8 @@ def sampling_matrix(knot_count: int, steps: int) -> FloatArray:
 
 
 def sample_path(knots: ArrayLike, steps: int, space: str = 'cartesian',
-                reference_radius: float = 1.0) -> FloatArray:
+                reference_radius: float = 1.0,
+                flat_ends: tuple[bool, bool] = (False, False)) -> FloatArray:
     """
     Sample the Hermite path through ``knots`` at ``steps + 1`` evenly spaced parameters.
 
@@ -150,14 +169,35 @@ def sample_path(knots: ArrayLike, steps: int, space: str = 'cartesian',
     :param steps: number of steps ``m >= 1`` along the path.
     :param space: ``'cartesian'`` or ``'polar'`` (:data:`PATH_SPACES`).
     :param reference_radius: for ``'polar'``, the radius (m) that turns angles into lengths.
+    :param flat_ends: for the start and the target, whether the path leaves (reaches) it with
+        no radial velocity about the base: the radial part of that end's tangent is removed.
+        At the edge of the reachable annulus (the stretched or folded arm) this is the only way
+        the joint path is not singular there: the elbow angle grows like the square root of
+        the radial motion, so a path with radial velocity at the edge swings both joints
+        infinitely fast (and joint 1 past a limit it starts on), where one tangent to the
+        edge moves them linearly, as a straight joint motion from that pose does.
     :return: ``(x, y)`` (m) or ``(psi, rho)`` (rad, m), shape ``(2, ..., steps + 1)``.
     """
     if space not in PATH_SPACES:
         raise ValueError(f'space must be one of {PATH_SPACES}, got {space!r}')
-    if space == 'cartesian':
-        return sample_curve(knots, steps)
-    samples = sample_curve(to_polar(knots, reference_radius), steps)
-    samples[0] /= reference_radius
+    knots = np.asarray(knots, dtype=float)
+    coordinates = knots if space == 'cartesian' else to_polar(knots, reference_radius)
+    samples = sample_curve(coordinates, steps)
+    if any(flat_ends):
+        weights = end_tangent_weights(knots.shape[-1], steps)
+        for end, (row, first, second) in enumerate(((0, 0, 1), (1, -2, -1))):
+            if not flat_ends[end]:
+                continue
+            tangent = coordinates[..., second] - coordinates[..., first]
+            if space == 'polar':
+                samples[1] -= tangent[1][..., None] * weights[row]
+            else:
+                point = knots[..., second if end else first]
+                unit = point / np.maximum(np.linalg.norm(point, axis=0), 1e-300)
+                radial = np.sum(tangent * unit, axis=0)
+                samples -= (radial * unit)[..., None] * weights[row]
+    if space == 'polar':
+        samples[0] /= reference_radius
     return samples
 
 

@@ -5,12 +5,20 @@ The planner only talks to an arm through :class:`PlanarArm`: forward kinematics 
 inverse kinematics of the end-effector, joint limits and link lengths. :class:`TwoLinkArm` is the
 arm of Tian & Collins (2004), Fig. 1: ``theta1`` is the angle of link 1 from +X, ``theta2`` the
 angle of link 2 from the extension of link 1. Angles are in radians, lengths in metres.
+
+**Limits with a tolerance.** A joint angle within :data:`LIMIT_TOLERANCE` of a limit counts as
+inside (``-1.7e-16`` is inside ``[0, pi]``), and the inverse kinematics snaps such an angle onto
+the limit and picks, among the angles ``theta1 + 2 pi n`` of the same pose, one inside the
+limits when there is one (``pi``, not ``-pi``, for a joint limited to ``[0, pi]``).
+:meth:`TwoLinkArm.representatives` lists all of them, for a joint 1 whose range spans more
+than a turn.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 import functools
+import math
 from typing import Protocol
 
 import numpy as np
@@ -21,6 +29,9 @@ FloatArray = NDArray[np.float64]
 
 #: The elbow branches of the inverse kinematics (see :class:`TwoLinkArm`).
 ELBOWS = ('down', 'up')
+#: Angles (rad) this close outside a joint limit count as on it: rounding in the kinematics
+#: (``atan2`` gives ``-1.7e-16`` for a pose at ``theta1 = 0``) must not refuse a pose on a limit.
+LIMIT_TOLERANCE = 1e-9
 
 
 class PlanarArm(Protocol):
@@ -47,10 +58,10 @@ class PlanarArm(Protocol):
     def inverse(self, xy: ArrayLike) -> FloatArray:
         """Joint angles reaching ``xy`` (NaN where unreachable), shape ``(..., dof)``."""
 
-    def inverse_axis_first(self, xy: ArrayLike) -> FloatArray:
+    def inverse_axis_first(self, xy: ArrayLike, snap: bool = True) -> FloatArray:
         """:meth:`inverse` with the coordinate axis first: ``(2, ...)`` to ``(dof, ...)``."""
 
-    def inverse_polar(self, psi: ArrayLike, rho: ArrayLike) -> FloatArray:
+    def inverse_polar(self, psi: ArrayLike, rho: ArrayLike, snap: bool = True) -> FloatArray:
         """Joint angles reaching the polar position ``(psi, rho)``, shape ``(dof, ...)``."""
 
     def within_limits(self, q: ArrayLike) -> NDArray[np.bool_]:
@@ -146,7 +157,7 @@ class TwoLinkArm:
         xy = np.moveaxis(np.asarray(xy, dtype=float), -1, 0)
         return np.moveaxis(self.inverse_axis_first(xy), 0, -1)
 
-    def inverse_axis_first(self, xy: ArrayLike) -> FloatArray:
+    def inverse_axis_first(self, xy: ArrayLike, snap: bool = True) -> FloatArray:
         """
         Inverse kinematics with the coordinate axis first (the planner's hot path).
 
@@ -157,18 +168,22 @@ class TwoLinkArm:
         :return: joint angles (rad), shape ``(2, ...)``; see :meth:`inverse_polar`.
         """
         x, y = np.asarray(xy, dtype=float)
-        return self.inverse_polar(np.arctan2(y, x), np.sqrt(x * x + y * y))
+        return self.inverse_polar(np.arctan2(y, x), np.sqrt(x * x + y * y), snap)
 
-    def inverse_polar(self, psi: ArrayLike, rho: ArrayLike) -> FloatArray:
+    def inverse_polar(self, psi: ArrayLike, rho: ArrayLike, snap: bool = True) -> FloatArray:
         """
         Inverse kinematics of an end-effector given in polar coordinates about the base.
 
         ``theta2 = +-acos((rho^2 - L1^2 - L2^2) / (2 L1 L2))``,
         ``theta1 = psi - atan2(L2 sin theta2, L1 + L2 cos theta2)``; ``theta1`` is shifted by a
-        multiple of 2 pi into the joint-1 limits when such a shift exists.
+        multiple of 2 pi into the joint-1 limits when such a shift exists (see
+        :meth:`representatives` for the others), and angles within
+        :data:`LIMIT_TOLERANCE` of a limit are snapped onto it.
 
         :param psi: polar angle of the end-effector (rad), any shape.
         :param rho: its distance from the base (m), same shape.
+        :param snap: False leaves angles within the tolerance outside a limit as they are (the
+            GA's hot path: :meth:`within_limits` accepts them anyway).
         :return: joint angles (rad), shape ``(2,) + shape``; NaN where the point is outside
             the annulus ``R3 <= rho <= R1`` (the limits are not applied: see
             :meth:`within_limits`).
@@ -184,13 +199,19 @@ class TwoLinkArm:
         if self.elbow == 'up':
             theta2, sin2 = -theta2, -sin2
         theta1 = psi - np.arctan2(l2 * sin2, l1 + l2 * cos2)
-        lower, upper = self.joint_limits[0]
-        if lower < -np.pi or upper > np.pi:
-            theta1 = wrap_into(theta1, self.joint_limits[0])
-        else:
-            # The limits lie within [-pi, pi]: the representative in [-pi, pi] is inside them
-            # if any is, and outside them otherwise.
+        (lower, upper), limits2 = self.joint_limits
+        if -np.pi <= lower and upper <= np.pi:
+            # The representative in [-pi, pi] is inside the limits if any is, but for -pi,
+            # which is pi too: the hot path's few operations.
             theta1 = theta1 - 2.0 * np.pi * np.round(theta1 / (2.0 * np.pi))
+            theta1 = np.where(theta1 < lower - LIMIT_TOLERANCE, theta1 + 2.0 * np.pi * (
+                theta1 <= LIMIT_TOLERANCE - np.pi), theta1)
+            if snap:
+                theta1 = snap_into(theta1, (lower, upper))
+        else:
+            theta1 = wrap_into(theta1, (lower, upper))
+        if snap:
+            theta2 = snap_into(theta2, limits2)
         if np.any(outside):
             theta1 = np.where(outside, np.nan, theta1)
             theta2 = np.where(outside, np.nan, theta2)
@@ -210,8 +231,32 @@ class TwoLinkArm:
         q = np.asarray(q, dtype=float)
         inside = np.ones(q.shape[1:], dtype=bool)
         for angle, (lower, upper) in zip(q, self.joint_limits):
-            inside &= (angle >= lower) & (angle <= upper)
+            inside &= (angle >= lower - LIMIT_TOLERANCE) & (angle <= upper + LIMIT_TOLERANCE)
         return inside
+
+    def representatives(self, q: ArrayLike) -> FloatArray:
+        """
+        List every configuration of the same pose as ``q`` inside the limits, lowest first.
+
+        The pose repeats when ``theta1`` turns by 2 pi: a joint 1 whose range spans more than
+        a turn reaches it in two (or more) ways, which differ in how far they are from a given
+        target. ``theta2`` is kept as it is (its branch is the elbow's).
+
+        :param q: joint angles (rad), shape ``(2,)``.
+        :return: shape ``(r, 2)``; angles within :data:`LIMIT_TOLERANCE` of a limit are snapped
+            onto it; ``r = 0`` when no turn of ``q`` fits the limits (or ``q`` is not finite).
+        """
+        q = np.asarray(q, dtype=float).reshape(2)
+        (lower, upper), (lower2, upper2) = self.joint_limits
+        if not (np.all(np.isfinite(q))
+                and lower2 - LIMIT_TOLERANCE <= q[1] <= upper2 + LIMIT_TOLERANCE):
+            return np.zeros((0, 2))
+        turn = 2.0 * np.pi
+        first = math.ceil((lower - LIMIT_TOLERANCE - q[0]) / turn)
+        last = math.floor((upper + LIMIT_TOLERANCE - q[0]) / turn)
+        theta1 = snap_into(q[0] + turn * np.arange(first, last + 1), self.joint_limits[0])
+        theta2 = snap_into(np.full(len(theta1), q[1]), self.joint_limits[1])
+        return np.stack([theta1, theta2], axis=-1).reshape(-1, 2)
 
     def reachable(self, xy: ArrayLike) -> NDArray[np.bool_]:
         """
@@ -254,18 +299,39 @@ def wrap_into(angle: ArrayLike, limits: ArrayLike) -> FloatArray:
     """
     Shift angles by multiples of 2 pi so that they fall inside ``[lower, upper]`` when possible.
 
-    Where no shift fits (the limits span less than 2 pi and the angle is outside them), the angle
-    is mapped to the shift closest to the middle of the limits, so that it stays outside.
+    An angle inside the limits is kept, any other is shifted to the lowest turn inside them; an
+    angle within :data:`LIMIT_TOLERANCE` of a limit counts as inside and is snapped onto it
+    (:func:`snap_into`). Where no shift fits (the limits span less
+    than 2 pi and the angle is outside them), the angle is mapped to the shift closest to the
+    middle of the limits, so that it stays outside.
 
     :param angle: angles (rad), any shape.
     :param limits: ``(lower, upper)`` (rad).
     :return: shifted angles (rad), same shape; NaN stays NaN.
     """
     lower, upper = (float(v) for v in limits)
+    base = lower - LIMIT_TOLERANCE
     angle = np.asarray(angle, dtype=float)
-    shifted = lower + np.mod(angle - lower, 2.0 * np.pi)
+    shifted = base + np.mod(angle - base, 2.0 * np.pi)
     middle = 0.5 * (lower + upper)
     alternative = shifted - 2.0 * np.pi
-    fits = shifted <= upper
+    fits = shifted <= upper + LIMIT_TOLERANCE
     closer = np.abs(alternative - middle) < np.abs(shifted - middle)
-    return np.where(fits | ~closer, shifted, alternative)
+    inside = (angle >= base) & (angle <= upper + LIMIT_TOLERANCE)
+    shifted = np.where(inside, angle, np.where(fits | ~closer, shifted, alternative))
+    return snap_into(shifted, (lower, upper))
+
+
+def snap_into(angle: ArrayLike, limits: ArrayLike) -> FloatArray:
+    """
+    Move angles within :data:`LIMIT_TOLERANCE` outside ``[lower, upper]`` onto the limit.
+
+    ``-0.0`` becomes ``0.0``; angles farther outside, and NaN, are returned as they are.
+
+    :param angle: angles (rad), any shape.
+    :param limits: ``(lower, upper)`` (rad).
+    """
+    lower, upper = (float(v) for v in limits)
+    angle = np.asarray(angle, dtype=float) + 0.0
+    clipped = np.minimum(np.maximum(angle, lower), upper)
+    return np.where(np.abs(clipped - angle) <= LIMIT_TOLERANCE, clipped, angle)

@@ -54,3 +54,26 @@ def decode(bits: ArrayLike, bits_per_gene: int, lower: ArrayLike, upper: ArrayLi
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
     return lower + integers * ((upper - lower) / float((1 << bits_per_gene) - 1))
+
+
+def encode(values: ArrayLike, bits_per_gene: int, lower: ArrayLike, upper: ArrayLike,
+           gray_code: bool = False) -> BitArray:
+    """
+    Code parameters as chromosomes: the inverse of :func:`decode`, to the nearest gene value.
+
+    Values outside ``[lower, upper]`` are coded as the nearest bound.
+
+    :param values: parameters, shape ``(n, genes)``.
+    :return: chromosomes, shape ``(n, genes * bits_per_gene)``, most significant bit first.
+    """
+    values = np.atleast_2d(np.asarray(values, dtype=float))
+    lower = np.asarray(lower, dtype=float)
+    upper = np.asarray(upper, dtype=float)
+    top = (1 << bits_per_gene) - 1
+    span = np.where(upper > lower, upper - lower, 1.0)
+    integers = np.clip(np.rint((values - lower) / span * top), 0, top).astype(np.int64)
+    if gray_code:
+        integers = integers ^ (integers >> 1)
+    shifts = np.arange(bits_per_gene - 1, -1, -1, dtype=np.int64)
+    genes = (integers[..., None] >> shifts) & 1
+    return genes.reshape(values.shape[0], -1).astype(np.uint8)

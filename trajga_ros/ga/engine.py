@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.ga import operators
 from trajga_ros.ga.cache import EvaluationCache, Evaluator
-from trajga_ros.ga.coding import decode
+from trajga_ros.ga.coding import decode, encode
 from trajga_ros.ga.config import GAConfig
 
 FloatArray = NDArray[np.float64]
@@ -113,7 +113,8 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
            rng: np.random.Generator | None = None, *,
            should_stop: Callable[[], bool] | None = None,
            on_generation: Callable[[int, float, bool, float], None] | None = None,
-           hall_of_fame: int = 8, snapshot_generations: Collection[int] = ()) -> GAResult:
+           hall_of_fame: int = 8, snapshot_generations: Collection[int] = (),
+           seeds: ArrayLike | None = None) -> GAResult:
     """
     Minimise ``evaluate`` over the box ``[lower, upper]`` with a binary-coded GA (Fig. 5).
 
@@ -128,6 +129,9 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
     :param hall_of_fame: how many distinct best individuals to return as candidates.
     :param snapshot_generations: generations after which to record the best individual so far
         (``GAResult.snapshots``), e.g. ``(5, 100, 500)`` for the paper's Fig. 9.
+    :param seeds: parameters, shape ``(s, genes)``, coded to the nearest chromosomes
+        (:func:`~trajga_ros.ga.coding.encode`) in place of the first ``s`` random individuals
+        of the initial population (at most the whole of it): good guesses to start from.
     :return: the best individual ever seen and the run's history.
     """
     started = time.perf_counter()
@@ -139,6 +143,10 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
         # Nothing to search (no interior point): the one candidate is evaluated once.
         n = 1
     population = rng.integers(0, 2, size=(n, length), dtype=np.uint8)
+    if seeds is not None and length:
+        coded = encode(np.asarray(seeds, dtype=float).reshape(-1, lower.size), config.bits,
+                       lower, upper, config.gray_code)[:n]
+        population[:len(coded)] = coded
     weights = operators.rank_weights(n, config.selection_pressure)
     fame = _HallOfFame(hall_of_fame)
     result = GAResult(best=np.zeros(lower.size), candidates=np.zeros((0, lower.size)))

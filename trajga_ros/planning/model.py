@@ -6,11 +6,16 @@ through start, interior points and target (:func:`trajga_ros.core.hermite.sample
 at ``m`` steps; the inverse kinematics gives the joint path, scored by ``T`` (eq. 6, 7). A
 candidate is feasible when every sample is reachable within the joint limits and every step
 passes the continuous collision check
-(:func:`trajga_ros.core.collision.interval_safety_axis_first`). Whole populations are scored at
-once, every array with its coordinate or joint axis first.
+(:func:`trajga_ros.core.collision.interval_safety_axis_first`; long steps are halved, see
+:func:`subdivisions`). An end at (or near) the edge of the reach, the stretched or folded arm,
+is left and reached along the circle about the base (:data:`FLAT_END_SINE`): there the joint
+path of a curve with radial velocity is singular. Whole populations are scored at once, every
+array with its coordinate or joint axis first.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +26,20 @@ from trajga_ros.planning.problem import PlanningProblem
 
 FloatArray = NDArray[np.float64]
 
+#: An end whose elbow angle is this close to 0 or pi (``|sin theta2|`` below it) is at the edge
+#: of the reachable annulus, or near it: the path leaves (reaches) it along the circle about the
+#: base (``flat_ends`` of :func:`trajga_ros.core.hermite.sample_path`).
+FLAT_END_SINE = 0.1
+#: Intervals the continuous check cannot certify are halved until a path has about this many
+#: of them (:func:`subdivisions`): the certificate's slack grows with the square of a step, so
+#: long steps (few samples) need it, and the paper's 40 steps do not.
+CERTIFIED_STEPS = 32
+
+
+def subdivisions(steps: int) -> int:
+    """Return how many times an interval of a path of ``steps`` steps may be halved (0..6)."""
+    return int(min(6, max(0, math.ceil(math.log2(CERTIFIED_STEPS / steps)))))
+
 
 class PathModel:
     """
@@ -29,10 +48,13 @@ class PathModel:
     :param problem: the planning problem.
     :param q_start: joint angles (rad) at the start, where every joint path begins.
     :param path_space: the coordinates of the Hermite cubic, ``'cartesian'`` or ``'polar'``.
+    :param q_target: joint angles (rad) at the target the paths must end at. Only a joint 1
+        whose range spans a full turn reaches the target in several turns; a path that ends at
+        another turn (its winding decides) is then invalid at its last sample. Default: any.
     """
 
     def __init__(self, problem: PlanningProblem, q_start: FloatArray,
-                 path_space: str = 'cartesian') -> None:
+                 path_space: str = 'cartesian', q_target: FloatArray | None = None) -> None:
         self.problem = problem
         self.path_space = path_space
         self.reference_radius = 0.5 * (problem.arm.outer_radius + problem.arm.inner_radius)
@@ -44,6 +66,10 @@ class PathModel:
         self.scene = problem.scene.relevant_to(problem.arm.outer_radius)
         self.weights = joint_weights(problem.mu, problem.arm.dof)
         self.q_start = np.asarray(q_start, dtype=float)
+        self.q_target = None if q_target is None or not self.unwrap \
+            else np.asarray(q_target, dtype=float)
+        elbows = (self.q_start[1], problem.arm.inverse(problem.target)[1])
+        self.flat_ends = tuple(bool(abs(np.sin(angle)) < FLAT_END_SINE) for angle in elbows)
 
     def knots(self, values: ArrayLike) -> FloatArray:
         """
@@ -83,12 +109,15 @@ class PathModel:
             ``(dof, n, steps + 1)`` and ``(n, steps + 1)``; ``valid`` is False where a sample
             is unreachable (``q`` is NaN there) or outside the joint limits.
         """
-        samples = sample_path(self.knots(values), steps, self.path_space, self.reference_radius)
+        samples = sample_path(self.knots(values), steps, self.path_space, self.reference_radius,
+                              self.flat_ends)
         if self.path_space == 'polar':
             # The arm solves polar coordinates directly: no round trip through (x, y).
-            q = self.arm.inverse_polar(*samples)
+            q = self.arm.inverse_polar(*samples, snap=False)
         else:
-            q = self.arm.inverse_axis_first(samples)
+            q = self.arm.inverse_axis_first(samples, snap=False)
+        # Every path leaves the start configuration itself (snapped onto a limit it is on).
+        q[..., 0] = self.q_start[:, None]
         xy = path_positions(samples, self.path_space) if with_xy else None
         reachable = ~np.isnan(q[0])
         if self.unwrap:
@@ -97,6 +126,8 @@ class PathModel:
             # Every path starts at the start configuration, whatever shift the unwrap chose.
             q += self.q_start[:, None, None] - q[..., :1]
         valid = reachable & self.arm.within_limits_axis_first(q)
+        if self.q_target is not None:
+            valid[..., -1] &= np.abs(q[0, ..., -1] - self.q_target[0]) < np.pi
         return xy, q, valid
 
     def evaluate(self, values: ArrayLike, margin: float | None = None,
@@ -114,6 +145,27 @@ class PathModel:
         """
         margin = self.problem.path_tolerance if margin is None else margin
         _, q, valid = self.joint_paths(values, steps or self.problem.steps, with_xy=False)
-        safe = interval_safety_axis_first(q, self.arm.link_lengths, self.scene, margin)
+        safe = interval_safety_axis_first(q, self.arm.link_lengths, self.scene, margin,
+                                          subdivisions(q.shape[-1] - 1))
         violation = np.sum(~valid, axis=-1) + np.sum(~safe, axis=-1)
         return joint_motion_cost_axis_first(q, self.weights), violation.astype(float)
+
+    def values_along(self, q_path: ArrayLike) -> FloatArray:
+        """
+        Interior points on a joint path: a candidate that follows it (a seed for the GA).
+
+        The ``k`` points are the end-effector positions at ``i / (k + 1)`` of the path's
+        length in ``T`` (joint motion weighted as in the objective, plain joint motion when
+        that is 0), ``i = 1 .. k``: knots equally spaced along it, as the sampled path has
+        them.
+
+        :param q_path: joint angles (rad), start to target, shape ``(n, dof)``.
+        :return: the candidate, shape ``(2k,)``.
+        """
+        q_path = np.atleast_2d(np.asarray(q_path, dtype=float))
+        k = self.problem.interior_points
+        step = np.abs(np.diff(q_path, axis=0))
+        length = np.concatenate([[0.0], np.cumsum(step @ self.weights + 1e-9 * step.sum(1))])
+        where = length[-1] * np.arange(1, k + 1) / (k + 1)
+        q = np.stack([np.interp(where, length, angle) for angle in q_path.T], axis=-1)
+        return self.arm.forward(q).reshape(-1)

@@ -18,6 +18,13 @@ from trajga_ros.ga import GAResult
 
 FloatArray = NDArray[np.float64]
 
+#: What can produce a reported path: the GA's Hermite path (``'ga'``); the GA seeded with a path
+#: the joint-space search found (``'seeded_ga'``); the straight joint motion, the least ``T``
+#: between the two ends, when it is collision-free (``'straight_joint_motion'``); the certified
+#: grid path itself, when the smooth model could not follow it (``'joint_space_grid'``); the
+#: start itself when it is the target (``'trivial'``).
+PATH_SOURCES = ('ga', 'seeded_ga', 'straight_joint_motion', 'joint_space_grid', 'trivial')
+
 
 @dataclass
 class PlanResult:
@@ -39,6 +46,11 @@ class PlanResult:
     :ivar timing_time_s: wall time of the time parameterisation.
     :ivar seed: the GA's seed (drawn when the settings had none), None when unknown.
     :ivar ga: the GA's run; None when none ran (a refused end, a trivial plan).
+    :ivar proven_infeasible: True when NO_VALID_PATH is a proof that no collision-free path
+        exists (:mod:`trajga_ros.planning.proof`), False when none was found within the budget
+        (and on every other outcome).
+    :ivar path_source: what produced the reported path (:data:`PATH_SOURCES`); ``''`` when
+        there is none.
     """
 
     outcome: Outcome
@@ -54,6 +66,8 @@ class PlanResult:
     timing_time_s: float = 0.0
     seed: int | None = None
     ga: GAResult | None = None
+    proven_infeasible: bool = False
+    path_source: str = ''
 
     @property
     def feasible(self) -> bool:
