@@ -96,6 +96,7 @@ bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet --use-pep517 -e '.[$(EXTRAS),bench]'
 	$(BIN)/python -m benchmarks.optima --check
 	$(BIN)/trajga bench --seeds 10
+	$(BIN)/python -m benchmarks.families
 	$(BIN)/python -m benchmarks.compare
 
 # The long load test of the planner node (a 40-call version runs in make test).

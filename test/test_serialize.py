@@ -62,6 +62,15 @@ def test_plan_json_of_a_failure_has_nulls_and_empty_paths() -> None:
     assert data['reason'].startswith('no collision-free path')
     assert data['cost'] is None and data['cost_deg'] is None and data['duration_s'] is None
     assert data['joint_path'] == [] and data['trajectory'] == []
+    assert data['proven_infeasible'] is False and data['path_source'] == ''
+
+
+def test_plan_json_says_whether_no_path_is_proven_and_where_a_path_came_from() -> None:
+    proven = failure()
+    proven.proven_infeasible = True
+    assert serialize.plan_json(proven, scenario='c', preset='p')['proven_infeasible'] is True
+    data = serialize.plan_json(success(path_source='joint_space_grid'), scenario='c', preset='p')
+    assert (data['path_source'], data['proven_infeasible']) == ('joint_space_grid', False)
 
 
 def test_summary_line_of_a_success_gives_cost_time_and_generations() -> None:

@@ -160,7 +160,8 @@ def curvature_bound(dphi: ArrayLike, link_lengths: ArrayLike, radii: ArrayLike,
 
 
 def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene: Scene,
-                               margin: float = 0.0, subdivisions: int = 0) -> BoolArray:
+                               margin: float = 0.0, subdivisions: int = 0,
+                               second_look: bool = True) -> BoolArray:
     """
     Certify every interval of joint-space polylines as collision-free (the continuous check).
 
@@ -177,6 +178,8 @@ def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene
         not proven to collide, is halved and its halves certified (the same motion: the
         certificate's slack shrinks with the square of the motion); 0 rejects it after the
         second look with rounded ends (which is skipped for a clearance of 0).
+    :param second_look: False skips the second look when ``subdivisions`` is 0 (a cheaper,
+        more cautious check).
     :return: boolean array of shape ``(..., steps)``: True where the interval is certified
         collision-free for every link and obstacle (NaN angles are never certified).
     :raises trajga_ros.core.validate.FieldError: when the first axis of ``q_path`` is not one
@@ -188,7 +191,8 @@ def interval_safety_axis_first(q_path: ArrayLike, link_lengths: ArrayLike, scene
     safe, _ = _verdicts(q_path, lengths, scene.obstacles, c, False)
     # The second look gains at most 0.41 (clearance + margin) without halving: worth its time
     # only with a clearance (the margin alone is a few mm).
-    if len(scene.obstacles) and (subdivisions > 0 or scene.clearance > 0) and not safe.all():
+    if len(scene.obstacles) and (subdivisions > 0 or (second_look and scene.clearance > 0)) \
+            and not safe.all():
         safe = _subdivide(q_path, safe, lengths, scene.obstacles, c, subdivisions)
     return safe
 

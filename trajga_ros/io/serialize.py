@@ -56,7 +56,10 @@ def plan_json(result: PlanResult, *, scenario: str, preset: str) -> dict[str, An
     ``interior_points`` (m), ``trajectory`` (``[{t, positions, velocities, accelerations}]``),
     ``duration_s``, ``generations``, ``evaluations``, ``unique_evaluations``, ``stop_reason``,
     ``plan_time_s``, ``timing_time_s``, ``seed``, ``best_history`` (best T per generation,
-    rad, None before any feasible one).
+    rad, None before any feasible one), ``proven_infeasible`` (true when ``no_valid_path`` is a
+    proof that no collision-free path exists, not only that none was found) and
+    ``path_source`` (what produced the path: ``ga``, ``seeded_ga``, ``straight_joint_motion``,
+    ``joint_space_grid``, ``trivial``, or ``''`` without a path).
 
     :param result: the plan.
     :param scenario: the name of the scenario planned.
@@ -90,6 +93,8 @@ def plan_json(result: PlanResult, *, scenario: str, preset: str) -> dict[str, An
         'timing_time_s': result.timing_time_s,
         'seed': result.seed,
         'best_history': [finite_or_none(cost) for cost in result.best_history],
+        'proven_infeasible': result.proven_infeasible,
+        'path_source': result.path_source,
     }
 
 

@@ -3,14 +3,15 @@ One attempt of the planner: a start and a target configuration, and the paths tr
 
 :func:`attempt` runs, for one pair of configurations (a turn of joint 1 at each end):
 
-1. a coarse certified grid (:data:`COARSE_NODES` nodes, :mod:`trajga_ros.planning.cspace`): a
-   seed for the GA, and a yardstick for its result;
+1. a coarse certified grid (:data:`COARSE_NODES` nodes, :mod:`trajga_ros.planning.cspace`;
+   up to :data:`MANY_OBSTACLES` obstacles): a seed for the GA, a yardstick for its result;
 2. with more than :data:`STAGED_POINTS` interior points, a GA with that many first, whose path
    seeds the GA asked for (and is reported when it is the cheaper: the GA of many points then
    never ends worse than the GA of few);
 3. the GA (:mod:`trajga_ros.ga`), its first population seeded with interior points along the
    straight joint motion and along the paths above; its best candidate polished
-   (:mod:`trajga_ros.planning.refine`) and every candidate checked densely, best first;
+   (:mod:`trajga_ros.planning.refine`, up to :data:`MANY_OBSTACLES` obstacles) and every
+   candidate checked densely, best first;
 4. the straight joint motion, reported whenever it is collision-free (its ``T`` is the least of
    any path); and the coarse grid's path, searched again on a grid four times as fine and
    reported when the GA's is more than :data:`GRID_PREFERENCE` times costlier, or missing.
@@ -44,6 +45,11 @@ Progress = Callable[[int, float, bool, float], None]
 REFINE = True
 #: Nodes of the coarse grid searched next to the GA; 0: none.
 COARSE_NODES = 8000
+#: The coarse grid and the refinement are skipped beyond this many obstacles within reach:
+#: neither watches the clock, and their cost grows with the obstacles (the grid's some 10 ms
+#: for a few are 0.2 s for 200; 30 refinement steps with 10,000 are seconds). The joint-space
+#: search still follows a GA that finds nothing.
+MANY_OBSTACLES = 64
 #: A grid path is reported instead of the smooth one when it is this many times cheaper.
 GRID_PREFERENCE = 1.05
 #: The most nodes of the finer grid a reported grid path is searched again on.
@@ -87,11 +93,13 @@ def attempt(context: Context, q_start: FloatArray, q_target: FloatArray,
     model = PathModel(problem, q_start, config.path_space, q_target)
     seeds = [model.values_along(np.stack([q_start, q_target]))]
     coarse = None
-    if COARSE_NODES and problem.interior_points:
+    relevant = len(problem.scene.relevant_to(problem.arm.outer_radius).obstacles)
+    if COARSE_NODES and problem.interior_points and relevant <= MANY_OBSTACLES:
         coarse = cspace.search(problem.arm, problem.scene, joint_weights(problem.mu),
                                q_start[None], q_target[None],
                                cspace.resolution_for(problem.arm.joint_limits, COARSE_NODES),
-                               problem.execution_margin, should_stop=context.should_stop)
+                               problem.execution_margin, should_stop=context.should_stop,
+                               second_look=model.rounds_ends)
         coarse = coarse if coarse is not None and coarse.found else None
     paths = [np.stack([q_start, q_target])] + ([coarse.path] if coarse else [])
     seeds += [model.values_along(path) for path in paths[1:]]
@@ -141,7 +149,8 @@ def from_ga(model: PathModel, ga: GAResult, source: str,
     """Refine the GA's best in its box; take the best candidate whose dense path passes."""
     feasible = ga.candidate_violations == 0
     candidates, costs = ga.candidates[feasible], ga.candidate_costs[feasible]
-    if REFINE and len(candidates) and candidates.shape[1]:
+    if REFINE and len(candidates) and candidates.shape[1] \
+            and len(model.scene.obstacles) <= MANY_OBSTACLES:
         polished, cost = refine(model, candidates[0], float(costs[0]), box)
         if cost < costs[0]:
             candidates = np.concatenate([polished[None, :], candidates])

@@ -21,7 +21,8 @@ box (half-widths ``a1``, ``a2``) no point of link 1 moves more than ``L1 a1`` fr
 at the box's centre, and no point of link 2 more than ``L1 a1 + L2 (a1 + a2)``; an obstacle
 farther than that plus the clearance and margin from a link at the centre cannot come near the
 link anywhere in the box, so the block's edges are certified against it without a call. Only
-the obstacles near a block are checked, which keeps 200 obstacles cheap.
+the obstacles near a block are checked, which keeps 200 obstacles cheap; up to
+:data:`FEW_OBSTACLES`, whole slabs of the grid are checked against all of them instead.
 """
 
 from __future__ import annotations
@@ -41,7 +42,12 @@ from trajga_ros.core.kinematics import TwoLinkArm
 FloatArray = NDArray[np.float64]
 
 #: Nodes per side of a block of the pruning (see the module docstring).
-BLOCK = 8
+BLOCK = 16
+#: Up to this many obstacles, on a grid of at most :data:`SLAB_NODES` nodes, there is no
+#: pruning: slabs of about that many nodes are certified against all of them at once (fewer,
+#: larger numpy calls).
+FEW_OBSTACLES = 8
+SLAB_NODES = 1 << 14
 #: Relative weight of the plain L1 length added to every edge's cost (the tie-break).
 TIE_BREAK = 1e-9
 #: Most (centre x obstacle) distances computed at once: bounds the memory to some 50 MB.
@@ -111,10 +117,12 @@ def near_obstacles(arm: TwoLinkArm, obstacles: FloatArray, centres: FloatArray,
 
 
 def certified_edges(arm: TwoLinkArm, scene: Scene, axes: list[FloatArray], margin: float,
-                    should_stop: Callable[[], bool] | None = None
+                    should_stop: Callable[[], bool] | None = None, second_look: bool = True
                     ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]] | None:
     """
     Certify every edge of the grid: the straight motion between two neighbouring nodes.
+
+    :param second_look: False certifies with square link ends only (quicker, more cautious).
 
     :return: ``(along joint 1, along joint 2)``: boolean arrays of shapes ``(n1 - 1, n2)`` and
         ``(n1, n2 - 1)``; None when ``should_stop`` asked to stop.
@@ -126,39 +134,45 @@ def certified_edges(arm: TwoLinkArm, scene: Scene, axes: list[FloatArray], margi
     obstacles = scene.relevant_to(arm.outer_radius).obstacles
     if len(obstacles) == 0:
         return ok1, ok2
-    blocks = [(i, j) for i in range(0, n1, BLOCK) for j in range(0, n2, BLOCK)]
-    lows = np.array(blocks)
-    highs = np.minimum(lows + BLOCK, [n1 - 1, n2 - 1])
-    low_q = np.stack([axis1[lows[:, 0]], axis2[lows[:, 1]]], axis=1)
-    high_q = np.stack([axis1[highs[:, 0]], axis2[highs[:, 1]]], axis=1)
-    near = near_obstacles(arm, obstacles, 0.5 * (low_q + high_q), 0.5 * (high_q - low_q),
-                           scene.clearance + margin)
-    for count, ((i, j), close) in enumerate(zip(blocks, near)):
-        if not close.any():
-            continue
+    if len(obstacles) <= FEW_OBSTACLES and n1 * n2 <= SLAB_NODES:
+        # A few obstacles: whole slabs of rows against all of them, a few calls in all.
+        rows = max(1, SLAB_NODES // n2)
+        tiles = [((i, 0), min(i + rows, n1), n2, slice(None)) for i in range(0, n1, rows)]
+    else:
+        lows = np.array([(i, j) for i in range(0, n1, BLOCK) for j in range(0, n2, BLOCK)])
+        highs = np.minimum(lows + BLOCK, [n1 - 1, n2 - 1])
+        low_q = np.stack([axis1[lows[:, 0]], axis2[lows[:, 1]]], axis=1)
+        high_q = np.stack([axis1[highs[:, 0]], axis2[highs[:, 1]]], axis=1)
+        near = near_obstacles(arm, obstacles, 0.5 * (low_q + high_q),
+                              0.5 * (high_q - low_q), scene.clearance + margin)
+        tiles = [((i, j), min(i + BLOCK, n1), min(j + BLOCK, n2), close)
+                 for (i, j), close in zip(lows.tolist(), near) if close.any()]
+    for count, ((i, j), i1, j1, chosen) in enumerate(tiles):
         if should_stop is not None and count % 64 == 0 and should_stop():
             return None
-        local = Scene(obstacles[close], scene.clearance)
-        i1, j1 = min(i + BLOCK, n1), min(j + BLOCK, n2)
+        local = Scene(obstacles[chosen], scene.clearance)
         q1, q2 = np.meshgrid(axis1[i:i1], axis2[j:j1], indexing='ij')
         stop = min(i1, n1 - 1)       # edges along joint 1 leave nodes i .. stop - 1
         if stop > i:
             a = np.stack([q1[:stop - i], q2[:stop - i]])
             b = np.stack([np.broadcast_to(axis1[i + 1:stop + 1, None], a[0].shape), a[1]])
             ok1[i:stop, j:j1] = interval_safety_axis_first(
-                np.stack([a, b], axis=-1), arm.link_lengths, local, margin)[..., 0]
+                np.stack([a, b], axis=-1), arm.link_lengths, local, margin,
+                second_look=second_look)[..., 0]
         stop = min(j1, n2 - 1)
         if stop > j:
             a = np.stack([q1[:, :stop - j], q2[:, :stop - j]])
             b = np.stack([a[0], np.broadcast_to(axis2[None, j + 1:stop + 1], a[1].shape)])
             ok2[i:i1, j:stop] = interval_safety_axis_first(
-                np.stack([a, b], axis=-1), arm.link_lengths, local, margin)[..., 0]
+                np.stack([a, b], axis=-1), arm.link_lengths, local, margin,
+                second_look=second_look)[..., 0]
     return ok1, ok2
 
 
 def search(arm: TwoLinkArm, scene: Scene, weights: ArrayLike, starts: ArrayLike,
            targets: ArrayLike, resolution: float, margin: float = 0.0, *,
-           should_stop: Callable[[], bool] | None = None) -> GridPath | None:
+           should_stop: Callable[[], bool] | None = None,
+           second_look: bool = True) -> GridPath | None:
     """
     Find the cheapest certified grid path from any of ``starts`` to any of ``targets``.
 
@@ -170,6 +184,8 @@ def search(arm: TwoLinkArm, scene: Scene, weights: ArrayLike, starts: ArrayLike,
     :param resolution: the largest cell size (rad).
     :param margin: extra distance (m) beyond the clearance every edge keeps.
     :param should_stop: polled while the edges are certified; True abandons the search.
+    :param second_look: False certifies with square link ends only (see
+        :func:`certified_edges`).
     :return: the path (``found`` False when the grid joins no start to a target), or None
         when stopped.
     """
@@ -178,7 +194,7 @@ def search(arm: TwoLinkArm, scene: Scene, weights: ArrayLike, starts: ArrayLike,
     starts = np.atleast_2d(np.asarray(starts, dtype=float))
     targets = np.atleast_2d(np.asarray(targets, dtype=float))
     axes = grid_axes(arm.joint_limits, resolution)
-    certified = certified_edges(arm, scene, axes, margin, should_stop)
+    certified = certified_edges(arm, scene, axes, margin, should_stop, second_look)
     if certified is None:
         return None
     n1, n2 = len(axes[0]), len(axes[1])

@@ -34,6 +34,10 @@ FLAT_END_SINE = 0.1
 #: of them (:func:`subdivisions`): the certificate's slack grows with the square of a step, so
 #: long steps (few samples) need it, and the paper's 40 steps do not.
 CERTIFIED_STEPS = 32
+#: From this clearance (a fraction of the reach: 4 cm for the paper's arm) the GA's check
+#: rounds the links' ends (:func:`interval_safety_axis_first`'s second look); below, the square
+#: ends cost at most 0.41 of the clearance and the look its time. The final check always looks.
+ROUND_ENDS_CLEARANCE = 0.02
 
 
 def subdivisions(steps: int) -> int:
@@ -69,6 +73,9 @@ class PathModel:
         self.q_target = None if q_target is None or not self.unwrap \
             else np.asarray(q_target, dtype=float)
         elbows = (self.q_start[1], problem.arm.inverse(problem.target)[1])
+        #: Whether the GA's check rounds the links' ends (:data:`ROUND_ENDS_CLEARANCE`).
+        self.rounds_ends = bool(self.scene.clearance
+                                >= ROUND_ENDS_CLEARANCE * problem.arm.outer_radius)
         self.flat_ends = tuple(bool(abs(np.sin(angle)) < FLAT_END_SINE) for angle in elbows)
 
     def knots(self, values: ArrayLike) -> FloatArray:
@@ -145,8 +152,9 @@ class PathModel:
         """
         margin = self.problem.path_tolerance if margin is None else margin
         _, q, valid = self.joint_paths(values, steps or self.problem.steps, with_xy=False)
-        safe = interval_safety_axis_first(q, self.arm.link_lengths, self.scene, margin,
-                                          subdivisions(q.shape[-1] - 1))
+        safe = interval_safety_axis_first(
+            q, self.arm.link_lengths, self.scene, margin, subdivisions(q.shape[-1] - 1),
+            second_look=self.rounds_ends)
         violation = np.sum(~valid, axis=-1) + np.sum(~safe, axis=-1)
         return joint_motion_cost_axis_first(q, self.weights), violation.astype(float)
 
