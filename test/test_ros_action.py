@@ -19,6 +19,7 @@ import pytest
 from rclpy.action import ActionClient
 from rclpy.node import Node
 from support.ros_checks import independent_violations
+from support.typed_goals import ready_client
 from support.urdfs import shipped_urdf
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
@@ -47,9 +48,7 @@ def goal(target: tuple[float, float] = TARGET, **fields: object) -> PlanTrajecto
 def test_a_plan_only_goal_returns_the_plan_and_leaves_the_arm_still(ros_graph: RosGraph) -> None:
     ros_graph.planner(**QUICK)
     arm = ros_graph.fake_arm(time_scale=10.0, publish_rate=100.0)
-    client = ros_graph.client()
-    assert wait_for(client.latest_state)
-    client.set_obstacles([OBSTACLE])
+    client = ready_client(ros_graph, [OBSTACLE])
     with client.lock:
         since = len(client.joint_states)
     status, result = client.send_goal(goal()).result()
@@ -81,9 +80,7 @@ def test_an_executed_goal_reaches_the_target_and_reports_its_feedback(
     planner = ros_graph.planner(seed=1, max_planning_time=30.0)
     # Three times real time: about a second of execution, five feedbacks a second.
     arm = ros_graph.fake_arm(time_scale=3.0, publish_rate=100.0)
-    client = ros_graph.client()
-    assert wait_for(client.latest_state)
-    client.set_obstacles([OBSTACLE])
+    client = ready_client(ros_graph, [OBSTACLE])
     record = client.send_goal(goal(execute=True, preset='paper'))
     status, result = record.result()
     assert status == GoalStatus.STATUS_SUCCEEDED, result.outcome
@@ -163,9 +160,7 @@ def test_a_goal_canceled_while_executing_stops_following_and_says_the_arm_goes_o
         ros_graph: RosGraph) -> None:
     ros_graph.planner(**QUICK)
     arm = ros_graph.fake_arm(time_scale=1.0, publish_rate=50.0)  # about 3 s of motion
-    client = ros_graph.client()
-    assert wait_for(client.latest_state)
-    client.set_obstacles([OBSTACLE])
+    client = ready_client(ros_graph, [OBSTACLE])
     record = client.send_goal(goal(execute=True))
     record.wait_feedback(lambda f: f.state == 'EXECUTING' and f.progress > 0.0)
     record.cancel()
@@ -199,9 +194,7 @@ def test_a_newer_goal_preempts_a_goal_that_is_planning(ros_graph: RosGraph) -> N
 def test_a_newer_goal_preempts_a_goal_that_is_executing(ros_graph: RosGraph) -> None:
     ros_graph.planner(**QUICK)
     arm = ros_graph.fake_arm(time_scale=1.0, publish_rate=50.0)
-    client = ros_graph.client()
-    assert wait_for(client.latest_state)
-    client.set_obstacles([OBSTACLE])
+    client = ready_client(ros_graph, [OBSTACLE])
     first = client.send_goal(goal(execute=True))
     first.wait_feedback(lambda f: f.state == 'EXECUTING')
     second = client.send_goal(goal(start=START))  # plan only
@@ -244,9 +237,7 @@ def test_an_arm_whose_urdf_turns_joint_1_about_minus_z_is_planned_and_executed(
     planner = ros_graph.planner(**QUICK)
     assert wait_for(lambda: planner.settings.joint_signs == (-1, 1)), planner.settings
     assert planner.settings.geometry_source.startswith('robot_description')
-    client = ros_graph.client()
-    assert wait_for(client.latest_state)
-    client.set_obstacles([OBSTACLE])
+    client = ready_client(ros_graph, [OBSTACLE])
     status, result = client.send_goal(goal(execute=True)).result()
     assert status == GoalStatus.STATUS_SUCCEEDED, result.outcome
     assert result.executed
@@ -263,9 +254,7 @@ def test_an_arm_whose_urdf_turns_joint_1_about_minus_z_is_planned_and_executed(
 def test_a_trajectory_another_request_sends_ends_the_goals_execution(ros_graph: RosGraph) -> None:
     ros_graph.planner(**QUICK)
     ros_graph.fake_arm(time_scale=1.0, publish_rate=50.0)
-    client = ros_graph.client()
-    assert wait_for(client.latest_state)
-    client.set_obstacles([OBSTACLE])
+    client = ready_client(ros_graph, [OBSTACLE])
     record = client.send_goal(goal(execute=True))
     record.wait_feedback(lambda f: f.state == 'EXECUTING')
     _, plan_status = client.plan(TARGET, start=START)  # GetPlan sends its plan to the arm

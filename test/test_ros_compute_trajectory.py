@@ -14,7 +14,7 @@ import time
 from typing import Any
 
 from action_msgs.msg import GoalStatus
-from conftest import check_trajectory_is_acceptable, RosGraph, TestClient, typed_request, wait_for
+from conftest import check_trajectory_is_acceptable, RosGraph, TestClient, typed_request
 from geometry_msgs.msg import Point
 import numpy as np
 from numpy.testing import assert_allclose
@@ -22,6 +22,7 @@ import pytest
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
+from support.typed_goals import ready_client
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
 from trajga_interfaces.srv import ComputeTrajectory
@@ -60,9 +61,7 @@ def check_outcome(response: Any, name: str, words: str = '') -> None:
 def test_compute_trajectory_returns_the_plan_without_sending_it(ros_graph: RosGraph) -> None:
     ros_graph.planner(**QUICK)
     arm = ros_graph.fake_arm(time_scale=10.0, publish_rate=100.0)
-    client = ros_graph.client()
-    assert wait_for(client.latest_state)
-    client.set_obstacles([OBSTACLE])
+    client = ready_client(ros_graph, [OBSTACLE])
     response = client.compute(compute())
     check_outcome(response, 'SUCCEEDED')
     check_trajectory_is_acceptable(response.trajectory, Q0)

@@ -80,3 +80,16 @@ class GoalRecord:
     @property
     def done(self) -> bool:
         return self.result_future.done()
+
+
+def ready_client(ros_graph: Any, obstacles: Any) -> Any:
+    """
+    Return the graph's test client once it hears the fake arm, with ``obstacles`` published.
+
+    :param ros_graph: the ``ros_graph`` fixture, with a planner and a fake arm already made.
+    :param obstacles: point obstacles ``[(x, y), ...]`` (m) for the ``obstacles`` topic.
+    """
+    client = ros_graph.client()
+    assert wait_for(client.latest_state), 'no joint_states from the fake arm'
+    client.set_obstacles(list(obstacles))
+    return client
