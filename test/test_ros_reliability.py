@@ -117,12 +117,17 @@ def obstacle_cases() -> list[tuple[str, PoseArray, str, str]]:
 
 def test_bad_obstacle_messages_get_a_clear_outcome_and_the_node_goes_on(
         ros_graph: RosGraph) -> None:
-    ros_graph.planner(**QUICK)
+    planner = ros_graph.planner(**QUICK)
     client = ros_graph.client()
+
+    def received(count: int) -> bool:
+        latest = planner._path.inputs.snapshot().obstacles
+        return latest is not None and len(latest.poses) == count
+
     for name, msg, outcome, words in obstacle_cases():
         client.publish(client.obstacles_publisher, msg)
-        if len(msg.poses) > 1000:
-            time.sleep(0.5)  # 560 kB on the wire
+        if len(msg.poses) > 1000:  # 560 kB on the wire: wait until the planner has it
+            assert wait_for(lambda: received(len(msg.poses))), name
         path, status = client.plan(TARGET, start=START)
         assert status['outcome'] == outcome, (name, status)
         assert words in status['reason'], (name, status['reason'])

@@ -250,17 +250,21 @@ class PlannerSettings:
                 f'{self.max_planning_time:g} s, auto_plan {self.auto_plan}')
 
     def problem(self, start: FloatArray, target: FloatArray,
-                obstacles: FloatArray) -> PlanningProblem:
+                obstacles: FloatArray, *,
+                start_joints: FloatArray | None = None) -> PlanningProblem:
         """
         Build the planning problem of one request.
 
         :param start: end-effector start (m), shape ``(2,)``.
         :param target: end-effector target (m), shape ``(2,)``.
         :param obstacles: point obstacles (m), shape ``(n, 2)``.
+        :param start_joints: the arm's joint angles at the start (rad), when the start is its
+            joint state (see :attr:`PlanningProblem.start_joints`).
         :raises ValueError: when the core refuses a value.
         """
         return PlanningProblem(arm=self.arm, scene=Scene(obstacles, self.clearance),
                                start=start, target=target, mu=self.mu,
                                interior_points=self.interior_points, steps=self.steps,
                                max_velocity=self.max_velocity,
-                               max_acceleration=self.max_acceleration)
+                               max_acceleration=self.max_acceleration,
+                               start_joints=start_joints)

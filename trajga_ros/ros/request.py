@@ -72,6 +72,9 @@ class Request:
         :class:`~trajga_ros.ros.execution.ExecutionFollower`.
     :ivar start: end-effector start (m), shape ``(2,)``, once read.
     :ivar start_source: ``request``, ``start_pose`` or ``joint_states``.
+    :ivar start_joints: the arm's joint angles (rad, planner signs) at the start when the start
+        is its joint state, else None: the plan starts from exactly that configuration (on
+        joint 1's turn the arm is in, not one the inverse kinematics picks).
     :ivar target: end-effector target (m), shape ``(2,)``, once read.
     :ivar obstacles: point obstacles (m), shape ``(n, 2)``, once read.
     :ivar start_msg: the ``start_pose`` message used, if any (it is used until a plan from it
@@ -85,6 +88,7 @@ class Request:
     stamp: Time | None = None
     start: FloatArray | None = None
     start_source: str = ''
+    start_joints: FloatArray | None = None
     target: FloatArray | None = None
     obstacles: FloatArray | None = None
     start_msg: PoseStamped | None = None
@@ -107,7 +111,8 @@ class Request:
         :raises RequestRefused: when the start or the target is unreachable or in collision.
         :raises ValueError: when the core refuses a value.
         """
-        problem = self.settings.problem(self.start, self.target, self.obstacles)
+        problem = self.settings.problem(self.start, self.target, self.obstacles,
+                                        start_joints=self.start_joints)
         for which in ('start', 'target'):
             outcome, reason, _ = check_endpoint(problem.arm, problem.scene,
                                                 getattr(self, which), which)
@@ -170,12 +175,15 @@ def read_current_start(request: Request, inputs: Snapshot,
                              f'the latest joint_states cannot be used: {exc}') from None
     arm = settings.arm
     request.start = arm.forward(q)
-    q_back = arm.inverse(request.start)
-    if not arm.within_limits(q) or not np.all(np.abs(q_back - q) <= JOINT_STATE_TOLERANCE):
+    # Joint 1 may be on any turn within its limits (the plan starts from that turn); only
+    # joint 2 must be on the elbow branch the planner's inverse kinematics uses.
+    elbow = arm.inverse(request.start)[1]
+    if not arm.within_limits(q) or not abs(elbow - q[1]) <= JOINT_STATE_TOLERANCE:
         raise RequestRefused(Outcome.START_UNREACHABLE,
                              f"the arm's current joint state "
                              f'{np.degrees(q).round(2).tolist()} deg is outside the joint '
                              f'limits or not on the elbow-{arm.elbow} branch the planner uses')
+    request.start_joints = np.asarray(q, dtype=float)
 
 
 def read_obstacles(request: Request, msg: PoseArray | None) -> None:
