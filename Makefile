@@ -65,15 +65,24 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/python -c 'import xml.dom.minidom as m; m.parse("package.xml")'
 
+# The compiled kernels (numba, trajga_ros.fast): compiled once per machine (30-60 s on 2 cores)
+# into numba's cache, then loaded in a fraction of a second. Done here, before the tests, the demo
+# and the benchmarks, so that no test's timeout and no measured plan includes a compilation.
+.PHONY: kernels
+kernels: $(STAMP)
+	$(BIN)/python -c 'from trajga_ros import fast; seconds = fast.warm_up(print); \
+		print(f"kernels: ready in {seconds:.1f} s" if fast.available() \
+		      else "kernels: numba unavailable, the numpy reference runs")'
+
 # Lint first: it takes a second, the tests take minutes. pytest's thread timeout method is the
 # one that works with ROS executors; no cache so a CI clone stays clean.
-test: lint
+test: lint kernels
 	$(BIN)/pytest -p no:cacheprovider --timeout=300 --timeout-method=thread
 
 # planner_node and fake_arm_node as processes (--params-file config/*.yaml), the paper's
 # one-obstacle case planned and executed; the nodes are stopped with SIGINT at the end. The
 # demo bounds every wait itself (90 s in all); timeout is the safety net.
-demo: $(STAMP)
+demo: $(STAMP) kernels
 	timeout --signal=INT --kill-after=15 150 $(BIN)/trajga demo
 
 # The paper's three cases under the paper's GA (Fig. 9 shows generations 5, 100 and 500), with a
@@ -92,7 +101,7 @@ figures: $(STAMP)
 # trajga bench compares with the grid optima cached in config/optima.yaml: checked first against
 # the scenarios (python -m benchmarks.optima rewrites the file when they change).
 .PHONY: bench
-bench: $(STAMP)
+bench: $(STAMP) kernels
 	$(BIN)/python -m pip install --quiet --use-pep517 -e '.[$(EXTRAS),bench]'
 	$(BIN)/python -m benchmarks.optima --check
 	$(BIN)/trajga bench --seeds 10

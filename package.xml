@@ -32,10 +32,9 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <!-- The compiled kernels (trajga_ros.fast); without numba the numpy reference runs. -->
+  <exec_depend>python3-numba</exec_depend>
   <!--
-    toppra (time-optimal path parameterisation) has no rosdep key and no Debian/Ubuntu package:
-    install it with `pip install toppra` before running the nodes. It is listed in setup.py's
-    install_requires, so a pip install of this package brings it in.
     matplotlib (python3-matplotlib) is optional: only the plot option of `trajga plan`
     needs it. (No double hyphen may appear inside an XML comment.)
   -->

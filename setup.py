@@ -49,20 +49,23 @@ setup(
     # `setup.py install --single-version-externally-managed` (and `develop --no-deps` with
     # --symlink-install), which never resolves these, and the generated scripts load their entry
     # point through importlib.metadata without checking requirements. On a ROS machine numpy,
-    # yaml and scipy come from rosdep (package.xml); toppra from pip.
+    # yaml, scipy and numba come from rosdep (package.xml).
     install_requires=[
         'setuptools',
-        'numpy',
+        # numba 0.68 supports numpy up to 2.5: the compiled kernels (trajga_ros.fast); without
+        # numba (or with TRAJGA_NO_COMPILE=1) the numpy reference runs.
+        'numpy>=1.24,<2.6',
+        'numba>=0.60',
         'pyyaml',
         'scipy',
-        'toppra',
     ],
     extras_require={
         # ROS 2 Jazzy from PyPI wheels, for machines without a ROS install. Never a hard
         # requirement: on a robot rclpy and the messages come from the ROS distribution.
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
         # Pinned ruff: its rule set changes between releases, and lint is part of `make test`.
-        'test': ['pytest', 'pytest-timeout', 'hypothesis', 'ruff==0.17.7'],
+        # toppra is the test oracle of the time parameterisation (trajga_ros.core.topp).
+        'test': ['pytest', 'pytest-timeout', 'hypothesis', 'ruff==0.17.7', 'toppra'],
         'plot': ['matplotlib'],
         # Peers of the comparison benchmark (benchmarks/compare.py), never run-time needs.
         # ompl 2.x: the 1.x Python bindings have another API.

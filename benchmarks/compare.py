@@ -35,6 +35,7 @@ import time
 from typing import Any, Callable
 
 import numpy as np
+from trajga_ros import fast
 from trajga_ros.core.timing import time_parameterise
 
 from benchmarks import peers, report
@@ -183,6 +184,8 @@ def grid_row(task: Task, grid: GridSummary) -> dict[str, Any]:
 def _worker_init() -> None:
     # Infeasible candidates have NaN angles by design; their warnings are noise here.
     np.seterr(all='ignore')
+    # Load the compiled kernels before anything is timed (compiled once per machine).
+    fast.warm_up()
 
 
 def _scene_job(arguments: tuple[Task, float, Settings]) -> list[dict[str, Any]]:
@@ -259,6 +262,7 @@ def main(argv: list[str] | None = None) -> int:
     jobs.sort(key=lambda job: (job[0].name not in settings.deap_cases, job[0].group != 'paper'))
     rows = [grid_row(task, grids[task.name]) for task in tasks]
     if settings.jobs == 1:
+        _worker_init()
         for job in jobs:
             rows += _scene_job(job)
             print(f'  {job[0].name} done', flush=True)

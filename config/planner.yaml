@@ -38,8 +38,8 @@
     preset: default                        # default or paper
     seed: -1                               # -1: a fresh seed for every plan
     max_planning_time: 5.0                 # s, enforced by the GA and a watchdog
-    population_size: 0                     # 0: preset's (32 / 120)
-    generations: 0                         # 0: preset's (100 / 500)
+    population_size: 0                     # 0: preset's (24 / 120)
+    generations: 0                         # 0: preset's (30 / 500)
     bits: 0                                # 0: preset's (12 / 12)
     selection: ''                          # '': preset's (tournament / roulette)
     selection_pressure: -1.0               # -1: preset's (4.0 / 4.0, roulette only); 0..20
@@ -48,11 +48,14 @@
     crossover_rate: -1.0                   # -1: preset's (0.9 / 0.3); 0..1
     mutation_rate: -1.0                    # -1: preset's (0.03 / 0.005); 0..1 per bit
     elitism: -1                            # -1: preset's (2 / 0); best individuals kept
-    stagnation_generations: -1             # -1: preset's (20 / 0); 0 never stops early
+    stagnation_generations: -1             # -1: preset's (6 / 0); 0 never stops early
     # --- the arm's state and execution (action plan_trajectory with execute: true)
     max_joint_state_age: 1.0               # s; older joint_states: START_STATE_STALE; 0: off
     goal_tolerance: 0.01                   # rad per joint from the last point to have arrived
     execution_start_timeout: 2.0           # s for the arm to start moving, else CONTROL_FAILED
     execution_time_margin: 2.0             # s beyond the trajectory's duration to arrive
+    max_tracking_error: 0.05               # rad the moving arm may leave its path; 0: off
+    # --- replanning (plan_trajectory with execute and replan: true)
+    max_replans: 5                         # replans per goal at most; 0: stop, do not replan
     # --- behaviour
     auto_plan: false                       # plan whenever a new target_pose arrives

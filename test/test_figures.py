@@ -98,7 +98,7 @@ def test_plot_shows_the_same_plan_as_trajga_plan() -> None:
 
 def test_snapshot_generations_are_the_papers_clipped_to_the_run() -> None:
     assert snapshot_generations(PRESETS['paper']) == (1, 5, 100, 500)
-    assert snapshot_generations(PRESETS['default']) == (1, 5, 100)
+    assert snapshot_generations(GAConfig(generations=100)) == (1, 5, 100)
     assert snapshot_generations(GAConfig(generations=20)) == (1, 5, 20)
     assert snapshot_generations(GAConfig(generations=1)) == (1,)
 

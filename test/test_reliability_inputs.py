@@ -304,8 +304,8 @@ def test_no_interior_points_around_an_obstacle_is_planned_by_the_joint_space_sea
 # the joint-space search does, so every setting is planned.
 @pytest.mark.parametrize(('ga', 'preset', 'outcome'), [
     ({'population_size': 2, 'generations': 20}, 'paper', 'succeeded'),
-    ({'bits': 1}, 'default', 'succeeded'),
-    ({'bits': 30}, 'default', 'succeeded'),
+    ({'bits': 1, 'stagnation_generations': 0}, 'default', 'succeeded'),
+    ({'bits': 30, 'stagnation_generations': 0}, 'default', 'succeeded'),
     ({'bits': 30}, 'paper', 'succeeded'),
     ({'generations': 1}, 'default', 'succeeded'),
     ({'generations': 1, 'population_size': 2, 'elitism': 1}, 'default', 'succeeded'),

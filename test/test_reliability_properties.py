@@ -129,7 +129,8 @@ def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
     The GA is deterministic and checks the clock between generations, so the plan is what
     that generation count gives: the best collision-free path so far, or TIMED_OUT where
     the count alone gives NO_VALID_PATH; never a colliding path. The joint-space search, which
-    would follow a GA that finds nothing, has no time left here: the reference goes without.
+    follows a GA that finds nothing, rarely has time left here (the reference goes without);
+    when it does, it may prove that no path exists.
     """
     problem = random_problem(seed, count, clearance, k)
     config = PRESETS[preset].with_overrides(seed=seed, generations=10**6,
@@ -149,7 +150,9 @@ def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
         if result.stop_reason == 'time':
             assert 'best collision-free path found so far' in result.note
     else:
-        assert result.outcome is Outcome.TIMED_OUT, result.outcome
+        # Out of time; or, when the joint-space search fits in what is left, a proof.
+        assert result.outcome is Outcome.TIMED_OUT or (
+            result.outcome is Outcome.NO_VALID_PATH and result.proven_infeasible), result.outcome
         assert result.reason and len(result.joint_path) == 0 and result.trajectory is None
 
 

@@ -129,7 +129,7 @@ def test_a_trajectory_the_arm_refuses_is_control_failed(ros_graph: RosGraph) -> 
     assert 'the arm did not start moving within 0.5 s' in outcome.reason, outcome.reason
     assert "rad from the arm's state" in outcome.reason
     assert not result.executed and not result.trajectory.points and not result.path.poses
-    assert math.isfinite(result.cost) and result.generations >= 1  # the plan's figures
+    assert math.isfinite(result.cost) and result.planning_time > 0.0  # the plan's figures
     assert time.monotonic() - started < 20.0
     assert arm.rejected_count == 1 and 'start_tolerance' in arm.last_rejection
     assert arm.accepted_count == 0

@@ -137,10 +137,10 @@ def test_a_request_has_its_own_preset_and_budget(ros_graph: RosGraph) -> None:
     assert paper.generations == PRESETS['paper'].generations == 500
     default = client.compute(compute(start=START))
     check_outcome(default, 'SUCCEEDED')
-    assert default.generations == PRESETS['default'].generations == 100
+    assert default.generations == PRESETS['default'].generations
     # A budget of its own cuts the paper's GA short (it had a path long before).
     asked = time.monotonic()
-    short = client.compute(compute(start=START, preset='paper', max_planning_time=0.05))
+    short = client.compute(compute(start=START, preset='paper', max_planning_time=0.005))
     check_outcome(short, 'SUCCEEDED')
     assert short.generations < 500 and time.monotonic() - asked < 10.0
 

@@ -41,12 +41,12 @@ def test_every_package_the_nodes_need_is_here() -> None:
     for program, modules in dependencies.NODE_REQUIREMENTS.items():
         assert dependencies.missing_package(('rclpy', *modules)) is None, program
     assert set(dependencies.NODE_REQUIREMENTS['planner_node']) \
-        >= {'numpy', 'scipy', 'yaml', 'toppra', 'trajga_interfaces'}
-    assert 'toppra' not in dependencies.NODE_REQUIREMENTS['fake_arm_node']
+        >= {'numpy', 'scipy', 'yaml', 'trajga_interfaces'}
+    assert 'scipy' not in dependencies.NODE_REQUIREMENTS['fake_arm_node']
 
 
 @pytest.mark.parametrize('module, line', [
-    ('toppra', 'planner_node: missing Python package toppra (pip install toppra)'),
+    ('scipy', 'planner_node: missing Python package scipy (pip install scipy)'),
     ('yaml', 'planner_node: missing Python package yaml (pip install pyyaml)'),
     ('trajga_interfaces', 'planner_node: missing Python package trajga_interfaces (make venv, '
                           'or colcon build --base-paths src src/trajga_ros/trajga_interfaces '
@@ -75,7 +75,7 @@ def test_a_package_that_cannot_even_be_looked_up_counts_as_missing(
 
 def test_spin_node_refuses_before_the_node_is_built(monkeypatch: pytest.MonkeyPatch,
                                                     capsys: pytest.CaptureFixture[str]) -> None:
-    without(monkeypatch, 'toppra')
+    without(monkeypatch, 'scipy')
     built = []
 
     def make_node() -> Any:
@@ -86,11 +86,11 @@ def test_spin_node_refuses_before_the_node_is_built(monkeypatch: pytest.MonkeyPa
     assert spin_node(make_node, ['planner_node']) == 1
     assert not built
     captured = capsys.readouterr()
-    assert captured.err == 'planner_node: missing Python package toppra (pip install toppra)\n'
+    assert captured.err == 'planner_node: missing Python package scipy (pip install scipy)\n'
     assert captured.out == ''
-    # The fake arm does not need toppra; its own packages are checked.
+    # The fake arm does not need scipy; its own packages are checked.
     assert program_of(FakeArmNode) == 'fake_arm_node'
-    without(monkeypatch, 'toppra', 'numpy')
+    without(monkeypatch, 'scipy', 'numpy')
     assert spin_node(make_node, ['fake_arm_node'], requires=['numpy']) == 1
     assert 'missing Python package numpy' in capsys.readouterr().err
 
@@ -107,12 +107,12 @@ def run_without(tmp_path: Path, missing: str, command: list[str]) -> subprocess.
                           stdin=subprocess.DEVNULL)
 
 
-def test_the_planner_executable_without_toppra_exits_1_with_one_line(tmp_path: Path) -> None:
-    done = run_without(tmp_path, 'toppra', [str(BIN / 'planner_node'), '--ros-args',
-                                            '-r', '__ns:=/no_toppra'])
+def test_the_planner_executable_without_scipy_exits_1_with_one_line(tmp_path: Path) -> None:
+    done = run_without(tmp_path, 'scipy', [str(BIN / 'planner_node'), '--ros-args',
+                                           '-r', '__ns:=/no_scipy'])
     assert done.returncode == 1, done
     assert done.stdout == ''
-    assert done.stderr == 'planner_node: missing Python package toppra (pip install toppra)\n'
+    assert done.stderr == 'planner_node: missing Python package scipy (pip install scipy)\n'
 
 
 def test_the_planner_executable_without_its_interfaces_exits_1_with_one_line(

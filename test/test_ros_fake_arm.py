@@ -19,6 +19,9 @@ from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ros import conversions
 from trajga_ros.ros.fake_arm_node import FakeArmNode
 from trajga_ros.ros.node_support import ConfigurationError
+from trajga_ros.ros.replan_brake import braking_along, path_rate
+from trajga_ros.ros.replan_curve import ControllerCurve, locate
+from trajga_ros.ros.replan_stop import locate_time
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -240,3 +243,56 @@ def test_a_urdf_the_arm_cannot_stand_for_stops_it_at_start_up(
         FakeArmNode(context=ros_graph.context,
                     parameter_overrides=[Parameter(k, value=v) for k, v in given.items()])
     assert reason in str(refused.value)
+
+
+def test_a_trajectory_stamped_in_the_past_is_taken_up_mid_motion_where_it_is_now(
+        ros_graph: RosGraph) -> None:
+    # A stop sent mid-motion from the state the sender last heard (stamped with that state's
+    # time): the arm has moved on since, beyond start_tolerance from its first point, and takes
+    # the trajectory up where it is now, as joint_trajectory_controller samples it.
+    arm = ros_graph.fake_arm(time_scale=1.0, publish_rate=100.0)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    target = np.array([1.2, 1.6])
+    first = command(Q0, target, max_velocity=1.0)
+    send(client, first)
+    assert wait_for(lambda: np.max(np.abs(arm.state.q - Q0)) > 0.2)  # moving, at speed
+    heard = client.latest_state()
+    # The planner's stop along the path from the heard state, stamped with its time.
+    curve = ControllerCurve.build(conversions.trajectory_from_msg(first, NAMES), [1.0, 1.0])
+    q_heard = np.array(heard.position)
+    index, _ = locate(curve, q_heard)
+    tau = locate_time(curve, q_heard, index)
+    time.sleep(0.1)  # the arm moves ~0.1 rad on: beyond start_tolerance from the first point
+    assert np.max(np.abs(arm.state.q - q_heard)) > arm._settings.start_tolerance
+    age = (client.get_clock().now().nanoseconds
+           - conversions.nanoseconds_from_time(heard.header.stamp)) * 1e-9
+    stop = braking_along(curve, tau, [2.0, 2.0], path_rate(curve.sample(tau)[1], heard.velocity),
+                         cruise=age + 0.02)
+    rest = conversions.trajectory_to_msg(stop, NAMES)
+    rest.header.stamp = heard.header.stamp
+    client.trajectory_publisher.publish(rest)
+    assert wait_for(lambda: arm.accepted_count == 2 or arm.rejected_count, 5.0)
+    assert arm.rejected_count == 0 and arm.accepted_count == 2, arm.last_rejection
+    assert wait_for(lambda: not arm.playing, 10.0)
+    assert_allclose(arm.state.q, rest.points[-1].positions, atol=1e-12)
+    # One stamped in the past that does not start where the arm was then is refused.
+    wrong = command(arm.state.q + 0.2, arm.state.q + 0.4)
+    wrong.header.stamp = client.get_clock().now().to_msg()
+    client.trajectory_publisher.publish(wrong)
+    assert wait_for(lambda: arm.rejected_count == 1, 5.0)
+    assert 'start_tolerance' in arm.last_rejection
+
+
+def test_a_pushed_arm_leaves_its_trajectory_until_a_new_one_comes(ros_graph: RosGraph) -> None:
+    arm = ros_graph.fake_arm(time_scale=1.0, publish_rate=100.0)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    send(client, command(Q0, np.array([1.2, 1.6])))
+    arm.push(np.array([0.0, 0.1]))
+    assert wait_for(lambda: not arm.playing, 10.0)
+    assert_allclose(arm.state.q, [1.2, 1.7], atol=1e-12)  # the whole way displaced
+    send(client, command(arm.state.q, np.array([1.0, 1.0])))
+    assert arm.rejected_count == 0
+    assert wait_for(lambda: not arm.playing, 10.0)
+    assert_allclose(arm.state.q, [1.0, 1.0], atol=1e-12)

@@ -28,6 +28,8 @@ from trajga_ros.ros.request import Request
 pytestmark = pytest.mark.timeout(120)
 
 SETTINGS = PlannerSettings.from_values(defaults(PLANNER_PARAMETERS))
+#: The generations of a request with the default parameters (the default preset's).
+GENERATIONS = SETTINGS.ga.generations
 START, TARGET, OBSTACLE = (1.7, 0.8), (-1.8, 0.2), (-0.2, 1.5)
 
 
@@ -112,9 +114,11 @@ def test_the_heartbeat_is_quiet_while_a_request_runs_and_after_any_status(
         kinds = [(values_of(s)['state'], s.message) for _, s in listener.statuses(name)]
         idle_after = ('idle', 'idle, last request 3: GOAL_IN_COLLISION')
         assert kinds == [('idle', 'idle, no request yet'), ('idle', 'idle, no request yet'),
-                         ('planning', 'planning, generation 1/100, no feasible path yet, 0.10 s'),
+                         ('planning', f'planning, generation 1/{GENERATIONS}, no feasible path '
+                                      f'yet, 0.10 s'),
                          ('done', kinds[3][1]), idle_after,
-                         ('planning', 'planning, generation 2/100, no feasible path yet, 0.20 s'),
+                         ('planning', f'planning, generation 2/{GENERATIONS}, no feasible path '
+                                      f'yet, 0.20 s'),
                          idle_after]
         assert kinds[3][1].startswith('GOAL_IN_COLLISION')
         _, last = listener.statuses(name, 'idle')[-1]
@@ -141,9 +145,9 @@ def test_the_heartbeat_timer_beats_about_once_a_second(ros_graph: RosGraph) -> N
 
 
 def test_a_planner_beats_between_requests_and_not_while_it_plans(ros_graph: RosGraph) -> None:
-    # The paper's GA (120 individuals, no early stop) for 1500 generations: about a second of
-    # progress statuses here.
-    ros_graph.planner(seed=1, preset='paper', generations=1500, max_planning_time=30.0)
+    # The paper's GA (120 individuals, no early stop) with no end but its 1 s budget: a second
+    # of progress statuses.
+    ros_graph.planner(seed=1, preset='paper', generations=10**7, max_planning_time=1.0)
     listener = ros_graph.add(Listener(ros_graph.context))
     client = ros_graph.client()
     name = '/trajga_planner: planning'

@@ -419,9 +419,10 @@ def namespace_counts(msg: MarkerArray) -> dict[str, int]:
 
 def test_a_plan_is_shown_by_latched_markers_and_its_progress_on_diagnostics(
         ros_graph: RosGraph) -> None:
-    # The paper's GA (120 individuals, no early stop) for 1500 generations: about a second
-    # here, several throttle periods; far from its time budget, so the success is OK.
-    ros_graph.planner(seed=1, preset='paper', generations=1500, max_planning_time=30.0)
+    # The paper's GA (120 individuals, no early stop) with no end but its 1 s budget: several
+    # throttle periods (compiled, 1500 generations take less than one); it has a path after
+    # its first generation, so the plan succeeds, stopped by the budget.
+    ros_graph.planner(seed=1, preset='paper', generations=10**7, max_planning_time=1.0)
     client = ros_graph.client()
     client.set_obstacles([OBSTACLE])
     path, status = client.plan(TARGET, start=START)
@@ -436,7 +437,7 @@ def test_a_plan_is_shown_by_latched_markers_and_its_progress_on_diagnostics(
         values = values_of(report)
         assert report.level == DiagnosticStatus.OK and values['state'] == 'planning'
         assert report.hardware_id == '/trajga_planner'
-        assert report.message.startswith(f'planning, generation {values["generation"]}/1500, ')
+        assert report.message.startswith(f'planning, generation {values["generation"]}/10000000, ')
         assert values['feasible'] in ('true', 'false')
         float(values['best_cost_deg']), float(values['elapsed_s'])
         generations.append(int(values['generation']))
@@ -447,7 +448,9 @@ def test_a_plan_is_shown_by_latched_markers_and_its_progress_on_diagnostics(
     last_values = values_of(progress[-1])
     assert last_values['feasible'] == 'true' and 'best T' in progress[-1].message
     final_values = values_of(final)
-    assert final.level == DiagnosticStatus.OK and final.hardware_id == '/trajga_planner'
+    # A success cut short by its budget is a warning: it says so in its note.
+    assert final.level == DiagnosticStatus.WARN and final.hardware_id == '/trajga_planner'
+    assert 'stopped early (time budget reached)' in status['note'], status
     assert final.message.startswith(f'SUCCEEDED: cost {float(status["cost_deg"]):.2f} deg')
     assert final_values['feasible'] == 'true' and final_values['outcome'] == 'SUCCEEDED'
     assert final_values['cost_deg'] == status['cost_deg']

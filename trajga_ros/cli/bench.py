@@ -11,7 +11,9 @@ time parameterisation) and the path evaluations per second (all scored paths, an
 ones actually evaluated: the GA scores a duplicate chromosome once).
 ``paper_near_start_strict`` has no collision-free path at all: it is reported apart, with how
 many runs proved it (``PlanResult.proven_infeasible``), and any feasible result there is a bug
-(exit status 1). The statistics, the table and the JSON are
+(exit status 1). The compiled kernels (:mod:`trajga_ros.fast`) are compiled or loaded before
+the first plan is timed, and the output says whether they ran (``TRAJGA_NO_COMPILE=1``: the
+numpy reference). The statistics, the table and the JSON are
 :mod:`trajga_ros.cli.bench_results`.
 """
 
@@ -100,6 +102,7 @@ def run_bench(cases: Sequence[str], presets: Sequence[str], seeds: int,
     """
     if seeds < 1:
         raise ValueError(f'seeds must be at least 1, got {seeds}')
+    warm_up()
     grid = {} if optima is None else optima.cost_deg
     results = []
     for case in cases:
@@ -108,6 +111,21 @@ def run_bench(cases: Sequence[str], presets: Sequence[str], seeds: int,
             if progress is not None:
                 progress(results[-1])
     return results
+
+
+def warm_up() -> str:
+    """
+    Compile or load the planner's kernels before any plan is timed; say which kernels run.
+
+    :return: ``'compiled (numba)'``, or ``'numpy reference'`` (``TRAJGA_NO_COMPILE=1``, or no
+        numba).
+    """
+    from trajga_ros import fast
+
+    if not fast.available():
+        return 'numpy reference'
+    fast.warm_up(lambda message: print(f'trajga bench: {message}', file=sys.stderr))
+    return 'compiled (numba)'
 
 
 def add_bench_command(commands: Any) -> argparse.ArgumentParser:
@@ -153,9 +171,13 @@ def bench_command(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as exc:  # the benchmark still runs, without the ratios
         print(f'trajga bench: warning: no grid optima ({exc})', file=sys.stderr)
         optima = None
+    kernels = warm_up()
     results = run_bench(args.cases, args.presets, args.seeds, progress, optima)
     if args.json:
-        print(json.dumps(bench_json(results, args.seeds, optima), allow_nan=False))
+        data = bench_json(results, args.seeds, optima)
+        data['kernels'] = kernels
+        print(json.dumps(data, allow_nan=False))
     else:
+        print(f'kernels: {kernels}; {time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}')
         print(format_table(results, optima))
     return EXIT_NO_PATH if bench_failed(results) else EXIT_SUCCEEDED

@@ -7,6 +7,10 @@ for people (:func:`trajga_ros.io.serialize.plan_report`); a progress bar on a te
 while the GA runs. Exit status (:mod:`trajga_ros.io.exit_codes`): 0 when a collision-free path
 was found, 1 when none was, 2 on bad input, 3 on an internal error; on 2 and 3, one line on
 stderr and nothing on stdout.
+
+Before planning, the compiled kernels are loaded from numba's on-disk cache, or compiled when
+it is cold (once per machine, some seconds; the command says so on stderr), so that the plan's
+own time never includes a compilation (:func:`trajga_ros.fast.warm_up`).
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import argparse
 import json
 import math
 import sys
+import time
 from typing import Any, TextIO
 
 from trajga_ros.cli.common import add_scenario_arguments, error, file_name, unplannable
@@ -60,6 +65,7 @@ def plan_command(args: argparse.Namespace) -> int:
                                     **({} if args.seed is None else {'seed': args.seed}))
     except (ValueError, PlottingUnavailable) as exc:  # ScenarioError is a ValueError
         return error(str(exc))
+    warm_up_kernels()
     progress = ProgressBar(config.generations, sys.stderr) \
         if not args.json and sys.stderr.isatty() else None
     result = plan(scenario.problem, config, on_generation=progress)
@@ -79,6 +85,18 @@ def plan_command(args: argparse.Namespace) -> int:
     else:
         print(plan_report(result, scenario=scenario.name, preset=args.preset))
     return exit_code(result.outcome)
+
+
+def warm_up_kernels() -> float:
+    """
+    Load the planner's compiled kernels, or compile them, saying so on stderr when compiling.
+
+    :return: seconds spent (0 without numba, or with ``TRAJGA_NO_COMPILE=1``).
+    """
+    from trajga_ros import fast
+    started = time.perf_counter()
+    fast.warm_up(lambda message: print(f'trajga: {message}', file=sys.stderr, flush=True))
+    return time.perf_counter() - started
 
 
 class ProgressBar:

@@ -46,6 +46,13 @@ class GAConfig:
         coding's phenotype, read by the planner, not by the engine): the Hermite cubic in
         ``'cartesian'`` coordinates (the paper) or ``'polar'`` ones (see
         :func:`trajga_ros.core.hermite.sample_path`). It is tuned with the GA, in the presets.
+    :param memetic: how the planner runs the GA (read by the planner, not by the engine):
+        True makes it a memetic search (:mod:`trajga_ros.planning.attempt`): a free straight
+        joint motion is reported without a GA run, the first population is seeded with
+        detours of the straight joint motion, the joint-space grid runs only when the GA finds
+        nothing, and the best few candidates are polished by a local search
+        (:func:`trajga_ros.planning.refine.polish`). False: the GA seeded with the grid's path
+        as well, its best polished by a compass search.
     """
 
     population_size: int = 120
@@ -63,6 +70,7 @@ class GAConfig:
     max_planning_time: float = math.inf
     seed: int | None = None
     path_space: str = 'cartesian'
+    memetic: bool = False
 
     def __post_init__(self) -> None:
         population = validate.integer(self.population_size, 'population_size', low=2)
@@ -85,6 +93,7 @@ class GAConfig:
                                                  low=0.0, open_low=True, allow_inf=True),
             'seed': validate.integer(self.seed, 'seed', low=0, allow_none=True),
             'path_space': validate.choice(self.path_space, 'path_space', PATH_SPACES),
+            'memetic': validate.boolean(self.memetic, 'memetic'),
         }
         for name, value in checked.items():
             object.__setattr__(self, name, value)
@@ -104,15 +113,16 @@ class GAConfig:
         return replace(self, **overrides)
 
 
-#: ``paper``: the settings of Tian & Collins (2004), section 5. ``default``: our tuned GA (see
-#: the README's benchmark): tournament selection, elitism, Gray code, uniform crossover, a
-#: per-chromosome mutation rate near one bit, early stop on stagnation, a time budget, and
-#: paths written in polar coordinates about the base.
+#: ``paper``: the settings of Tian & Collins (2004), section 5. ``default``: our tuned memetic
+#: search (see the README's benchmark): a small GA (tournament selection, elitism, Gray code,
+#: uniform crossover, a per-chromosome mutation rate near one bit, early stop on stagnation, a
+#: time budget, paths written in polar coordinates about the base) as the global search,
+#: seeded with detours of the straight joint motion, its best few polished locally.
 PRESETS: dict[str, GAConfig] = {
     'paper': GAConfig(max_planning_time=60.0),
     'default': GAConfig(
-        population_size=32, bits=12, crossover_rate=0.9, mutation_rate=0.03,
-        generations=100, selection='tournament', tournament_size=2, crossover='uniform',
-        elitism=2, gray_code=True, stagnation_generations=20, max_planning_time=5.0,
-        path_space='polar'),
+        population_size=24, bits=12, crossover_rate=0.9, mutation_rate=0.03,
+        generations=30, selection='tournament', tournament_size=2, crossover='uniform',
+        elitism=2, gray_code=True, stagnation_generations=6, max_planning_time=5.0,
+        path_space='polar', memetic=True),
 }

@@ -9,6 +9,12 @@ infeasible ones by violation, then cost. A generation is reproduction, crossover
 (:mod:`trajga_ros.ga.operators`), with optional elitism; each distinct chromosome is scored once
 (:mod:`trajga_ros.ga.cache`). All randomness comes from the one ``numpy.random.Generator``
 given, so equal seeds give identical runs.
+
+:func:`run_ga` runs the same algorithm compiled (:mod:`trajga_ros.ga.compiled`, the whole
+generation loop in :mod:`trajga_ros.fast`) when the evaluator offers compiled kernels (a
+:class:`~trajga_ros.planning.model.PathModel`'s bound ``evaluate``, see :func:`kernel_spec`) and
+they are available; :func:`run_ga_reference`, the numpy engine, is the reference it is tested
+against. Each is deterministic for a seed; they draw different random streams.
 """
 
 from __future__ import annotations
@@ -37,7 +43,8 @@ STAGNATION_TOLERANCE = 1e-3
 # it at import rather than inside the first plan's time budget.
 np.random.default_rng(0)
 
-__all__ = ['Evaluator', 'GAResult', 'run_ga', 'STAGNATION_TOLERANCE']
+__all__ = ['Evaluator', 'GAResult', 'kernel_spec', 'run_ga', 'run_ga_reference',
+           'STAGNATION_TOLERANCE']
 
 
 @dataclass
@@ -61,6 +68,7 @@ class GAResult:
     :ivar snapshots: the best parameters so far after the generations asked for.
     :ivar stop_reason: ``'generations'``, ``'stagnation'``, ``'time'`` or ``'cancelled'``.
     :ivar elapsed: wall time (s).
+    :ivar compiled: whether the compiled loop ran (else the numpy reference).
     """
 
     best: FloatArray = field(default_factory=lambda: np.zeros(0))
@@ -78,6 +86,7 @@ class GAResult:
     snapshots: dict[int, FloatArray] = field(default_factory=dict)
     stop_reason: str = 'generations'
     elapsed: float = 0.0
+    compiled: bool = False
 
     @property
     def feasible(self) -> bool:
@@ -133,11 +142,40 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
         (:func:`~trajga_ros.ga.coding.encode`) in place of the first ``s`` random individuals
         of the initial population (at most the whole of it): good guesses to start from.
     :return: the best individual ever seen and the run's history.
+
+    Compiled when :func:`kernel_spec` finds kernels for ``evaluate`` (the callbacks are then
+    called every few generations, for each generation, and the clock is read as often);
+    otherwise :func:`run_ga_reference`.
     """
-    started = time.perf_counter()
-    rng = rng if rng is not None else np.random.default_rng(config.seed)
-    lower = np.asarray(lower, dtype=float)
-    upper = np.asarray(upper, dtype=float)
+    spec = kernel_spec(evaluate)
+    if spec is not None and np.size(lower) > 0:
+        from trajga_ros.ga import compiled
+        return compiled.run_ga_compiled(
+            spec, lower, upper, config, rng, should_stop=should_stop,
+            on_generation=on_generation, hall_of_fame=hall_of_fame,
+            snapshot_generations=snapshot_generations, seeds=seeds)
+    return run_ga_reference(evaluate, lower, upper, config, rng, should_stop=should_stop,
+                            on_generation=on_generation, hall_of_fame=hall_of_fame,
+                            snapshot_generations=snapshot_generations, seeds=seeds)
+
+
+def kernel_spec(evaluate: Evaluator) -> tuple[FloatArray, ...] | None:
+    """
+    Return the compiled kernels' arguments of an evaluator, or None when it has none.
+
+    An evaluator has them when it is the bound ``evaluate`` method of an object with a
+    ``kernel_spec()`` method returning them (None when its kernels are not available): the
+    engine stays blind to what is evaluated.
+    """
+    owner = getattr(evaluate, '__self__', None)
+    if getattr(evaluate, '__name__', None) != 'evaluate' or not hasattr(owner, 'kernel_spec'):
+        return None
+    return owner.kernel_spec()
+
+
+def initial_population(rng: np.random.Generator, config: GAConfig, lower: FloatArray,
+                       upper: FloatArray, seeds: ArrayLike | None) -> BitArray:
+    """Draw the first generation: random bits, the seeds coded into its first rows."""
     n, length = config.population_size, lower.size * config.bits
     if length == 0:
         # Nothing to search (no interior point): the one candidate is evaluated once.
@@ -147,6 +185,23 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
         coded = encode(np.asarray(seeds, dtype=float).reshape(-1, lower.size), config.bits,
                        lower, upper, config.gray_code)[:n]
         population[:len(coded)] = coded
+    return population
+
+
+def run_ga_reference(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike,
+                     config: GAConfig, rng: np.random.Generator | None = None, *,
+                     should_stop: Callable[[], bool] | None = None,
+                     on_generation: Callable[[int, float, bool, float], None] | None = None,
+                     hall_of_fame: int = 8, snapshot_generations: Collection[int] = (),
+                     seeds: ArrayLike | None = None) -> GAResult:
+    """:func:`run_ga` in numpy, a generation at a time: the reference (the same arguments)."""
+    started = time.perf_counter()
+    rng = rng if rng is not None else np.random.default_rng(config.seed)
+    lower = np.asarray(lower, dtype=float)
+    upper = np.asarray(upper, dtype=float)
+    length = lower.size * config.bits
+    population = initial_population(rng, config, lower, upper, seeds)
+    n = len(population)
     weights = operators.rank_weights(n, config.selection_pressure)
     fame = _HallOfFame(hall_of_fame)
     result = GAResult(best=np.zeros(lower.size), candidates=np.zeros((0, lower.size)))

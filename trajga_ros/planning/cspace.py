@@ -34,8 +34,7 @@ from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
+from trajga_ros import fast
 from trajga_ros.core.collision import interval_safety_axis_first, link_distances, Scene
 from trajga_ros.core.kinematics import TwoLinkArm
 
@@ -156,17 +155,37 @@ def certified_edges(arm: TwoLinkArm, scene: Scene, axes: list[FloatArray], margi
         if stop > i:
             a = np.stack([q1[:stop - i], q2[:stop - i]])
             b = np.stack([np.broadcast_to(axis1[i + 1:stop + 1, None], a[0].shape), a[1]])
-            ok1[i:stop, j:j1] = interval_safety_axis_first(
-                np.stack([a, b], axis=-1), arm.link_lengths, local, margin,
-                second_look=second_look)[..., 0]
+            ok1[i:stop, j:j1] = certify_motions(np.stack([a, b], axis=-1), arm, local, margin,
+                                                second_look)
         stop = min(j1, n2 - 1)
         if stop > j:
             a = np.stack([q1[:, :stop - j], q2[:, :stop - j]])
             b = np.stack([a[0], np.broadcast_to(axis2[None, j + 1:stop + 1], a[1].shape)])
-            ok2[i:i1, j:stop] = interval_safety_axis_first(
-                np.stack([a, b], axis=-1), arm.link_lengths, local, margin,
-                second_look=second_look)[..., 0]
+            ok2[i:i1, j:stop] = certify_motions(np.stack([a, b], axis=-1), arm, local, margin,
+                                                second_look)
     return ok1, ok2
+
+
+def certify_motions(motions: FloatArray, arm: TwoLinkArm, scene: Scene, margin: float,
+                    second_look: bool = True) -> NDArray[np.bool_]:
+    """
+    Certify straight joint motions (:func:`interval_safety_axis_first`, no halving).
+
+    Compiled (:mod:`trajga_ros.fast`, the same certificate) when the kernels are available.
+
+    :param motions: the motions' ends (rad), shape ``(2, ..., 2)``.
+    :return: which are certified, shape ``(...)``.
+    """
+    if not fast.available():
+        return interval_safety_axis_first(motions, arm.link_lengths, scene, margin,
+                                          second_look=second_look)[..., 0]
+    obstacles = np.ascontiguousarray(scene.obstacles, dtype=float).reshape(-1, 2)
+    safe = fast.kernels().certify_paths(
+        np.ascontiguousarray(motions.reshape(2, -1, 2), dtype=float),
+        np.ascontiguousarray(arm.link_lengths, dtype=float), obstacles,
+        np.ascontiguousarray(np.hypot(obstacles[:, 0], obstacles[:, 1])),
+        float(scene.clearance), float(margin), 0, bool(second_look))
+    return safe[:, 0].reshape(motions.shape[1:-1])
 
 
 def search(arm: TwoLinkArm, scene: Scene, weights: ArrayLike, starts: ArrayLike,
@@ -220,6 +239,8 @@ def search(arm: TwoLinkArm, scene: Scene, weights: ArrayLike, starts: ArrayLike,
         costs += [_edge_cost(np.broadcast_to(q, (int(ok.sum()), 2)), flat[corners[ok]], weights),
                   [1e-12]]
     size = n1 * n2 + len(ends) + 2
+    from scipy.sparse import coo_matrix  # here: scipy costs 0.1-0.2 s of every start-up
+    from scipy.sparse.csgraph import dijkstra
     graph = coo_matrix((np.concatenate(costs), (np.concatenate(rows), np.concatenate(cols))),
                        shape=(size, size)).tocsr()
     distance, predecessors = dijkstra(graph, directed=False, indices=source,

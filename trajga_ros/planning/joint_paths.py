@@ -32,6 +32,10 @@ FloatArray = NDArray[np.float64]
 
 #: Largest joint motion (rad) between two points of a reported straight or grid path.
 DENSE_STEP = math.radians(0.5)
+#: Where a detour (:func:`detours`) turns joint 1 at its level, as fractions ``(a, b)`` of
+#: joint 1's way from the start to the target.
+DETOUR_TURNS = ((0.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.5), (0.2, 0.8), (-0.2, -0.2),
+                (1.2, 1.2))
 #: Halvings the check may make of an interval (see :func:`interval_safety_axis_first`).
 SUBDIVISIONS = 6
 
@@ -83,6 +87,65 @@ def straight_motion(problem: PlanningProblem, q_start: FloatArray,
     """
     path = densify(np.stack([q_start, q_target]))
     return path if certified(problem, path) else None
+
+
+def detours(problem: PlanningProblem, q_start: FloatArray, q_target: FloatArray,
+            levels: int = 6) -> list[FloatArray]:
+    """
+    Joint polylines that go round what blocks the straight joint motion: seeds for the GA.
+
+    An optimal path that is not the straight joint motion folds or stretches the elbow out of
+    the way: joint 2 leaves its range between the ends for a level ``h``, while joint 1 turns
+    (``T`` grows by ``2 (1 - mu)`` times the excursion). Each detour moves joint 2 to ``h``,
+    joint 1 along (part of) its way at ``h``, and joint 2 back: corners at joint 1 angles
+    ``q1s + a (q1t - q1s)`` and ``q1s + b (q1t - q1s)`` for ``(a, b)`` in :data:`DETOUR_TURNS`
+    (clipped to the limits), and ``levels`` levels of ``h`` on each side, equally spaced from
+    the ends' range to the limit.
+
+    :param q_start: joint angles (rad) at the start.
+    :param q_target: joint angles (rad) at the target.
+    :return: polylines (rad), each of shape ``(4, 2)``, start to target.
+    """
+    (low1, high1), (low2, high2) = problem.arm.joint_limits
+    inside = 1e-3 * (high2 - low2)
+    top, bottom = max(q_start[1], q_target[1]), min(q_start[1], q_target[1])
+    heights = np.concatenate([np.linspace(top, high2 - inside, levels + 1)[1:],
+                              np.linspace(bottom, low2 + inside, levels + 1)[1:]])
+    corners = np.clip(q_start[0] + np.array(DETOUR_TURNS) * (q_target[0] - q_start[0]),
+                      low1, high1)                                        # (turns, 2)
+    count = len(heights) * len(corners)
+    paths = np.empty((count, 4, 2))
+    paths[:, 0], paths[:, 3] = q_start, q_target
+    paths[:, 1:3, 0] = np.tile(corners, (len(heights), 1))
+    paths[:, 1:3, 1] = np.repeat(heights, len(corners))[:, None]
+    return list(paths)
+
+
+def points_along(problem: PlanningProblem, paths: ArrayLike) -> FloatArray:
+    """
+    Interior points on many joint polylines at once, as :meth:`PathModel.values_along` puts them.
+
+    The ``k`` points are the end-effector positions at ``i / (k + 1)`` of each polyline's
+    length in ``T`` (plus ``1e-9`` times the plain joint motion), ``i = 1 .. k``.
+
+    :param paths: joint polylines (rad) with the same number of vertices, shape ``(p, n, 2)``.
+    :return: the candidates, shape ``(p, 2k)``.
+    """
+    paths = np.asarray(paths, dtype=float)
+    k = problem.interior_points
+    step = np.abs(np.diff(paths, axis=1))
+    lengths = step @ joint_weights(problem.mu) + 1e-9 * step.sum(axis=-1)     # (p, n - 1)
+    cumulative = np.concatenate([np.zeros((len(paths), 1)), np.cumsum(lengths, axis=1)], axis=1)
+    where = cumulative[:, -1:] * np.arange(1, k + 1) / (k + 1)                # (p, k)
+    segment = np.clip(np.sum(cumulative[:, None, 1:-1] <= where[:, :, None], axis=-1), 0,
+                      paths.shape[1] - 2)
+    rows = np.arange(len(paths))[:, None]
+    span = lengths[rows, segment]
+    fraction = np.where(span > 0, (where - cumulative[rows, segment]) / np.where(span > 0, span,
+                                                                                 1.0), 0.0)
+    q = paths[rows, segment] + fraction[..., None] * (paths[rows, segment + 1]
+                                                      - paths[rows, segment])
+    return problem.arm.forward(q.reshape(-1, 2)).reshape(len(paths), 2 * k)
 
 
 def shorten(problem: PlanningProblem, q_path: ArrayLike) -> FloatArray:

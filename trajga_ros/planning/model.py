@@ -11,6 +11,11 @@ passes the continuous collision check
 is left and reached along the circle about the base (:data:`FLAT_END_SINE`): there the joint
 path of a curve with radial velocity is singular. Whole populations are scored at once, every
 array with its coordinate or joint axis first.
+
+When :func:`trajga_ros.fast.available`, :meth:`PathModel.evaluate` and
+:meth:`PathModel.joint_paths` run the compiled kernels of :mod:`trajga_ros.fast` (the same
+arithmetic, one candidate at a time); the numpy code here is the reference they are tested
+against (``TRAJGA_NO_COMPILE=1`` selects it).
 """
 
 from __future__ import annotations
@@ -19,8 +24,14 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from trajga_ros import fast
 from trajga_ros.core.collision import interval_safety_axis_first
-from trajga_ros.core.hermite import path_positions, sample_path
+from trajga_ros.core.hermite import (
+    end_tangent_weights,
+    path_positions,
+    sample_path,
+    sampling_matrix,
+)
 from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
 from trajga_ros.planning.problem import PlanningProblem
 
@@ -77,6 +88,9 @@ class PathModel:
         self.rounds_ends = bool(self.scene.clearance
                                 >= ROUND_ENDS_CLEARANCE * problem.arm.outer_radius)
         self.flat_ends = tuple(bool(abs(np.sin(angle)) < FLAT_END_SINE) for angle in elbows)
+        #: Whether :meth:`evaluate` and :meth:`joint_paths` use the compiled kernels.
+        self.compiled = fast.available()
+        self._specs: dict[tuple[float, int], tuple[FloatArray, ...]] = {}
 
     def knots(self, values: ArrayLike) -> FloatArray:
         """
@@ -91,7 +105,8 @@ class PathModel:
         n = values.shape[0]
         x, y = values[:, 0::2], values[:, 1::2]
         direction = self.problem.target - self.problem.start
-        order = np.argsort(x * direction[0] + y * direction[1], axis=1)
+        # Stable: points of equal projection keep their order, as in the compiled kernels.
+        order = np.argsort(x * direction[0] + y * direction[1], axis=1, kind='stable')
         rows = np.arange(n)[:, None]
         knots = np.empty((2, n, x.shape[1] + 2))
         knots[0, :, 1:-1] = x[rows, order]
@@ -116,6 +131,10 @@ class PathModel:
             ``(dof, n, steps + 1)`` and ``(n, steps + 1)``; ``valid`` is False where a sample
             is unreachable (``q`` is NaN there) or outside the joint limits.
         """
+        if self.compiled:
+            samples, q, valid = fast.kernels().joint_paths(
+                self._rows(values), *self.fast_spec(0.0, steps)[:4])
+            return (path_positions(samples, self.path_space) if with_xy else None), q, valid
         samples = sample_path(self.knots(values), steps, self.path_space, self.reference_radius,
                               self.flat_ends)
         if self.path_space == 'polar':
@@ -151,12 +170,92 @@ class PathModel:
         :return: ``(cost, violation)``, each of shape ``(n,)``.
         """
         margin = self.problem.path_tolerance if margin is None else margin
+        if self.compiled:
+            return fast.kernels().evaluate_population(
+                self._rows(values), *self.fast_spec(margin, steps or self.problem.steps))
         _, q, valid = self.joint_paths(values, steps or self.problem.steps, with_xy=False)
         safe = interval_safety_axis_first(
             q, self.arm.link_lengths, self.scene, margin, subdivisions(q.shape[-1] - 1),
             second_look=self.rounds_ends)
         violation = np.sum(~valid, axis=-1) + np.sum(~safe, axis=-1)
         return joint_motion_cost_axis_first(q, self.weights), violation.astype(float)
+
+    def certified(self, q: FloatArray, margin: float, depth: int,
+                  second_look: bool = True) -> NDArray[np.bool_]:
+        """
+        Run the continuous check of joint paths against this model's scene (compiled if can).
+
+        :param q: joint paths (rad), shape ``(2, n, steps + 1)``.
+        :param margin: extra distance (m) from the obstacles.
+        :param depth: how many times an interval may be halved (:func:`subdivisions`).
+        :return: certified intervals, shape ``(n, steps)``
+            (:func:`~trajga_ros.core.collision.interval_safety_axis_first`).
+        """
+        if not self.compiled:
+            return interval_safety_axis_first(q, self.arm.link_lengths, self.scene, margin,
+                                              depth, second_look=second_look)
+        *_, obstacles, radii = self.fast_spec(margin, 1)
+        return fast.kernels().certify_paths(
+            _kernel_array(q), _kernel_array(self.arm.link_lengths),
+            obstacles, radii, float(self.scene.clearance), float(margin), int(depth),
+            bool(second_look))
+
+    def kernel_spec(self) -> tuple[FloatArray, ...] | None:
+        """
+        Return what the compiled GA scores candidates with: :meth:`evaluate`'s defaults.
+
+        :return: :meth:`fast_spec` at ``path_tolerance`` and the problem's ``steps``; None when
+            the model is not :attr:`compiled` (:func:`trajga_ros.ga.engine.kernel_spec`).
+        """
+        if not self.compiled:
+            return None
+        return self.fast_spec(self.problem.path_tolerance, self.problem.steps)
+
+    def _rows(self, values: ArrayLike) -> FloatArray:
+        """Return candidates as the kernels take them; refuse a shape other than ``(n, 2k)``."""
+        values = np.asarray(values, dtype=float)
+        genes = 2 * self.problem.interior_points
+        if values.ndim != 2 or values.shape[1] != genes:
+            raise ValueError(f'candidates must have shape (n, {genes}) (k = '
+                             f'{self.problem.interior_points} interior points), got '
+                             f'{values.shape}')
+        return _kernel_array(values)
+
+    def fast_spec(self, margin: float, steps: int) -> tuple[FloatArray, ...]:
+        """
+        Describe this model to the compiled kernels (:mod:`trajga_ros.fast.paths`).
+
+        :param margin: extra distance (m) from the obstacles.
+        :param steps: steps sampled along each path.
+        :return: ``(weights, end_weights, fspec, ispec, obstacles, radii)``: the sampling
+            matrix, the end tangents' weights, the float and integer constants, the obstacles
+            near the arm (m) and their distances from the base (m); cached per arguments.
+        """
+        key = (float(margin), int(steps))
+        if key not in self._specs:
+            self._specs[key] = self._build_spec(*key)
+        return self._specs[key]
+
+    def _build_spec(self, margin: float, steps: int) -> tuple[FloatArray, ...]:
+        from trajga_ros.fast import paths as layout
+        knots = self.problem.interior_points + 2
+        problem, arm = self.problem, self.arm
+        (lower, upper), (lower2, upper2) = arm.joint_limits
+        target = self.q_target if self.q_target is not None else np.zeros(2)
+        fspec = np.zeros(layout.FSPEC_SIZE)
+        fspec[:layout.FSPEC_SIZE] = [
+            *problem.start, *problem.target, self.reference_radius, *arm.link_lengths,
+            lower, upper, lower2, upper2, *self.q_start, *target, self.scene.clearance,
+            margin, *self.weights]
+        ispec = np.array([
+            self.path_space == 'polar', self.flat_ends[0], self.flat_ends[1],
+            arm.elbow == 'up', self.unwrap, self.q_target is not None,
+            subdivisions(steps), self.rounds_ends, -np.pi <= lower and upper <= np.pi],
+            dtype=np.int64)
+        obstacles = _kernel_array(np.reshape(self.scene.obstacles, (-1, 2)))
+        return (_kernel_array(sampling_matrix(knots, steps)),
+                _kernel_array(end_tangent_weights(knots, steps)), fspec, ispec, obstacles,
+                _kernel_array(np.hypot(obstacles[:, 0], obstacles[:, 1])))
 
     def values_along(self, q_path: ArrayLike) -> FloatArray:
         """
@@ -177,3 +276,13 @@ class PathModel:
         where = length[-1] * np.arange(1, k + 1) / (k + 1)
         q = np.stack([np.interp(where, length, angle) for angle in q_path.T], axis=-1)
         return self.arm.forward(q).reshape(-1)
+
+
+def _kernel_array(values: ArrayLike) -> FloatArray:
+    """
+    Return a C-contiguous, writable float64 array (a copy when needed).
+
+    The kernels are compiled for exactly this type: a read-only or strided array would be
+    another signature, compiled (seconds) inside the call that first passes one.
+    """
+    return np.require(values, dtype=np.float64, requirements=['C', 'W', 'A'])

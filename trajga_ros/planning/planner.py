@@ -165,7 +165,8 @@ def _report(result: PlanResult, problem: PlanningProblem, path: Candidate,
     result.cost = path.cost
     if path.ga is not None:
         result.ga = path.ga
-    result.interior_points = np.zeros((0, 2)) if path.values is None \
+    result.interior_points = path.points if path.points is not None \
+        else np.zeros((0, 2)) if path.values is None \
         else PathModel(problem, path.q[0]).interior_points(path.values)
     result.plan_time_s = time.perf_counter() - started
     timing_started = time.perf_counter()

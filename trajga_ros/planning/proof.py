@@ -53,8 +53,6 @@ from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from trajga_ros.core.collision import link_coordinates, Scene
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.planning import cspace
@@ -121,6 +119,8 @@ def prove_no_path(arm: TwoLinkArm, scene: Scene, starts: ArrayLike, targets: Arr
     offsets = np.concatenate([[0], np.cumsum(counts)])
     nodes = int(offsets[-1])
     rows, cols = _edges(shape, blocked, counts, offsets, cell, pair, code, bit)
+    from scipy.sparse import coo_matrix  # here: scipy costs 0.1-0.2 s of every start-up
+    from scipy.sparse.csgraph import connected_components
     graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(nodes, nodes))
     _, component = connected_components(graph, directed=False)
     ends = []

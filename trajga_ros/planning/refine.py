@@ -63,3 +63,125 @@ def refine(model: PathModel, values: ArrayLike, cost: float,
         else:
             step /= 2.0
     return best, cost
+
+
+#: Random directions per start and iteration of :func:`polish`, besides the ``4k`` compass ones.
+RANDOM_DIRECTIONS = 8
+#: Step growth after an iteration that improved a start (and shrink after one that did not).
+GROWTH, SHRINK = 2.0, 0.5
+#: Whether :func:`polish` tries the ``4k`` compass moves besides the random ones.
+COMPASS = True
+#: A start whose ``T`` is this fraction above the best start's stops.
+BEHIND = 0.05
+#: A start whose ``T`` fell by less than this fraction in its last ``STALL_ITERATIONS``
+#: iterations stops.
+STALL = 5e-4
+STALL_ITERATIONS = 8
+#: Weight of an accepted move's direction in the shape of the random directions.
+ADAPTATION = 0.3
+
+
+def polish(model: PathModel, starts: ArrayLike, costs: ArrayLike,
+           box: tuple[ArrayLike, ArrayLike] | None = None, *,
+           rng: np.random.Generator | None = None, iterations: int = ITERATIONS,
+           first_step: float = FIRST_STEP, last_step: float = LAST_STEP,
+           directions: int = RANDOM_DIRECTIONS,
+           deadline: float = float('inf')) -> tuple[FloatArray, FloatArray, int, int]:
+    """
+    Polish several feasible candidates at once: a pattern search with random directions.
+
+    Every iteration scores, for every start still active, the ``4k`` compass moves of size
+    ``step``, ``directions`` random moves of about that length (Gaussian, shaped by the moves
+    the start accepted: a rank-one update by :data:`ADAPTATION`, as in CMA-ES) and,
+    after a success, the pattern move (the last accepted move again, doubled) — all the starts'
+    trials in **one** call of ``model.evaluate``. A start takes its best feasible trial that
+    lowers ``T`` and doubles its step, or halves it; it stops once its step is below
+    ``last_step`` (fractions of the reach), once its ``T`` is :data:`BEHIND` above the best
+    start's (it is in another basin), or once it gained less than :data:`STALL` in
+    :data:`STALL_ITERATIONS` iterations (it crawls). The random directions are what lets it slide
+    along a constraint's boundary, where no compass move is both feasible and cheaper (a
+    compass search stalls there; generating-set search with rotating directions, Kolda, Lewis &
+    Torczon 2003, section 3.4). Only feasible, cheaper moves are accepted: a result is never
+    worse than its start.
+
+    :param model: the path model that scores candidates.
+    :param starts: feasible candidates, shape ``(s, 2k)``.
+    :param costs: their ``T`` (rad), shape ``(s,)``.
+    :param box: ``(Min, Max)`` of every coordinate, which moves never leave.
+    :param rng: random generator of the directions (default: seeded with 0).
+    :param iterations: the most iterations (evaluate calls).
+    :param first_step: the first step, a fraction of the reach.
+    :param last_step: the last step, a fraction of the reach.
+    :param directions: random directions per start and iteration.
+    :param deadline: a ``time.perf_counter()`` value after which no iteration starts (the
+        numpy reference only: the compiled one is bounded by ``iterations`` alone).
+    :return: ``(values (s, 2k), costs (s,), candidates scored, iterations run)``.
+
+    With a compiled model (:attr:`PathModel.compiled`) the whole search runs in one call of
+    :func:`trajga_ros.fast.polish_kernel.polish`, the same steps with the same random numbers.
+    """
+    best = np.array(starts, dtype=float, ndmin=2)
+    cost = np.array(costs, dtype=float).reshape(-1).copy()
+    count, size = best.shape
+    if best.size == 0:
+        return best, cost, 0, 0
+    rng = rng if rng is not None else np.random.default_rng(0)
+    reach = model.arm.outer_radius
+    normals = rng.standard_normal((iterations, count, directions, size))
+    spec = model.kernel_spec() if getattr(model, 'compiled', False) else None
+    if spec is not None:
+        from trajga_ros.fast import polish_kernel
+
+        lower, upper = (np.zeros(size), np.zeros(size)) if box is None else \
+            (np.broadcast_to(np.asarray(box[0], dtype=float), size).copy(),
+             np.broadcast_to(np.asarray(box[1], dtype=float), size).copy())
+        return polish_kernel.polish(best, cost, lower, upper, box is not None,
+                                    first_step * reach, last_step * reach, normals, COMPASS,
+                                    GROWTH, SHRINK, ADAPTATION, BEHIND, STALL,
+                                    STALL_ITERATIONS, *spec)
+    step = np.full(count, first_step * reach)
+    last = last_step * reach
+    compass = np.concatenate([np.eye(size), -np.eye(size)]) if COMPASS else np.zeros((0, size))
+    momentum = np.zeros_like(best)
+    shape = np.broadcast_to(np.eye(size), (count, size, size)).copy()
+    scored, done = 0, 0
+    history = [cost.copy()]
+    for done in range(1, iterations + 1):
+        active = np.flatnonzero(step >= last)
+        if len(active) == 0 or time.perf_counter() > deadline:
+            done -= 1
+            break
+        random = np.einsum('aij,amj->ami', np.linalg.cholesky(shape[active]),
+                           normals[done - 1, active])
+        random /= np.sqrt(size)
+        moves = np.concatenate([np.broadcast_to(compass, (len(active),) + compass.shape),
+                                random], axis=1) * step[active, None, None]
+        moves = np.concatenate([moves, 2.0 * momentum[active, None, :]], axis=1)
+        trials = best[active, None, :] + moves                         # (a, m, 2k)
+        if box is not None:
+            trials = np.clip(trials, box[0], box[1])
+        trial_cost, violation = model.evaluate(trials.reshape(-1, size))
+        scored += trials.shape[0] * trials.shape[1]
+        trial_cost = np.where(violation == 0, trial_cost, np.inf).reshape(trials.shape[:2])
+        chosen = np.argmin(trial_cost, axis=1)
+        lowest = trial_cost[np.arange(len(active)), chosen]
+        better = lowest < cost[active] * (1.0 - 1e-9)
+        winners = active[better]
+        new = trials[better, chosen[better]]
+        momentum[active] = 0.0
+        momentum[winners] = new - best[winners]
+        unit = momentum[winners] / np.linalg.norm(momentum[winners], axis=-1, keepdims=True)
+        shape[winners] = (1.0 - ADAPTATION) * shape[winners] + ADAPTATION * size * (
+            unit[:, :, None] * unit[:, None, :])
+        shape[winners] += 1e-3 * np.eye(size)
+        shape[winners] *= size / np.trace(shape[winners], axis1=1, axis2=2)[:, None, None]
+        best[winners], cost[winners] = new, lowest[better]
+        step[winners] *= GROWTH
+        step[active[~better]] *= SHRINK
+        # A start this far behind the best is in another basin, and one that gained less than
+        # STALL in its last STALL_ITERATIONS iterations crawls: more steps do not pay.
+        history.append(cost.copy())
+        step[cost > (1.0 + BEHIND) * cost.min()] = 0.0
+        if len(history) > STALL_ITERATIONS:
+            step[cost > (1.0 - STALL) * history[-1 - STALL_ITERATIONS]] = 0.0
+    return best, cost, scored, done

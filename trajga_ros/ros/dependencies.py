@@ -1,10 +1,14 @@
 """
 The Python packages each node needs at run time, checked before anything imports them.
 
-A node that starts without toppra would take requests and fail every one; one without numpy or
-the message package would die in a traceback. Instead the node refuses to start: exit status 1
-and one line on stderr naming the first missing package and how to install it, e.g.
-``planner_node: missing Python package toppra (pip install toppra)``.
+A node that starts without scipy would take requests and fail those that need the joint-space
+search; one without numpy or the message package would die in a traceback. Instead the node
+refuses to start: exit status 1 and one line on stderr naming the first missing package and
+how to install it, e.g.
+``planner_node: missing Python package scipy (pip install scipy)``.
+
+numba is not required: without it the planner runs its numpy reference, slower, and says so
+at start-up.
 
 Packages are looked up with :func:`importlib.util.find_spec`, without importing them, and this
 module imports nothing but the standard library, so that the check can run before the node's
@@ -26,7 +30,6 @@ INSTALL: dict[str, str] = {
     'numpy': 'pip install numpy',
     'scipy': 'pip install scipy',
     'yaml': 'pip install pyyaml',
-    'toppra': 'pip install toppra',
     'rclpy': 'source /opt/ros/jazzy/setup.bash, or pip install "ros-jazzy-rclpy[fastrtps]"',
     'trajga_interfaces': 'make venv, or colcon build --base-paths src '
                          'src/trajga_ros/trajga_interfaces and source install/setup.bash',
@@ -36,8 +39,8 @@ INSTALL: dict[str, str] = {
 COMMON = ('numpy', 'yaml')
 #: The packages each executable needs at run time, in the order they are checked.
 NODE_REQUIREMENTS: dict[str, tuple[str, ...]] = {
-    # scipy is what toppra solves with; both are imported on the first plan only.
-    'planner_node': (*COMMON, 'scipy', 'toppra', 'trajga_interfaces'),
+    # scipy: the joint-space search's graph algorithms, imported when that search first runs.
+    'planner_node': (*COMMON, 'scipy', 'trajga_interfaces'),
     'fake_arm_node': COMMON,
 }
 #: The module whose ``main`` each executable runs.
@@ -49,7 +52,7 @@ def missing_package(modules: Sequence[str]) -> str | None:
     """
     Return the first of ``modules`` that cannot be imported (not found), None when all can.
 
-    :param modules: top-level import names, e.g. ``('numpy', 'toppra')``.
+    :param modules: top-level import names, e.g. ``('numpy', 'scipy')``.
     """
     for module in modules:
         try:

@@ -13,6 +13,8 @@ by a cancel, a newer goal, another trajectory sent to the arm or a shutdown.
 
 :class:`Executions` holds the one execution being followed: the arm executes the last
 trajectory sent to it, so sending another ends the following of the previous one (PREEMPTED).
+A replanning goal also *watches* (:meth:`Executions.watch`): its listener hears of every
+obstacles message and joint state as they arrive (their receive times), after they are stored.
 No rclpy here: unit-tested without a graph.
 """
 
@@ -40,7 +42,8 @@ def execution_limits(settings: Any) -> ExecutionLimits:
     """Return the limits of an execution from the planner's settings (rad, s)."""
     return ExecutionLimits(goal_tolerance=settings.goal_tolerance,
                            start_timeout=settings.execution_start_timeout,
-                           arrival_margin=settings.execution_time_margin)
+                           arrival_margin=settings.execution_time_margin,
+                           max_tracking_error=settings.max_tracking_error)
 
 
 class ExecutionFollower:
@@ -128,6 +131,29 @@ class Executions:
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._current: ExecutionFollower | None = None
+        self._listener: Any = None
+
+    def watch(self, listener: Any) -> None:
+        """
+        Tell ``listener`` of every obstacles message and joint state from now on.
+
+        :param listener: has ``on_obstacles(received)`` and ``on_joint_state(received)``
+            (receive times, s, monotonic); quick, they run in the subscriptions' thread. One
+            listener at a time: a newer one replaces it.
+        """
+        self._listener = listener
+
+    def unwatch(self, listener: Any) -> None:
+        """Stop telling ``listener`` (if it is still the one watching)."""
+        with self._lock:
+            if self._listener is listener:
+                self._listener = None
+
+    def on_obstacles(self, msg: Any, received: float) -> None:
+        """Tell the listener that an obstacles message was received (and stored)."""
+        listener = self._listener
+        if listener is not None:
+            listener.on_obstacles(received)
 
     @property
     def current(self) -> ExecutionFollower | None:
@@ -152,6 +178,9 @@ class Executions:
         follower = self._current
         if follower is not None:
             follower.on_joint_state(msg, received)
+        listener = self._listener
+        if listener is not None:
+            listener.on_joint_state(received)
 
     def finish(self, follower: ExecutionFollower) -> None:
         """Forget ``follower`` once its waiter is done with it."""

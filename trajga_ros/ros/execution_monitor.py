@@ -11,7 +11,11 @@ execution manager does but with the reason spelled out:
 - *did not start*: nothing moved (nor arrived) within ``start_timeout`` (s) of sending, which
   is what a controller that refused the trajectory looks like from outside;
 - *did not arrive*: not arrived by the trajectory's duration plus ``arrival_margin`` (s);
-- *no joint states*: no state at all within ``start_timeout``.
+- *no joint states*: no state at all within ``start_timeout``;
+- *left the trajectory*: once moving, the arm is farther than ``max_tracking_error`` (rad,
+  Euclidean in joint space) from the polyline of the waypoints (pushed, or a controller that
+  does not follow); a lag along the path is not an error here (the deadline catches it).
+  :attr:`Verdict.deviated` tells this failure apart (a replanning goal replans on it).
 
 Progress is the time along the trajectory of the waypoint nearest to the arm's state, as a
 fraction of the duration, never decreasing: a stuck arm shows a stuck progress, not a clock.
@@ -21,6 +25,7 @@ whatever they like.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 import enum
 
@@ -47,21 +52,29 @@ class ExecutionLimits:
     :param rest_velocity: rad/s below which a joint counts as at rest.
     :param start_timeout: s after sending within which the arm must move (or be there).
     :param arrival_margin: s past the trajectory's duration allowed for arriving.
+    :param max_tracking_error: rad (joint space) the moving arm may be from the waypoints'
+        polyline; 0 disables the check.
     """
 
     goal_tolerance: float = 0.01
     rest_velocity: float = 0.01
     start_timeout: float = 2.0
     arrival_margin: float = 2.0
+    max_tracking_error: float = 0.0
 
 
 @dataclass(frozen=True)
 class Verdict:
-    """The state of an execution: :class:`Execution`, a reason when it failed, progress 0..1."""
+    """
+    The state of an execution: :class:`Execution`, a reason when it failed, progress 0..1.
+
+    :ivar deviated: True when it failed because the arm left the trajectory.
+    """
 
     state: Execution
     reason: str = ''
     progress: float = 0.0
+    deviated: bool = False
 
 
 class ExecutionMonitor:
@@ -127,6 +140,14 @@ class ExecutionMonitor:
         if at_goal and speed <= self._limits.rest_velocity:
             self._verdict = Verdict(Execution.ARRIVED, progress=1.0)
             return self._verdict
+        limit = self._limits.max_tracking_error
+        if limit > 0.0 and self._moved:
+            error = polyline_distance(self._positions, q)
+            if error > limit:
+                self._fail(f'the arm left its trajectory: {error:.3f} rad from its path '
+                           f'(max_tracking_error {limit:g} rad)')
+                self._verdict = dataclasses.replace(self._verdict, deviated=True)
+                return self._verdict
         return self.tick(now)
 
     def tick(self, now: float) -> Verdict:
@@ -169,3 +190,19 @@ class ExecutionMonitor:
     def _fail(self, reason: str) -> Verdict:
         self._verdict = Verdict(Execution.FAILED, reason, self._progress)
         return self._verdict
+
+
+def polyline_distance(points: FloatArray, q: FloatArray) -> float:
+    """
+    Distance (rad, Euclidean in joint space) from ``q`` to the polyline through ``points``.
+
+    :param points: the polyline's vertices, shape ``(n, dof)``.
+    :param q: the configuration, shape ``(dof,)``.
+    """
+    if len(points) == 1:
+        return float(np.linalg.norm(q - points[0]))
+    a, b = points[:-1], points[1:]
+    ab = b - a
+    length2 = np.einsum('ij,ij->i', ab, ab)
+    u = np.clip(np.einsum('ij,ij->i', q - a, ab) / np.maximum(length2, 1e-300), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(a + u[:, None] * ab - q, axis=1)))

@@ -13,8 +13,11 @@ the URDF's; a URDF that is not a planar two-revolute chain from ``base_frame`` t
 or ``joint_names`` other than the default that disagree with it, make the node refuse to start
 (:mod:`trajga_ros.ros.fake_arm_parameters`). A malformed trajectory, or one whose first point
 is farther than ``start_tolerance`` from the current state (MoveIt's check), is refused with a
-logged reason and the arm keeps its state. Nothing blocks here: all callbacks share the node's
-default mutually exclusive group, and the single-threaded executor is enough.
+logged reason and the arm keeps its state; a trajectory stamped in the past (a stop sent
+mid-motion from the state the sender last heard) is compared with the state where it is now,
+and played from there, as joint_trajectory_controller samples it at the current time.
+Nothing blocks here: all callbacks share the node's default mutually exclusive group, and the
+single-threaded executor is enough.
 """
 
 from __future__ import annotations
@@ -66,6 +69,7 @@ class FakeArmNode(Node):
         self._state = JointSample.at_rest(self._settings.initial_positions)
         self._playback: Playback | None = None
         self._playback_time = 0.0
+        self._pushed = np.zeros(len(self._settings.joint_names))
         self._last_update = self.get_clock().now()
         self.accepted_count = 0
         self.rejected_count = 0
@@ -102,6 +106,22 @@ class FakeArmNode(Node):
         """The period (s) of joint_states in force: ``1 / publish_rate``."""
         return self._timer.timer_period_ns * 1e-9
 
+    def push(self, offset: np.ndarray) -> None:
+        """
+        Push the arm by ``offset`` (rad per joint), as a hand or a collision would.
+
+        A playing trajectory goes on displaced by it (the arm no longer follows the commanded
+        path) until a new trajectory arrives, which starts from the displaced state; an arm at
+        rest is moved there. For tests of the planner's tracking check.
+        """
+        offset = np.asarray(offset, dtype=float)
+        with self._lock:
+            self._advance(self.get_clock().now())
+            state = self._state
+            self._state = JointSample(state.q + offset, state.qd, state.qdd)
+            if self._playback is not None:
+                self._pushed = self._pushed + offset
+
     @property
     def playing(self) -> bool:
         """True while a trajectory is being played."""
@@ -128,7 +148,8 @@ class FakeArmNode(Node):
         if self._playback is None:
             return
         self._playback_time += max(elapsed, 0.0) * self._settings.time_scale
-        self._state, finished = self._playback.sample(self._playback_time)
+        sample, finished = self._playback.sample(self._playback_time)
+        self._state = JointSample(sample.q + self._pushed, sample.qd, sample.qdd)
         if finished:
             self._playback = None
             self.get_logger().info(f'trajectory done: holding {self._state.q.tolist()} rad')
@@ -157,18 +178,26 @@ class FakeArmNode(Node):
             self._state = JointSample.at_rest(self._state.q)
             self.get_logger().info('empty trajectory: stopping where the arm is')
             return ''
-        deviation = float(np.max(np.abs(trajectory.q[0] - self._state.q)))
-        if settings.start_tolerance > 0 and deviation > settings.start_tolerance:
-            return (f'its first point {trajectory.q[0].tolist()} rad is {deviation:.4f} rad '
-                    f'from the current state {self._state.q.tolist()} rad (start_tolerance '
-                    f'{settings.start_tolerance:g} rad)')
         stamp = conversions.nanoseconds_from_time(msg.header.stamp)
         # A zero stamp starts now; another starts at that time (in the past: part played).
         before_time = 0.0 if stamp == 0 \
             else (now.nanoseconds - stamp) * 1e-9 * settings.time_scale
         if stamp != 0 and before_time >= trajectory.duration:
             return f'it ended {before_time - trajectory.duration:.3f} s ago (header.stamp)'
-        self._playback = Playback(trajectory, self._state, before_time)
+        playback = Playback(trajectory, self._state, before_time)
+        # Mid-motion, a trajectory stamped in the past (e.g. a stop from the state the arm was
+        # in when the sender heard it) is compared where it is now, not at its first point.
+        expected = trajectory.q[0] if before_time <= trajectory.t[0] \
+            else playback.sample(before_time)[0].q
+        deviation = float(np.max(np.abs(expected - self._state.q)))
+        if settings.start_tolerance > 0 and deviation > settings.start_tolerance:
+            where = 'its first point' if before_time <= trajectory.t[0] \
+                else f'its point at {before_time:.3f} s (header.stamp)'
+            return (f'{where} {expected.tolist()} rad is {deviation:.4f} rad '
+                    f'from the current state {self._state.q.tolist()} rad (start_tolerance '
+                    f'{settings.start_tolerance:g} rad)')
+        self._playback = playback
+        self._pushed = np.zeros_like(self._pushed)
         self._playback_time = before_time
         self.get_logger().info(
             f'playing a trajectory of {len(trajectory)} points over {trajectory.duration:.3f} '

@@ -69,7 +69,8 @@ class LatestInputs:
 
     def subscribe(self, node: Node, on_target_pose: Callable[[PoseStamped], None],
                   group: CallbackGroup,
-                  on_joint_state: Callable[[JointState, float], None] | None = None) -> None:
+                  on_joint_state: Callable[[JointState, float], None] | None = None,
+                  on_obstacles: Callable[[PoseArray, float], None] | None = None) -> None:
         """
         Create the node's input subscriptions (one per topic), which store every message here.
 
@@ -77,6 +78,8 @@ class LatestInputs:
         :param group: the callback group of the subscriptions.
         :param on_joint_state: also called with every joint state and its receive time (s,
             ``clock``), once it is stored (an execution being followed reads them).
+        :param on_obstacles: also called with every obstacles message and its receive time (s,
+            ``clock``), once it is stored (a replanning execution checks them).
         """
         def target(msg: PoseStamped) -> None:
             self.set_target_pose(msg)
@@ -91,7 +94,14 @@ class LatestInputs:
                                  callback_group=group)
         node.create_subscription(PoseStamped, 'target_pose', target, INPUT_QOS,
                                  callback_group=group)
-        node.create_subscription(PoseArray, 'obstacles', self.set_obstacles, INPUT_QOS,
+
+        def obstacles(msg: PoseArray) -> None:
+            received = self._clock()
+            self.set_obstacles(msg)
+            if on_obstacles is not None:
+                on_obstacles(msg, received)
+
+        node.create_subscription(PoseArray, 'obstacles', obstacles, INPUT_QOS,
                                  callback_group=group)
         node.create_subscription(JointState, 'joint_states', joint_state, JOINT_STATE_QOS,
                                  callback_group=group)

@@ -65,8 +65,8 @@ COLOURS = {
 
 
 def _points(xy: ArrayLike) -> list[Point]:
-    return [Point(x=float(x), y=float(y), z=0.0)
-            for x, y in np.asarray(xy, dtype=float).reshape(-1, 2)]
+    # Python floats from tolist(): half the time of converting numpy scalars one by one.
+    return [Point(x=x, y=y) for x, y in np.asarray(xy, dtype=float).reshape(-1, 2).tolist()]
 
 
 def _marker(frame_id: str, ns: str, marker_id: int, marker_type: int, colour: str) -> Marker:

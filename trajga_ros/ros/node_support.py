@@ -120,8 +120,8 @@ def spin_node(make_node: Callable[[], Node], args: list[str] | None = None,
     Run a node until interrupted: the body of every executable's ``main()``.
 
     First the packages the node needs at run time are checked: a missing one ends it at once,
-    with one line on stderr (``planner_node: missing Python package toppra (pip install
-    toppra)``) and exit status 1, before ``rclpy.init``.
+    with one line on stderr (``planner_node: missing Python package scipy (pip install
+    scipy)``) and exit status 1, before ``rclpy.init``.
 
     :param make_node: builds the node (after ``rclpy.init``); its module names the executable
         (``trajga_ros.ros.planner_node``: ``planner_node``).

@@ -117,6 +117,13 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec('execution_time_margin', 2.0, "execution: time (s) allowed beyond the "
                   "trajectory's duration for the arm to arrive and come to rest, else "
                   'CONTROL_FAILED', '>= 0', floating_point_range=(0.0, 3600.0)),
+    ParameterSpec('max_replans', 5, 'replanning (plan_trajectory with execute and replan): '
+                  'replans one goal may make at most, after new obstacles block the rest of '
+                  'its trajectory or the arm leaves it', '>= 0', integer_range=(0, 1000)),
+    ParameterSpec('max_tracking_error', 0.05, 'execution: largest distance (rad, joint space) '
+                  'of the moving arm from the path of its trajectory; beyond it the arm is '
+                  'stopped and the goal replans (replan) or ends CONTROL_FAILED; 0 disables '
+                  'the check', '>= 0', floating_point_range=(0.0, 10.0)),
     ParameterSpec('auto_plan', False, 'plan (and publish) whenever a new target_pose arrives'),
 )
 
@@ -143,6 +150,9 @@ class PlannerSettings:
     :ivar goal_tolerance: rad every joint may end from an executed trajectory's last point.
     :ivar execution_start_timeout: s within which the arm must start moving.
     :ivar execution_time_margin: s allowed beyond a trajectory's duration to arrive.
+    :ivar max_replans: replans one goal with ``replan`` may make at most.
+    :ivar max_tracking_error: rad (joint space) the moving arm may be from its trajectory's
+        path (0: no check).
     :ivar joint_signs: per joint, planner angle = sign * the joint's position in joint_states
         (``-1`` for a URDF joint about ``-z``; ``(1, 1)`` from the parameters).
     :ivar geometry_source: where joint names, lengths and limits come from: ``'parameters'``
@@ -167,6 +177,8 @@ class PlannerSettings:
     goal_tolerance: float = 0.01
     execution_start_timeout: float = 2.0
     execution_time_margin: float = 2.0
+    max_replans: int = 5
+    max_tracking_error: float = 0.05
     joint_signs: tuple[int, int] = (1, 1)
     geometry_source: str = GEOMETRY_FROM_PARAMETERS
 
@@ -221,7 +233,10 @@ class PlannerSettings:
                    execution_start_timeout=validate.positive(
                        values['execution_start_timeout'], 'execution_start_timeout'),
                    execution_time_margin=validate.non_negative(
-                       values['execution_time_margin'], 'execution_time_margin'))
+                       values['execution_time_margin'], 'execution_time_margin'),
+                   max_replans=validate.integer(values['max_replans'], 'max_replans', low=0),
+                   max_tracking_error=validate.non_negative(values['max_tracking_error'],
+                                                            'max_tracking_error'))
 
     def with_arm(self, description: ArmDescription) -> 'PlannerSettings':
         """

@@ -41,6 +41,7 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallb
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
+from trajga_ros import fast
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.io.serialize import summary_line
 from trajga_ros.io.urdf import ArmDescription
@@ -101,11 +102,14 @@ class PlannerNode(Node):
                          self._apply_settings)
         self._path = path = RequestPath(self, lambda: self._settings.settings, plan_function,
                                         PROGRESS_PERIOD)
+        # Before any subscription or service: no request waits for a compilation.
+        self._load_kernels()
 
         # The subscriptions only store messages (a new target may submit an auto_plan; a joint
         # state feeds the execution being followed).
         inputs = MutuallyExclusiveCallbackGroup()
-        path.inputs.subscribe(self, self._on_target_pose, inputs, path.executions.on_joint_state)
+        path.inputs.subscribe(self, self._on_target_pose, inputs, path.executions.on_joint_state,
+                              path.executions.on_obstacles)
         # A URDF read after a parameter change is read with the new frame_id and tip_link.
         self._robot_description = RobotDescriptionSubscriber(
             self, base_frame=lambda: self.settings.frame_id,
@@ -121,6 +125,17 @@ class PlannerNode(Node):
         path.worker.start()
         self.get_logger().info(f'ready: {self.settings.describe()}')
 
+    def _load_kernels(self) -> None:
+        """Load the compiled kernels (on a fresh machine: compile them, once) and say how."""
+        log = self.get_logger()
+        if not fast.available():
+            log.warning('compiled kernels unavailable (numba missing or '
+                        f'{fast.DISABLE_VARIABLE}=1): planning with the numpy reference, '
+                        'several times slower')
+            return
+        seconds = fast.warm_up(log=log.info)
+        log.info(f'compiled kernels ready in {seconds:.2f} s')
+
     @property
     def settings(self) -> PlannerSettings:
         """The validated parameters in force (with the arm of robot_description, if any)."""
@@ -130,6 +145,11 @@ class PlannerNode(Node):
     def planning(self) -> bool:
         """True while the worker thread runs a plan."""
         return self._path is not None and self._path.worker.running is not None
+
+    @property
+    def replan_events(self) -> list[Any]:
+        """Return the latest stops of replanning goals (``replan_stop.ReplanEvent``)."""
+        return list(self._typed.replan_events) if self._typed is not None else []
 
     def _apply_settings(self, settings: PlannerSettings, parameters: list[Parameter]) -> None:
         _, warning = self._settings.set_parameters(

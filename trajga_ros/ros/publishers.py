@@ -32,7 +32,7 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.planning import PlanResult
-from trajga_ros.ros import conversions, markers, status
+from trajga_ros.ros import cdr, conversions, markers, status
 from trajga_ros.ros.node_support import LATCHED_QOS, RELIABLE_QOS
 from trajga_ros.ros.progress import Progress
 from trajga_ros.ros.request import Request
@@ -86,15 +86,20 @@ class PlannerPublishers:
         self._last_sent = -float('inf')
         self.heartbeat_timer = node.create_timer(HEARTBEAT_PERIOD, self.publish_heartbeat,
                                                  callback_group=MutuallyExclusiveCallbackGroup())
+        # The trajectory and the path go out as CDR bytes written from the arrays (2 and 3 ms
+        # less than messages of 161 points), once the middleware is seen to read them right.
+        self._raw_trajectory = cdr.serialisation_matches()
 
     def publish_plan(self, request: Request, result: PlanResult) -> None:
         """Send a successful plan: the trajectory command and the end-effector path."""
         settings = request.settings
         self._trajectory.publish(conversions.trajectory_to_msg(
-            result.trajectory, settings.joint_names, settings.frame_id))
-        self._path.publish(conversions.ee_path_to_path(
-            result.ee_path, settings.frame_id, self._node.get_clock().now().to_msg(),
-            result.joint_path.sum(axis=1)))
+            result.trajectory, settings.joint_names, settings.frame_id,
+            serialized=self._raw_trajectory))
+        encode = cdr.path_to_cdr if self._raw_trajectory else conversions.ee_path_to_path
+        self._path.publish(encode(result.ee_path, settings.frame_id,
+                                  self._node.get_clock().now().to_msg(),
+                                  result.joint_path.sum(axis=1)))
 
     def publish_result(self, request: Request, result: PlanResult) -> None:
         """Send a finished request's ``plan_status``, then its final ``/diagnostics`` status."""

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
+from trajga_ros import fast
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.planning import PlanResult
@@ -50,7 +51,14 @@ InputReader = Callable[[Request, Snapshot], None]
 
 
 def _warm_up() -> None:
-    """Import toppra (about a second) before the first request needs it."""
+    """
+    Load the compiled kernels and time a tiny path before the first request needs them.
+
+    The planner node loads (or, on a fresh machine, compiles) the kernels before it reports
+    ready (:func:`trajga_ros.fast.warm_up`); here, in the worker's thread, they are found
+    loaded, and the first plan pays for nothing but itself.
+    """
+    fast.warm_up()
     time_parameterise(np.array([[0.0, 0.0], [0.1, 0.1]]), 1.0, 1.0)
 
 

@@ -19,6 +19,12 @@ EXECUTING with the progress, five a second. The arm arrived: SUCCEEDED, ``execut
 it did not: CONTROL_FAILED with the reason. Another trajectory sent to the arm (by any
 request) ends the following: PREEMPTED.
 
+With ``execute`` and ``replan`` the execution is followed by
+:class:`~trajga_ros.ros.replan.Replanning` instead: new obstacles that block the rest of the
+trajectory, or an arm that leaves it, stop the arm and replan (feedback REPLANNING, the
+result's ``replans``, at most ``max_replans``). Without ``replan`` an arm farther than
+``max_tracking_error`` from its path ends the goal CONTROL_FAILED.
+
 A cancel stops the GA within a generation (CANCELED, status CANCELED). During the execution it
 stops the following only: ``joint_trajectory`` has no cancel, and a controller refuses a hold
 point that the moving arm has already left, so the arm is not stopped and goes on to the
@@ -27,6 +33,7 @@ trajectory's last point; the reason says so (a client stops it by sending a new 
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable, Mapping
 import dataclasses
 import threading
@@ -38,6 +45,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
+from trajectory_msgs.msg import JointTrajectory
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.outcome import Outcome
@@ -47,6 +55,8 @@ from trajga_ros.ros.execution_monitor import Execution
 from trajga_ros.ros.inputs import Snapshot
 from trajga_ros.ros.job import CancelReason, internal_error, PlanJob
 from trajga_ros.ros.progress import Progress, PROGRESS_PERIOD
+from trajga_ros.ros.replan import Replanning
+from trajga_ros.ros.replan_stop import ReplanEvent
 from trajga_ros.ros.request import Request
 from trajga_ros.ros.request_path import RequestPath
 from trajga_ros.ros.typed_messages import (
@@ -54,6 +64,7 @@ from trajga_ros.ros.typed_messages import (
     fill_result,
     outcome_msg,
     planning_feedback,
+    points_xy,
     read_typed,
 )
 
@@ -63,6 +74,8 @@ FEEDBACK_PERIOD = PROGRESS_PERIOD
 START_OFFSET_NOTE = 0.01
 #: Seconds between two looks for the controller's subscription before a plan is sent.
 CONTROLLER_POLL = 0.05
+#: Stops of replanning goals kept for :attr:`TypedInterface.replan_events`.
+REPLAN_EVENTS_KEPT = 200
 
 
 class GoalRun:
@@ -76,6 +89,8 @@ class GoalRun:
         self.goal_handle = goal_handle
         self.accepted_at = time.monotonic()
         self.call: Request | None = None
+        self.follower: ExecutionFollower | None = None
+        self.replans = 0
         self._job: PlanJob | None = None
         self._lock = threading.Lock()
         self.interruption: tuple[Outcome, str] | None = None
@@ -102,7 +117,7 @@ class GoalRun:
         if job is not None:
             job.cancel(CancelReason.CANCELED if outcome is Outcome.CANCELED
                        else CancelReason.PREEMPTED)
-        follower = call.follower if call is not None else None
+        follower = self.follower or (call.follower if call is not None else None)
         if follower is not None:
             follower.stop(outcome, reason)
 
@@ -121,6 +136,11 @@ class TypedInterface:
                  values: Callable[[], Mapping[str, Any]], group: CallbackGroup) -> None:
         self._node = node
         self._path = path
+        self.node, self.path = node, path
+        #: The planner's command publisher (``joint_trajectory``): stops go out on it.
+        self.command = next(p for p in node.publishers if p.msg_type is JointTrajectory)
+        #: The latest stops of replanning goals (reaction and replan times), oldest first.
+        self.replan_events: deque[ReplanEvent] = deque(maxlen=REPLAN_EVENTS_KEPT)
         self._values = values
         self._lock = threading.Lock()
         self._runs: dict[bytes, GoalRun] = {}
@@ -214,11 +234,11 @@ class TypedInterface:
         result = self._path.wait(job)
         executed = False
         if result.outcome is Outcome.SUCCEEDED and call.follow:
-            result, executed = self._execute_plan(run, call, result)
+            result, executed = self._execute_plan(run, call, result, goal)
         return self._finish(run, call, result, executed)
 
-    def _execute_plan(self, run: GoalRun, call: Request,
-                      result: PlanResult) -> tuple[PlanResult, bool]:
+    def _execute_plan(self, run: GoalRun, call: Request, result: PlanResult,
+                      goal: PlanTrajectory.Goal) -> tuple[PlanResult, bool]:
         """Send the plan once the arm's controller is there, follow its execution."""
         heard = self._await_controller(run, call.settings.execution_start_timeout)
         if run.interruption is not None:
@@ -231,6 +251,14 @@ class TypedInterface:
             self._node.get_logger().error(f'request {call.number}: sending the plan raised:\n'
                                           f'{traceback.format_exc()}')
             return internal_error(exc, 'sending the plan raised', result.seed), False
+        run.follower = follower
+        if goal.replan:
+            replanning = Replanning(self, run, call, points_xy(goal.obstacles),
+                                    not goal.ignore_obstacles_topic, self._word)
+            try:
+                return replanning.execute(result, follower, heard)
+            finally:
+                run.replans = replanning.replans
         return self._follow(run, call, result, follower, heard)
 
     def _await_controller(self, run: GoalRun, timeout: float) -> bool:
@@ -268,6 +296,11 @@ class TypedInterface:
                     result, call.config.generations, verdict.progress, run.elapsed))
         finally:
             self._path.executions.finish(follower)
+        return self._word(call, result, follower, verdict, heard)
+
+    def _word(self, call: Request, result: PlanResult, follower: ExecutionFollower,
+              verdict: Any, heard: bool) -> tuple[PlanResult, bool]:
+        """Word how a followed execution ended: arrived, stopped early or failed."""
         logger = self._node.get_logger()
         if verdict.state is Execution.ARRIVED:
             logger.info(f'request {call.number} ({call.source}): executed, the arm arrived')
@@ -294,7 +327,7 @@ class TypedInterface:
                 executed: bool = False) -> PlanTrajectory.Result:
         """End the goal with its result: SUCCEEDED, CANCELED, or ABORTED with the outcome."""
         msg = fill_result(PlanTrajectory.Result(), call, result, self._stamp())
-        msg.executed, msg.replans = executed, 0
+        msg.executed, msg.replans = executed, run.replans
         handle = run.goal_handle
         if result.outcome is Outcome.SUCCEEDED:
             handle.succeed()

@@ -40,7 +40,7 @@ from trajga_ros.ros.request import (
 )
 
 #: Feedback states.
-PLANNING, EXECUTING = 'PLANNING', 'EXECUTING'
+PLANNING, EXECUTING, REPLANNING = 'PLANNING', 'EXECUTING', 'REPLANNING'
 
 
 def request_config(settings: PlannerSettings, values: Mapping[str, Any], preset: str,
@@ -186,3 +186,15 @@ def execution_feedback(result: PlanResult, max_generations: int, progress: float
                                    best_cost=float(result.cost), feasible=True,
                                    elapsed=float(elapsed),
                                    progress=float(min(max(progress, 0.0), 1.0)))
+
+
+def replanning_feedback(progress: Progress | None, max_generations: int,
+                        elapsed: float) -> PlanTrajectory.Feedback:
+    """
+    Build the feedback of a goal that stops and replans (the stop, then the new plan's GA).
+
+    :param progress: the new plan's latest progress, None while the arm stops.
+    """
+    feedback = planning_feedback(progress, max_generations, elapsed)
+    feedback.state = REPLANNING
+    return feedback

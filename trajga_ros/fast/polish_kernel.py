@@ -1,0 +1,148 @@
+"""
+The memetic polish compiled: :func:`trajga_ros.planning.refine.polish` in one call (numba).
+
+The numpy :func:`~trajga_ros.planning.refine.polish` is the reference; this is the same pattern
+search, step for step, with the model's compiled scoring
+(:func:`trajga_ros.fast.population.evaluate_population`) called from inside the loop, so that
+an iteration costs its evaluations and nothing else (in numpy, some 40 small array operations
+per iteration, about 0.1 ms, cost more than the evaluations). The random directions are drawn
+by the caller (the same ``numpy`` stream as the reference); only the Cholesky factor of each
+start's direction shape is computed here (a few lines for ``2k <= 16`` coordinates).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from trajga_ros.fast.population import evaluate_population
+
+
+@numba.njit(cache=True)
+def _cholesky(matrix: np.ndarray) -> np.ndarray:
+    """Lower Cholesky factor of a small symmetric positive definite matrix."""
+    n = matrix.shape[0]
+    out = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            total = matrix[i, j]
+            for k in range(j):
+                total -= out[i, k] * out[j, k]
+            if i == j:
+                out[i, i] = math.sqrt(max(total, 1e-300))
+            else:
+                out[i, j] = total / out[j, j]
+    return out
+
+
+@numba.njit(cache=True)
+def polish(best: np.ndarray, cost: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+           clip: bool, first: float, last: float, normals: np.ndarray, compass: bool,
+           growth: float, shrink: float, adaptation: float, behind: float, stall: float,
+           stall_iterations: int, weights: np.ndarray, end_weights: np.ndarray,
+           fspec: np.ndarray, ispec: np.ndarray, obstacles: np.ndarray, radii: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """
+    Run the pattern search of :func:`trajga_ros.planning.refine.polish` (see there), compiled.
+
+    :param best: the starts, shape ``(s, 2k)``, feasible; ``cost`` their ``T``; both copied.
+    :param normals: the random directions, shape ``(iterations, s, directions, 2k)``.
+    :param first: the first step (m); ``last`` the last (m).
+    :return: ``(values, costs, candidates scored, iterations run)``.
+    """
+    best = best.copy()
+    cost = cost.copy()
+    count, size = best.shape
+    iterations, directions = normals.shape[0], normals.shape[2]
+    moves = (2 * size if compass else 0) + directions + 1
+    step = np.full(count, first)
+    momentum = np.zeros((count, size))
+    shape = np.zeros((count, size, size))
+    for s in range(count):
+        for i in range(size):
+            shape[s, i, i] = 1.0
+    history = np.empty((iterations + 1, count))
+    history[0] = cost
+    scored, done = 0, 0
+    trials = np.empty((count * moves, size))
+    owner = np.empty(count * moves, dtype=np.int64)
+    for iteration in range(iterations):
+        active = np.flatnonzero(step >= last)
+        if len(active) == 0:
+            break
+        done = iteration + 1
+        row = 0
+        for s in active:
+            factor = _cholesky(shape[s])
+            for m in range(moves):
+                move = np.zeros(size)
+                if compass and m < 2 * size:
+                    move[m % size] = step[s] if m < size else -step[s]
+                elif m < moves - 1:
+                    z = normals[iteration, s, m - (2 * size if compass else 0)]
+                    for i in range(size):
+                        total = 0.0
+                        for j in range(i + 1):
+                            total += factor[i, j] * z[j]
+                        move[i] = total * step[s] / math.sqrt(size)
+                else:
+                    move[:] = 2.0 * momentum[s]
+                for i in range(size):
+                    value = best[s, i] + move[i]
+                    if clip:
+                        value = min(max(value, lower[i]), upper[i])
+                    trials[row, i] = value
+                owner[row] = s
+                row += 1
+        trial_cost, violation = evaluate_population(trials[:row], weights, end_weights, fspec,
+                                                    ispec, obstacles, radii)
+        scored += row
+        row = 0
+        for s in active:
+            chosen, lowest = -1, np.inf
+            for m in range(moves):
+                if violation[row + m] == 0.0 and trial_cost[row + m] < lowest:
+                    chosen, lowest = row + m, trial_cost[row + m]
+            momentum[s] = 0.0
+            if chosen >= 0 and lowest < cost[s] * (1.0 - 1e-9):
+                new = trials[chosen].copy()
+                momentum[s] = new - best[s]
+                unit = momentum[s] / math.sqrt(np.sum(momentum[s] ** 2))
+                shape[s] = (1.0 - adaptation) * shape[s] + adaptation * size * np.outer(unit,
+                                                                                        unit)
+                for i in range(size):
+                    shape[s, i, i] += 1e-3
+                shape[s] *= size / np.trace(shape[s])
+                best[s], cost[s] = new, lowest
+                step[s] *= growth
+            else:
+                step[s] *= shrink
+            row += moves
+        history[done] = cost
+        lowest_cost = cost.min()
+        for s in range(count):
+            if cost[s] > (1.0 + behind) * lowest_cost:
+                step[s] = 0.0
+            if done >= stall_iterations and \
+                    cost[s] > (1.0 - stall) * history[done - stall_iterations, s]:
+                step[s] = 0.0
+    return best, cost, scored, done
+
+
+def warm_up() -> None:
+    """Compile (or load) the kernel with the argument types the planner passes."""
+    from trajga_ros.core.collision import Scene
+    from trajga_ros.core.kinematics import TwoLinkArm
+    from trajga_ros.planning.model import PathModel
+    from trajga_ros.planning.problem import PlanningProblem
+    from trajga_ros.planning.refine import polish as reference
+
+    problem = PlanningProblem(arm=TwoLinkArm(), scene=Scene(np.array([[0.5, 1.2]]), 0.05),
+                              start=np.array([1.5, 0.3]), target=np.array([-1.2, 0.6]),
+                              interior_points=2, steps=8)
+    model = PathModel(problem, problem.arm.inverse(problem.start), 'polar')
+    if model.compiled:
+        box = problem.arm.workspace_bounds()
+        reference(model, np.array([[0.5, 1.5, -0.5, 1.5]]), np.array([10.0]),
+                  (np.tile(box[:, 0], 2), np.tile(box[:, 1], 2)), iterations=2)

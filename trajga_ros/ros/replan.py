@@ -1,0 +1,314 @@
+"""
+Replanning while the arm moves: a ``plan_trajectory`` goal with ``execute`` and ``replan``.
+
+:class:`Replanning` follows the goal's execution in the goal's thread, woken by every
+obstacles message and joint state (:class:`~trajga_ros.ros.replan_stop.ReplanListener`). On
+an obstacles message (only the latest counts) it checks what remains of the executing
+trajectory, as the controller interpolates it, from where the arm is now
+(:mod:`trajga_ros.ros.replan_curve`). When that is blocked, or the arm left its path by more
+than ``max_tracking_error`` (the execution monitor's ``deviated`` verdict), it at once
+publishes a stop within the acceleration limits, along the path
+(:mod:`trajga_ros.ros.replan_brake`), stamped with the time of the joint state it starts from
+(the controller plays it from where the arm is by then; it brakes only after the age of that
+state plus :data:`STOP_LATENCY`: the arm goes on meanwhile), plans at once (while the arm
+brakes, feedback REPLANNING) from the configuration where the stop ends (``start_joints``) to
+the same goal among the latest obstacles, and, once the arm is at rest there (within
+``goal_tolerance``), sends the new trajectory, which is watched the same way. At most
+``max_replans`` replans per goal; the result's ``replans`` counts them. A failed replan leaves
+the arm at rest: its outcome (e.g. NO_VALID_PATH, proven or not) and reason end the goal. An
+obstacle within the clearance of the arm now, or on its stop, ends the goal at once
+CONTROL_FAILED, the stop sent all the same. Cancel and preemption act as without replanning.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import dataclasses
+import time
+from typing import Any
+
+import numpy as np
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.planning import PlanResult
+from trajga_ros.ros import conversions
+from trajga_ros.ros.execution import execution_limits, ExecutionFollower
+from trajga_ros.ros.execution_monitor import Execution, Verdict
+from trajga_ros.ros.inputs import Snapshot
+from trajga_ros.ros.job import CancelReason, PlanJob
+from trajga_ros.ros.progress import PROGRESS_PERIOD
+from trajga_ros.ros.replan_curve import check_remainder, ControllerCurve, locate
+from trajga_ros.ros.replan_stop import plan_stop, ReplanEvent, ReplanListener, Stop
+from trajga_ros.ros.request import read_obstacles, Request
+from trajga_ros.ros.typed_messages import execution_feedback, replanning_feedback
+
+#: Seconds between two feedback messages (as the GA's progress: 5 Hz).
+FEEDBACK_PERIOD = PROGRESS_PERIOD
+#: Seconds a stop may take to reach the controller, beyond the age of the state it starts from:
+#: the arm goes on along its path that long before the stop brakes. Whenever the stop arrives
+#: within it, the controller takes it up exactly where the arm is (a few cm of extra travel at
+#: most, and the stop is checked with them); one arriving later would find the arm ahead of it.
+STOP_LATENCY = 0.05
+
+#: ``word(call, result, follower, verdict, heard) -> (result, executed)``: the typed
+#: interface's wording of how a followed execution ended.
+Wording = Callable[[Request, PlanResult, ExecutionFollower, Verdict, bool],
+                   tuple[PlanResult, bool]]
+
+
+class Blocked(Exception):
+    """A segment ended in a stop: ``kind`` ``obstacles`` or ``deviation``, the stop, why."""
+
+    def __init__(self, kind: str, stop: Stop, event: ReplanEvent, why: str) -> None:
+        super().__init__(why)
+        self.kind, self.stop, self.event, self.why = kind, stop, event, why
+
+
+class Replanning:
+    """
+    Execute a goal's plan with replanning (see the module docstring).
+
+    :param interface: the typed interface (its node, request path, command publisher, log).
+    :param run: the goal (:class:`~trajga_ros.ros.typed_interface.GoalRun`).
+    :param call: the goal's request.
+    :param given: the goal's own obstacles (m), shape ``(n, 2)``.
+    :param topic: False when the goal ignores the ``obstacles`` topic.
+    :param word: words how a followed execution ended.
+    """
+
+    def __init__(self, interface: Any, run: Any, call: Request, given: np.ndarray,
+                 topic: bool, word: Wording) -> None:
+        self._ui, self._path, self._run, self._call = interface, interface.path, run, call
+        self._given, self._topic, self._word = given, topic, word
+        self._settings = call.settings
+        self._log = interface.node.get_logger()
+        self._listener = ReplanListener()
+        self.replans = 0
+
+    # --- the goal -----------------------------------------------------------------------------
+
+    def execute(self, result: PlanResult, follower: ExecutionFollower,
+                heard: bool) -> tuple[PlanResult, bool]:
+        """Follow, stop and replan until the arm arrives or the goal ends."""
+        self._path.executions.watch(self._listener)
+        call = self._call
+        try:
+            while True:
+                try:
+                    verdict = self._segment(result, follower)
+                except Blocked as blocked:
+                    outcome = self._after_stop(blocked, call, result)
+                    if len(outcome) == 2:  # the goal's end: (result, executed)
+                        return outcome
+                    call, result, follower = outcome
+                    heard = True
+                    continue
+                return self._word(call, result, follower, verdict, heard)
+        finally:
+            self._path.executions.unwatch(self._listener)
+
+    def _segment(self, result: PlanResult, follower: ExecutionFollower) -> Verdict:
+        """Watch one trajectory until it ends (its verdict) or is stopped (raises Blocked)."""
+        settings, run = self._settings, self._run
+        curve = ControllerCurve.build(result.trajectory, settings.arm.link_lengths)
+        index, next_feedback = 0, 0.0
+        self._listener.force(time.monotonic())  # the obstacles may have changed while planning
+        try:
+            while True:
+                if run.goal_handle.is_cancel_requested:
+                    run.interrupt(Outcome.CANCELED, 'canceled by the client')
+                news = self._listener.wait(FEEDBACK_PERIOD)
+                verdict = follower.wait(0.0)
+                if follower.stopped is not None:
+                    return verdict
+                if verdict.state is not Execution.RUNNING:
+                    if verdict.deviated:
+                        self._stop_now('deviation', curve, index, time.monotonic(),
+                                       verdict.reason, follower)
+                    return verdict
+                if news is not None:
+                    index = self._check(curve, index, news, follower)
+                now = time.monotonic()
+                if now >= next_feedback:
+                    next_feedback = now + FEEDBACK_PERIOD
+                    run.goal_handle.publish_feedback(execution_feedback(
+                        result, self._call.config.generations, verdict.progress, run.elapsed))
+        finally:
+            self._path.executions.finish(follower)
+
+    # --- checking -----------------------------------------------------------------------------
+
+    def _arm_state(self) -> tuple[np.ndarray, np.ndarray | None, Any] | None:
+        """Return the arm's latest state: positions, velocities (planner signs), its stamp."""
+        msg = self._path.inputs.snapshot().joint_state
+        if msg is None:
+            return None
+        try:
+            q, qd = conversions.joint_state_positions(msg, self._settings.joint_names,
+                                                      self._settings.joint_signs)
+        except ValueError:
+            return None
+        return q, qd, msg.header.stamp
+
+    def scene(self, inputs: Snapshot | None = None) -> Scene | None:
+        """Return the obstacles now: the topic's (unless ignored) and the goal's; None if bad."""
+        obstacles = self._given
+        if self._topic:
+            scratch = Request(0, 'replan', self._settings)
+            try:
+                read_obstacles(scratch, (inputs or self._path.inputs.snapshot()).obstacles)
+            except Exception as exc:  # noqa: BLE001 - a bad message is logged and skipped
+                self._log.warning(f'replanning: obstacles message not used: {exc}')
+                return None
+            obstacles = np.concatenate([scratch.obstacles, obstacles])
+        return Scene(obstacles, self._settings.clearance)
+
+    def _check(self, curve: ControllerCurve, index: int, received: float,
+               follower: ExecutionFollower) -> int:
+        """Check the rest of the curve against the latest obstacles; stop when blocked."""
+        state, scene = self._arm_state(), self.scene()
+        if state is None or scene is None:
+            return index
+        index, _ = locate(curve, state[0], index)
+        verdict = check_remainder(curve, index, state[0], scene)
+        if not verdict.safe:
+            where = 'the arm now' if verdict.blocked_at is None else \
+                f'the path {verdict.blocked_at:.2f} s into the trajectory'
+            self._stop_now('obstacles', curve, index, received,
+                           f'a new obstacle is within the clearance of {where}', follower,
+                           state, scene)
+        return index
+
+    def _stop_now(self, kind: str, curve: ControllerCurve, index: int, received: float,
+                  why: str, follower: ExecutionFollower, state: Any = None,
+                  scene: Scene | None = None) -> None:
+        """Publish the stop at once, follow it; raise Blocked."""
+        state = state or self._arm_state()
+        scene = scene if scene is not None else (self.scene() or Scene(np.zeros((0, 2))))
+        if state is None:
+            raise Blocked(kind, None, ReplanEvent(kind, received), why + '; no joint state')
+        q, qd, stamp = state
+        _, error = locate(curve, q, index)
+        age = (self._ui.node.get_clock().now().nanoseconds
+               - conversions.nanoseconds_from_time(stamp)) * 1e-9
+        cruise = STOP_LATENCY + (age if 0.0 <= age < 1.0 else 0.0)
+        stop = plan_stop(curve, index, error, q, qd, self._settings.max_acceleration, scene,
+                         cruise)
+        settings = self._settings
+        msg = conversions.trajectory_to_msg(stop.trajectory, settings.joint_names,
+                                            settings.frame_id, settings.joint_signs)
+        if conversions.nanoseconds_from_time(stamp) > 0:
+            msg.header.stamp = stamp  # it starts where the arm was at this state's time
+        self._path.executions.finish(follower)
+        self._ui.command.publish(msg)
+        event = ReplanEvent(kind, received, time.monotonic(), stop.trajectory.q[-1].copy(),
+                            stop.trajectory.duration, stop.safe, stop.along)
+        self._ui.replan_events.append(event)
+        self._log.warning(f'request {self._call.number}: {why}: stop published '
+                          f'{1000 * event.reaction_s:.1f} ms after the news, at rest in '
+                          f'{event.duration:.2f} s at {np.degrees(event.stop).round(2).tolist()} '
+                          f'deg')
+        raise Blocked(kind, stop, event, why)
+
+    # --- stopping and replanning --------------------------------------------------------------
+
+    def _after_stop(self, blocked: Blocked, call: Request, result: PlanResult) -> Any:
+        """Replan while the arm stops; return the next segment or the goal's end."""
+        settings, run = self._settings, self._run
+
+        def fail(outcome: Outcome, reason: str) -> tuple[PlanResult, bool]:
+            return dataclasses.replace(result, outcome=outcome, reason=reason, note=''), False
+
+        if blocked.stop is None:
+            return fail(Outcome.CONTROL_FAILED, f'{blocked.why}: the arm could not be stopped')
+        if not blocked.stop.safe:
+            what = 'the arm' if blocked.stop.touching else "the arm's stop"
+            return fail(Outcome.CONTROL_FAILED, f'{blocked.why}; an obstacle is within the '
+                                                f'clearance of {what}: the arm was stopped')
+        if self.replans >= settings.max_replans:
+            self._follow_stop(call, blocked.stop)
+            return fail(Outcome.NO_VALID_PATH, f'{blocked.why}; the arm stopped and '
+                                               f'max_replans ({settings.max_replans}) replans '
+                                               f'were made already')
+        self.replans += 1
+        # The replan starts at once, from where the stop ends, while the arm brakes.
+        new_call, job, refused = self._submit_replan(call, blocked.stop.trajectory.q[-1])
+        arrived, why = self._follow_stop(call, blocked.stop)
+        if not arrived:
+            if job is not None:
+                job.cancel(CancelReason.PREEMPTED)
+            return fail(*why) if isinstance(why, tuple) else \
+                fail(Outcome.CONTROL_FAILED, f'{blocked.why}; stopping: {why}')
+        blocked.event.rest_at = time.monotonic()
+        new_result = refused if job is None else self._path.wait(job)
+        blocked.event.replan_time_s = new_result.plan_time_s
+        blocked.event.replan_timing_s = new_result.timing_time_s
+        blocked.event.outcome = new_result.outcome.name
+        if new_result.outcome in (Outcome.CANCELED, Outcome.PREEMPTED):
+            return fail(new_result.outcome, f'{new_result.reason} while replanning (the arm '
+                                            f'is at rest where it stopped)')
+        if new_result.outcome is not Outcome.SUCCEEDED:
+            return dataclasses.replace(new_result, reason=(
+                f'{blocked.why}; the arm stopped, and replanning from there found no way: '
+                f'{new_result.reason}')), False
+        if run.interruption is not None:
+            return fail(run.interruption[0], f'{run.interruption[1]} while replanning')
+        follower = self._path.send(new_call, new_result)
+        blocked.event.resent_at = time.monotonic()
+        run.follower = follower
+        return new_call, new_result, follower
+
+    def _follow_stop(self, call: Request, stop: Stop) -> tuple[bool, Any]:
+        """Follow the stop until the arm is at rest at its end (REPLANNING feedback)."""
+        settings, run = self._settings, self._run
+        follower = ExecutionFollower(call.number, stop.trajectory, time.monotonic(),
+                                     execution_limits(settings), settings.joint_names,
+                                     settings.joint_signs)
+        self._path.executions.sent(call.number, 'replanning stop', follower)
+        run.follower = follower
+        try:
+            while True:
+                if run.goal_handle.is_cancel_requested:
+                    run.interrupt(Outcome.CANCELED, 'canceled by the client')
+                verdict = follower.wait(FEEDBACK_PERIOD)
+                if follower.stopped is not None:
+                    return False, follower.stopped
+                if verdict.state is Execution.ARRIVED:
+                    return True, ''
+                if verdict.state is Execution.FAILED:
+                    return False, verdict.reason
+                run.goal_handle.publish_feedback(replanning_feedback(
+                    None, call.config.generations, run.elapsed))
+        finally:
+            self._path.executions.finish(follower)
+
+    def _submit_replan(self, call: Request, rest: np.ndarray
+                       ) -> tuple[Request, PlanJob | None, PlanResult | None]:
+        """
+        Plan from ``rest`` (rad, where the stop ends) to the goal among the latest obstacles.
+
+        :return: the request, and its job (None when it was refused: then its refusal).
+        """
+        run, settings = self._run, self._settings
+
+        def read(new: Request, inputs: Snapshot) -> None:
+            new.ga, new.target = call.ga, call.target
+            new.start_joints = np.asarray(rest, dtype=float)
+            new.start = settings.arm.forward(new.start_joints)
+            new.start_source = 'replanning stop'
+            scene = self.scene(inputs)
+            new.obstacles = scene.obstacles if scene is not None else call.obstacles
+
+        def feedback(progress: Any) -> None:
+            run.goal_handle.publish_feedback(replanning_feedback(
+                progress, new_call.config.generations, run.elapsed))
+
+        new_call, refused = self._path.prepare('plan_trajectory', read, send=True,
+                                               follow=True, on_progress=feedback)
+        run.goal_handle.publish_feedback(replanning_feedback(None, new_call.config.generations,
+                                                             run.elapsed))
+        if refused is not None:
+            return new_call, None, refused
+        job = self._path.submit(new_call)
+        run.attach(job)
+        return new_call, job, None

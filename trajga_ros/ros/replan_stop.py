@@ -1,0 +1,169 @@
+"""
+Deciding a stop while a trajectory executes: what the arm does now, and whether it is safe.
+
+:class:`ReplanListener` is what a replanning goal hears from the subscriptions (through
+:meth:`~trajga_ros.ros.execution.Executions.watch`): an obstacles message was received (only
+the latest matters: a storm of messages is coalesced into one check at a time) or a joint
+state was. :func:`plan_stop` turns the arm's state and the executing curve into a stop
+trajectory (along the path when the arm is on it, else along its velocity) and checks the stop
+against the scene: the configuration now and every interval of the stop. :class:`ReplanEvent`
+records one stop, for the log, the result's reason and the benchmark. No rclpy here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import threading
+
+import numpy as np
+from numpy.typing import ArrayLike
+from trajga_ros.core.collision import in_collision, Scene
+from trajga_ros.core.timing import Trajectory
+from trajga_ros.ros.replan_brake import braking_along, braking_straight, path_rate
+from trajga_ros.ros.replan_curve import check_polyline, ControllerCurve, FloatArray
+
+#: Farther (rad) from the curve than this, the arm is stopped along its own velocity.
+ON_PATH = 0.01
+
+
+class ReplanListener:
+    """News for a replanning goal's thread: wake it, and say what arrived (thread-safe)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._event = threading.Event()
+        self._obstacles: float | None = None
+
+    def on_obstacles(self, received: float) -> None:
+        """Note an obstacles message received at ``received`` (s, monotonic): the latest wins."""
+        with self._lock:
+            self._obstacles = received
+        self._event.set()
+
+    def on_joint_state(self, received: float) -> None:
+        """Note a joint state received: wake the waiter (the execution may have ended)."""
+        self._event.set()
+
+    def force(self, received: float) -> None:
+        """Ask for a check of the obstacles now (a new trajectory was sent)."""
+        self.on_obstacles(received)
+
+    def wait(self, timeout: float) -> float | None:
+        """
+        Wait up to ``timeout`` (s) for news.
+
+        :return: the receive time of the latest obstacles message not yet taken, or None.
+        """
+        self._event.wait(timeout)
+        with self._lock:
+            self._event.clear()
+            received, self._obstacles = self._obstacles, None
+        return received
+
+
+@dataclass
+class ReplanEvent:
+    """
+    One stop of a replanning goal.
+
+    :ivar kind: ``obstacles`` (the rest of the path became blocked) or ``deviation`` (the arm
+        left its path).
+    :ivar received: when the obstacles message was received (s, monotonic), or the deviation
+        seen.
+    :ivar published: when the stop was published (s, monotonic).
+    :ivar stop: where the stop ends (rad).
+    :ivar duration: s the stop lasts.
+    :ivar safe: the stop keeps the clearance (the arm is clear now, the stop certified).
+    :ivar along: the stop follows the path (else the arm's velocity: it was off its path).
+    :ivar rest_at: when the arm was seen at rest at the stop's end (s, monotonic).
+    :ivar replan_time_s: s the replan from rest took (the planner's own time), once done.
+    :ivar replan_timing_s: s of the new plan's time parameterisation (outside
+        ``replan_time_s``, as in every plan's figures).
+    :ivar resent_at: when the new trajectory was published (s, monotonic), once done.
+    :ivar outcome: the replan's outcome name, once done.
+    """
+
+    kind: str
+    received: float
+    published: float = 0.0
+    stop: FloatArray = field(default_factory=lambda: np.zeros(2))
+    duration: float = 0.0
+    safe: bool = True
+    along: bool = True
+    rest_at: float | None = None
+    replan_time_s: float | None = None
+    replan_timing_s: float | None = None
+    resent_at: float | None = None
+    outcome: str = ''
+
+    @property
+    def reaction_s(self) -> float:
+        """Seconds from the message received (or the deviation seen) to the stop published."""
+        return self.published - self.received
+
+    @property
+    def replan_wall_s(self) -> float | None:
+        """Seconds from the arm at rest to the new trajectory published (None: not sent)."""
+        if self.rest_at is None or self.resent_at is None:
+            return None
+        return self.resent_at - self.rest_at
+
+
+def locate_time(curve: ControllerCurve, q: ArrayLike, index: int) -> float:
+    """Return the trajectory time (s) of ``q`` projected on the polyline near sample ``index``."""
+    q = np.asarray(q, float)
+    best, when = np.inf, float(curve.t[index])
+    for a in (index - 1, index):
+        if a < 0 or a + 1 >= len(curve):
+            continue
+        ab = curve.q[a + 1] - curve.q[a]
+        u = float(np.clip((q - curve.q[a]) @ ab / max(float(ab @ ab), 1e-300), 0.0, 1.0))
+        gap = float(np.linalg.norm(curve.q[a] + u * ab - q))
+        if gap < best:
+            best, when = gap, float(curve.t[a] + u * (curve.t[a + 1] - curve.t[a]))
+    return when
+
+
+@dataclass(frozen=True)
+class Stop:
+    """
+    A stop planned from the arm's state.
+
+    :ivar trajectory: the stop, from the arm's state (t = 0) to rest.
+    :ivar along: True when it follows the executing path.
+    :ivar touching: the arm is within the clearance of an obstacle now.
+    :ivar safe: the arm is clear now and every interval of the stop is certified.
+    """
+
+    trajectory: Trajectory
+    along: bool
+    touching: bool
+    safe: bool
+
+
+def plan_stop(curve: ControllerCurve | None, index: int, tracking_error: float, q: ArrayLike,
+              qd: ArrayLike | None, max_acceleration: ArrayLike, scene: Scene,
+              cruise: float = 0.0) -> Stop:
+    """
+    Plan the stop of the arm at ``q`` (moving at ``qd``) and check it against ``scene``.
+
+    On the path (``tracking_error <= ON_PATH``): along it, from where the arm is
+    (:func:`locate_time`) at its rate along it, going on for ``cruise`` s first (the age of
+    the state, plus the way to the controller); off it: along the arm's velocity, likewise
+    after ``cruise`` s.
+    """
+    q = np.asarray(q, float)
+    along = curve is not None and len(curve) > 1 and tracking_error <= ON_PATH
+    if along:
+        tau = locate_time(curve, q, index)
+        _, tangent, _ = curve.sample(tau)
+        trajectory = braking_along(curve, tau, max_acceleration, path_rate(tangent, qd),
+                                   cruise=cruise)
+    else:
+        velocity = np.zeros_like(q) if qd is None else np.asarray(qd, float)
+        trajectory = braking_straight(q, velocity, max_acceleration, cruise=cruise)
+    lengths = curve.link_lengths if curve is not None else np.ones(len(q))
+    margin = curve.margin if curve is not None else 0.0
+    touching = bool(len(scene.obstacles)) and bool(in_collision(q, lengths, scene))
+    certified = check_polyline(np.vstack([q, trajectory.q]), lengths, scene, margin)
+    return Stop(trajectory, along, touching, bool(certified.all()) and not touching)
