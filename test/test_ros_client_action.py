@@ -157,6 +157,7 @@ def test_plan_only_sends_the_goal_the_options_describe(ros_graph: RosGraph) -> N
     assert done.returncode == 0, done.stdout + done.stderr
     goal = server.goals[-1]
     assert not goal.execute and not goal.use_current_state and goal.ignore_obstacles_topic
+    assert not goal.replan
     assert (goal.goal.pose.position.x, goal.goal.pose.position.y) == (-1.8, 0.2)
     assert (goal.start.pose.position.x, goal.start.pose.position.y) == (1.7, 0.8)
     assert goal.goal.header.frame_id == goal.start.header.frame_id == 'base_link'
@@ -216,10 +217,11 @@ def test_execute_is_a_success_only_when_the_arm_executed(
     server = stub(ros_graph, behaviour)
     done = trajga('--execute', *PAPER)
     assert done.returncode == status, done.stdout + done.stderr
-    assert server.goals[-1].execute
+    assert server.goals[-1].execute and not server.goals[-1].replan
     lines = done.stdout.splitlines()
     assert lines[0] == head and lines[2] == executed
-    as_json = json.loads(trajga('--execute', *PAPER, '--json').stdout)
+    as_json = json.loads(trajga('--execute', '--replan', *PAPER, '--json').stdout)
+    assert server.goals[-1].execute and server.goals[-1].replan
     assert as_json['success'] is (status == 0) and as_json['execute'] is True
     assert as_json['name'] == ('SUCCEEDED' if status == 0 else 'CONTROL_FAILED')
 
@@ -330,6 +332,8 @@ def test_without_a_server_it_fails_within_the_wait(ros_context: object) -> None:
     (['--target', '0', '1', '--preset', 'paper'], '--preset needs --plan-only or --execute'),
     (['--target', '0', '1', '--ignore-obstacles-topic'], '--ignore-obstacles-topic needs'),
     (['--execute', '--target', '0', '1', '--preset', 'fast'], "invalid choice: 'fast'"),
+    (['--plan-only', '--target', '0', '1', '--replan'], '--replan needs --execute'),
+    (['--target', '0', '1', '--replan'], '--replan needs --execute'),
     (['--execute'], 'give a --target'),
 ])
 def test_usage_errors_exit_2(args: list[str], message: str) -> None:

@@ -93,6 +93,19 @@ def test_a_canceled_result_says_who_canceled() -> None:
         '  canceled by this client: interrupted (Ctrl-C)']
 
 
+def test_replans_are_reported() -> None:
+    executed = result('SUCCEEDED', executed=True, cost=1.9)
+    executed.replans = 2
+    data = answer_json(ActionAnswer(executed, GoalStatus.STATUS_SUCCEEDED, execute=True))
+    assert data['replans'] == 2
+    assert format_answer(data).splitlines()[2] == (
+        '  replans: 2 (the arm was stopped and replanned while it moved; the figures are '
+        'those of the last plan)')
+    data = answer_json(ActionAnswer(result('SUCCEEDED', executed=True, cost=1.9),
+                                    GoalStatus.STATUS_SUCCEEDED, execute=True))
+    assert data['replans'] == 0 and 'replans' not in format_answer(data)
+
+
 def feedback(**fields: object) -> PlanTrajectory.Feedback:
     values = {'state': 'PLANNING', 'generation': 37, 'max_generations': 500,
               'best_cost': math.inf, 'feasible': False, 'elapsed': 0.414, 'progress': 0.0}

@@ -114,6 +114,9 @@ def _add_ros_commands(commands: Any) -> None:
                          '--ignore-obstacles-topic)')
     request.add_argument('--ignore-obstacles-topic', action='store_true',
                          help="action only: plan among the goal's obstacles alone")
+    request.add_argument('--replan', action='store_true',
+                         help='with --execute: while the arm moves, stop and replan when new '
+                         'obstacles block the rest of the trajectory or the arm leaves it')
     request.add_argument('--start', nargs=2, type=float, metavar=('X', 'Y'),
                          help="end-effector start (m) (default: the arm's current state)")
     request.add_argument('--from-current', action='store_true',

@@ -62,7 +62,7 @@ class Interrupts:
 def build_goal(target: Any, start: Any = None, obstacles: Any = None, *,
                frame_id: str = 'base_link', execute: bool = False,
                ignore_obstacles_topic: bool = False, preset: str = '',
-               max_planning_time: float = 0.0) -> Any:
+               max_planning_time: float = 0.0, replan: bool = False) -> Any:
     """
     Build a ``PlanTrajectory`` goal.
 
@@ -72,6 +72,8 @@ def build_goal(target: Any, start: Any = None, obstacles: Any = None, *,
         (only these with ``ignore_obstacles_topic``); None: none.
     :param preset: ``paper``, ``default`` or '' (the node's parameter).
     :param max_planning_time: s; 0 = the node's parameter.
+    :param replan: with ``execute``: stop and replan while the arm moves when new obstacles
+        block the rest of the trajectory (or the arm leaves it).
     """
     goal = PlanTrajectory.Goal()
     goal.goal = conversions.pose_stamped(target, frame_id)
@@ -82,6 +84,7 @@ def build_goal(target: Any, start: Any = None, obstacles: Any = None, *,
         goal.obstacles.append(Point(x=float(x), y=float(y), z=0.0))
     goal.ignore_obstacles_topic = ignore_obstacles_topic
     goal.execute = execute
+    goal.replan = replan
     goal.preset = preset
     goal.max_planning_time = float(max_planning_time)
     return goal
@@ -208,7 +211,8 @@ def run(args: argparse.Namespace, inputs: dict[str, Any]) -> int:
     goal = build_goal(inputs['target'], inputs['start'], inputs['obstacles'],
                       frame_id=args.frame_id, execute=args.execute,
                       ignore_obstacles_topic=args.ignore_obstacles_topic or args.no_obstacles,
-                      preset=args.preset or '', max_planning_time=args.max_planning_time or 0.0)
+                      preset=args.preset or '', max_planning_time=args.max_planning_time or 0.0,
+                      replan=getattr(args, 'replan', False))
     line = FeedbackLine(sys.stdout, sys.stdout.isatty() and not args.json)
     interrupts = Interrupts()
     main_thread = threading.current_thread() is threading.main_thread()

@@ -142,6 +142,9 @@ def format_answer(data: dict[str, Any]) -> str:
     if data['plan_time_s'] is not None:
         figures += f', planning {data["plan_time_s"]:.3f} s'
     lines.append(f'  {figures}, {data["generations"]} generations')
+    if data['replans']:
+        lines.append(f'  replans: {data["replans"]} (the arm was stopped and replanned while it '
+                     f'moved; the figures are those of the last plan)')
     duration = data['trajectory_duration_s']
     if data['executed']:
         lines.append(f'  executed: yes, the arm reached the last point of the {duration:.2f} s '

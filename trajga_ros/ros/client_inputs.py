@@ -28,6 +28,8 @@ def request_inputs(args: argparse.Namespace) -> dict[str, Any]:
         without ``--plan-only`` or ``--execute``.
     """
     action = getattr(args, 'plan_only', False) or getattr(args, 'execute', False)
+    if getattr(args, 'replan', False) and not getattr(args, 'execute', False):
+        raise ValueError('--replan needs --execute (replanning happens while the arm moves)')
     for name, flag in ACTION_OPTIONS.items():
         if getattr(args, name, None) and not action:
             raise ValueError(f'{flag} needs --plan-only or --execute (the plan_trajectory '

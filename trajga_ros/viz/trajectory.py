@@ -58,7 +58,7 @@ def trajectory_figure(scenario: Scenario, result: PlanResult) -> Any:
         panel.legend(loc='upper left', bbox_to_anchor=(1.01, 1.0), fontsize='small',
                      borderaxespad=0.0)
     panels[0].set_title(f'joint trajectory: {len(trajectory.t)} points, '
-                        f'{trajectory.duration:.2f} s (TOPP-RA, rest to rest)',
+                        f'{trajectory.duration:.2f} s (time-optimal, rest to rest)',
                         fontsize='medium')
     panels[-1].set_xlabel('time from start (s)')
     panels[-1].set_xlim(0.0, max(trajectory.duration, 1e-3))
