@@ -4,8 +4,9 @@ The memetic search of the ``default`` preset: its seeds, when the grid runs, the
 The pipeline's speed is measured by ``benchmarks/profile.py`` and ``trajga bench``, not here;
 these tests pin what each piece must do: detours become the same interior points as
 ``PathModel.values_along`` gives, the polish never makes a candidate worse or infeasible (and
-compiled and numpy polish take the same steps), a free straight joint motion is reported after
-one generation, and the grid runs first exactly where the smooth model is known to be weak.
+compiled and numpy polish and compass search take the same steps), a free straight joint
+motion is reported after one generation, and the grid runs first exactly where the smooth model
+is known to be weak.
 """
 
 import dataclasses
@@ -86,6 +87,21 @@ def test_compiled_and_numpy_polish_take_the_same_steps(seed):
     assert compiled[2:] == reference[2:]
     assert_allclose(compiled[0], reference[0], atol=1e-12)
     assert_allclose(compiled[1], reference[1], rtol=1e-12)
+
+
+@pytest.mark.skipif(not fast.available(), reason='no compiled kernels here')
+@pytest.mark.parametrize('seed', range(3))
+@pytest.mark.parametrize('name', ['paper_four_obstacles', 'paper_near_start'])
+def test_compiled_and_numpy_compass_search_take_the_same_steps(name, seed):
+    model, box, starts, costs = _ga_candidates(name, seed)
+    for limits in (box, None):
+        compiled = refine.refine(model, starts[0], float(costs[0]), limits)
+        model.compiled = False
+        reference = refine.refine(model, starts[0], float(costs[0]), limits)
+        model.compiled = True
+        assert compiled[1] < costs[0]                    # it did move: the steps are compared
+        assert_allclose(compiled[0], reference[0], atol=1e-12)
+        assert_allclose(compiled[1], reference[1], rtol=1e-12)
 
 
 def test_a_free_straight_joint_motion_is_reported_after_one_generation():

@@ -109,7 +109,9 @@ def test_an_obstacle_that_blocks_every_path_stops_the_arm_no_valid_path(
     assert 'the arm stopped' in result.outcome.reason
     assert 'no collision-free path exists (proven' in result.outcome.reason
     assert not result.executed and result.replans == 1
-    # The arm stays stopped, clear of the wall.
+    # The arm stays stopped, clear of the wall (the goal ends once it is within goal_tolerance
+    # of the stop's end, at rest: the stop's last millimetres may still play).
+    assert wait_for(lambda: not arm.playing, 5.0)
     rest = arm.state.q.copy()
     time.sleep(0.5)
     assert not arm.playing and np.max(np.abs(arm.state.q - rest)) == 0.0
@@ -224,9 +226,10 @@ def test_an_obstacle_on_the_arm_itself_is_control_failed_at_once(ros_graph: RosG
     client = ready_client(ros_graph, [OBSTACLE])
     record = client.send_goal(goal())
     wait_for_progress(client, 0.25)
-    # On link 1, halfway along it, where the arm is now.
+    # On link 1, near the base, where the arm is now: it stays within the clearance of the
+    # turning link for 0.2 s (0.1 m from the base at 1 rad/s), longer than the news takes.
     q = np.array(client.latest_state().position)
-    on_arm = tuple(0.5 * ARM.joint_positions(q)[1])
+    on_arm = tuple(0.1 * ARM.joint_positions(q)[1])
     client.obstacles_publisher.publish(conversions.points_to_pose_array([OBSTACLE, on_arm],
                                                                         'base_link'))
     status, result = record.result(60.0)

@@ -7,13 +7,17 @@ controller, the independent checker (benchmarks/independent_check.py) as the jud
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from support.ros_checks import independent_violations
 from trajga_ros.core.collision import Scene
 from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise, Trajectory
+from trajga_ros.ros.execution import Braking, ExecutionFollower, Executions, GoalRun
 from trajga_ros.ros.execution_monitor import (
     Execution,
     ExecutionLimits,
@@ -206,6 +210,28 @@ def test_the_listener_coalesces_a_storm_into_the_latest() -> None:
     assert listener.wait(0.0) == pytest.approx(0.99)
     listener.on_joint_state(1.0)
     assert listener.wait(0.0) is None
+
+
+def test_the_stop_being_played_is_known_until_another_trajectory_is_sent() -> None:
+    executions = Executions()
+    stop = braking_straight(PATH[1], np.array([0.5, -0.5]), AMAX)
+    follower = ExecutionFollower(1, stop, 0.0, ExecutionLimits(), ('j1', 'j2'))
+    executions.sent(1, 'replanning stop', follower, Braking(stop, time.monotonic()))
+    assert_allclose(executions.braking.rest, stop.q[-1], atol=0.0)
+    assert executions.current is follower
+    executions.sent(2, 'plan_trajectory', None)  # another trajectory: no longer the stop
+    assert executions.braking is None and follower.stopped[0] is Outcome.PREEMPTED
+    executions.sent(3, 'replanning stop', None, Braking(stop, time.monotonic() - 10.0))
+    assert executions.braking is None  # played out long ago: the arm's state is the rest
+
+
+def test_a_goal_interrupted_sends_nothing_more() -> None:
+    run, sent = GoalRun(goal_handle=None), []
+    follower = ExecutionFollower(1, TRAJECTORY, 0.0, ExecutionLimits(), ('j1', 'j2'))
+    assert run.send(lambda: sent.append(1) or follower) is follower
+    run.interrupt(Outcome.CANCELED, 'canceled by the client')
+    assert follower.stopped == (Outcome.CANCELED, 'canceled by the client')
+    assert run.send(lambda: sent.append(2) or follower) is None and sent == [1]
 
 
 def test_the_monitor_fails_an_arm_that_leaves_its_path_once_moving() -> None:

@@ -16,7 +16,8 @@ import math
 
 import numba
 import numpy as np
-from trajga_ros.fast.population import evaluate_population
+from trajga_ros.fast.paths import L1, L2
+from trajga_ros.fast.population import trace, unsafe
 
 
 @numba.njit(cache=True)
@@ -34,6 +35,39 @@ def _cholesky(matrix: np.ndarray) -> np.ndarray:
             else:
                 out[i, j] = total / out[j, j]
     return out
+
+
+@numba.njit(cache=True)
+def _cheapest_safe(row: int, moves: int, below: float, trial_cost: np.ndarray,
+                   invalid: np.ndarray, q1: np.ndarray, q2: np.ndarray, trig: np.ndarray,
+                   fspec: np.ndarray, ispec: np.ndarray, obstacles: np.ndarray,
+                   radii: np.ndarray, lengths: np.ndarray, order: np.ndarray,
+                   safe: np.ndarray) -> int:
+    """
+    Find the cheapest feasible trial of one start costing less than ``below`` (-1: none).
+
+    The trials ``row .. row + moves - 1`` are traced (cost, validity, joint path) already;
+    the continuous check runs on them in order of cost (a stable insertion sort: equal costs
+    keep their order, as the reference's ``argmin``) until one passes: the same choice as
+    checking them all, at the price of the few cheapest.
+    """
+    count = 0
+    for m in range(moves):
+        r = row + m
+        value = trial_cost[r]
+        if invalid[r] != 0.0 or not value < below:
+            continue
+        j = count
+        while j > 0 and trial_cost[order[j - 1]] > value:
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = r
+        count += 1
+    for j in range(count):
+        r = order[j]
+        if unsafe(q1[r], q2[r], trig[r], fspec, ispec, obstacles, radii, lengths, safe) == 0.0:
+            return r
+    return -1
 
 
 @numba.njit(cache=True)
@@ -65,8 +99,18 @@ def polish(best: np.ndarray, cost: np.ndarray, lower: np.ndarray, upper: np.ndar
     history = np.empty((iterations + 1, count))
     history[0] = cost
     scored, done = 0, 0
-    trials = np.empty((count * moves, size))
-    owner = np.empty(count * moves, dtype=np.int64)
+    rows, samples = count * moves, weights.shape[0]
+    trials = np.empty((rows, size))
+    owner = np.empty(rows, dtype=np.int64)
+    trial_cost, invalid = np.empty(rows), np.empty(rows)
+    q1, q2, trig = np.empty((rows, samples)), np.empty((rows, samples)), \
+        np.empty((rows, 4, samples))
+    kx, ky = np.empty(size // 2 + 2), np.empty(size // 2 + 2)
+    first, second = np.empty(samples), np.empty(samples)
+    valid = np.empty(samples, dtype=np.bool_)
+    safe = np.empty(samples - 1, dtype=np.bool_)
+    order = np.empty(moves, dtype=np.int64)
+    lengths = np.array([fspec[L1], fspec[L2]])
     for iteration in range(iterations):
         active = np.flatnonzero(step >= last)
         if len(active) == 0:
@@ -95,17 +139,19 @@ def polish(best: np.ndarray, cost: np.ndarray, lower: np.ndarray, upper: np.ndar
                     trials[row, i] = value
                 owner[row] = s
                 row += 1
-        trial_cost, violation = evaluate_population(trials[:row], weights, end_weights, fspec,
-                                                    ispec, obstacles, radii)
+        for r in range(row):
+            trial_cost[r], invalid[r] = trace(trials[r], weights, end_weights, fspec, ispec,
+                                              kx, ky, first, second, q1[r], q2[r], valid,
+                                              trig[r])
         scored += row
         row = 0
         for s in active:
-            chosen, lowest = -1, np.inf
-            for m in range(moves):
-                if violation[row + m] == 0.0 and trial_cost[row + m] < lowest:
-                    chosen, lowest = row + m, trial_cost[row + m]
+            chosen = _cheapest_safe(row, moves, cost[s] * (1.0 - 1e-9), trial_cost, invalid,
+                                    q1, q2, trig, fspec, ispec, obstacles, radii, lengths,
+                                    order, safe)
+            lowest = trial_cost[chosen] if chosen >= 0 else np.inf
             momentum[s] = 0.0
-            if chosen >= 0 and lowest < cost[s] * (1.0 - 1e-9):
+            if chosen >= 0:
                 new = trials[chosen].copy()
                 momentum[s] = new - best[s]
                 unit = momentum[s] / math.sqrt(np.sum(momentum[s] ** 2))
@@ -130,6 +176,60 @@ def polish(best: np.ndarray, cost: np.ndarray, lower: np.ndarray, upper: np.ndar
     return best, cost, scored, done
 
 
+@numba.njit(cache=True, nogil=True)
+def compass(best: np.ndarray, cost: float, lower: np.ndarray, upper: np.ndarray, clip: bool,
+            first: float, last: float, iterations: int, weights: np.ndarray,
+            end_weights: np.ndarray, fspec: np.ndarray, ispec: np.ndarray,
+            obstacles: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, float]:
+    """
+    Run the compass search of :func:`trajga_ros.planning.refine.refine` (see there), compiled.
+
+    Every iteration traces the ``4k`` moves ``best +- step e_i`` and certifies them in order
+    of ``T`` until one passes (:func:`_cheapest_safe`): the reference's choice.
+
+    :param best: the candidate, shape ``(2k,)``, feasible; ``cost`` its ``T``; copied.
+    :param first: the first step (m); ``last`` the last (m).
+    :return: ``(values, cost)``.
+    """
+    best = best.copy()
+    size = best.shape[0]
+    moves, samples = 2 * size, weights.shape[0]
+    trials = np.empty((moves, size))
+    trial_cost, invalid = np.empty(moves), np.empty(moves)
+    q1, q2 = np.empty((moves, samples)), np.empty((moves, samples))
+    trig = np.empty((moves, 4, samples))
+    kx, ky = np.empty(size // 2 + 2), np.empty(size // 2 + 2)
+    first_axis, second_axis = np.empty(samples), np.empty(samples)
+    valid = np.empty(samples, dtype=np.bool_)
+    safe = np.empty(samples - 1, dtype=np.bool_)
+    order = np.empty(moves, dtype=np.int64)
+    lengths = np.array([fspec[L1], fspec[L2]])
+    step = first
+    for _ in range(iterations):
+        if step < last:
+            break
+        for m in range(moves):
+            for i in range(size):
+                unit = 0.0
+                if i == m % size:
+                    unit = 1.0 if m < size else -1.0
+                value = best[i] + step * unit
+                if clip:
+                    value = min(max(value, lower[i]), upper[i])
+                trials[m, i] = value
+            trial_cost[m], invalid[m] = trace(trials[m], weights, end_weights, fspec, ispec,
+                                              kx, ky, first_axis, second_axis, q1[m], q2[m],
+                                              valid, trig[m])
+        chosen = _cheapest_safe(0, moves, cost * (1.0 - 1e-9), trial_cost, invalid, q1, q2,
+                                trig, fspec, ispec, obstacles, radii, lengths, order, safe)
+        if chosen >= 0:
+            best[:] = trials[chosen]
+            cost = trial_cost[chosen]
+        else:
+            step /= 2.0
+    return best, cost
+
+
 def warm_up() -> None:
     """Compile (or load) the kernel with the argument types the planner passes."""
     from trajga_ros.core.collision import Scene
@@ -137,6 +237,7 @@ def warm_up() -> None:
     from trajga_ros.planning.model import PathModel
     from trajga_ros.planning.problem import PlanningProblem
     from trajga_ros.planning.refine import polish as reference
+    from trajga_ros.planning.refine import refine
 
     problem = PlanningProblem(arm=TwoLinkArm(), scene=Scene(np.array([[0.5, 1.2]]), 0.05),
                               start=np.array([1.5, 0.3]), target=np.array([-1.2, 0.6]),
@@ -146,3 +247,5 @@ def warm_up() -> None:
         box = problem.arm.workspace_bounds()
         reference(model, np.array([[0.5, 1.5, -0.5, 1.5]]), np.array([10.0]),
                   (np.tile(box[:, 0], 2), np.tile(box[:, 1], 2)), iterations=2)
+        for box_or_none in (None, (np.tile(box[:, 0], 2), np.tile(box[:, 1], 2))):
+            refine(model, np.array([0.5, 1.5, -0.5, 1.5]), 10.0, box_or_none, iterations=2)

@@ -29,6 +29,46 @@ from trajga_ros.fast.paths import (
 
 
 @numba.njit(cache=True)
+def trace(row: np.ndarray, weights: np.ndarray, end_weights: np.ndarray, fspec: np.ndarray,
+          ispec: np.ndarray, kx: np.ndarray, ky: np.ndarray, first: np.ndarray,
+          second: np.ndarray, q1: np.ndarray, q2: np.ndarray, valid: np.ndarray,
+          trig: np.ndarray) -> tuple[float, float]:
+    """
+    Joint path (into ``q1``, ``q2``, ``valid``, ``trig``) and cost ``T`` (rad) of one candidate.
+
+    :return: ``(cost, invalid samples)``; the cost is NaN when a sample is unreachable (and
+        joint 1 is not unwrapped), as in the reference.
+    """
+    paths.ordered_knots(row, fspec, kx, ky)
+    paths.sample(kx, ky, weights, end_weights, fspec, ispec, first, second)
+    paths.joint_path(first, second, fspec, ispec, q1, q2, valid, trig)
+    invalid = 0.0
+    for j in range(valid.shape[0]):
+        if not valid[j]:
+            invalid += 1.0
+    motion1 = 0.0
+    motion2 = 0.0
+    for i in range(q1.shape[0] - 1):
+        motion1 += abs(q1[i + 1] - q1[i])
+        motion2 += abs(q2[i + 1] - q2[i])
+    return (0.0 + fspec[WEIGHT1] * motion1) + fspec[WEIGHT2] * motion2, invalid
+
+
+@numba.njit(cache=True)
+def unsafe(q1: np.ndarray, q2: np.ndarray, trig: np.ndarray, fspec: np.ndarray,
+           ispec: np.ndarray, obstacles: np.ndarray, radii: np.ndarray, lengths: np.ndarray,
+           safe: np.ndarray) -> float:
+    """Uncertified intervals of a joint path (:func:`trace`'s), ``safe`` scratch."""
+    certify.certify(q1, q2, trig, lengths, obstacles, radii, fspec[CLEARANCE], fspec[MARGIN],
+                    ispec[SUBDIVISIONS], ispec[SECOND_LOOK] != 0, safe)
+    count = 0.0
+    for i in range(safe.shape[0]):
+        if not safe[i]:
+            count += 1.0
+    return count
+
+
+@numba.njit(cache=True)
 def score(row: np.ndarray, weights: np.ndarray, end_weights: np.ndarray, fspec: np.ndarray,
           ispec: np.ndarray, obstacles: np.ndarray, radii: np.ndarray, lengths: np.ndarray,
           kx: np.ndarray, ky: np.ndarray, first: np.ndarray, second: np.ndarray,
@@ -38,27 +78,12 @@ def score(row: np.ndarray, weights: np.ndarray, end_weights: np.ndarray, fspec: 
     Cost ``T`` (rad) and violation of one candidate; the arrays after ``lengths`` are scratch.
 
     :param row: interior points (m), shape ``(2k,)``.
-    :return: ``(cost, violation)``; the cost is NaN when a sample is unreachable (and joint 1
-        is not unwrapped), as in the reference.
+    :return: ``(cost, violation)``: :func:`trace`'s cost, invalid samples plus uncertified
+        intervals (:func:`unsafe`).
     """
-    paths.ordered_knots(row, fspec, kx, ky)
-    paths.sample(kx, ky, weights, end_weights, fspec, ispec, first, second)
-    paths.joint_path(first, second, fspec, ispec, q1, q2, valid, trig)
-    certify.certify(q1, q2, trig, lengths, obstacles, radii, fspec[CLEARANCE], fspec[MARGIN],
-                    ispec[SUBDIVISIONS], ispec[SECOND_LOOK] != 0, safe)
-    violation = 0.0
-    for j in range(valid.shape[0]):
-        if not valid[j]:
-            violation += 1.0
-    for i in range(safe.shape[0]):
-        if not safe[i]:
-            violation += 1.0
-    motion1 = 0.0
-    motion2 = 0.0
-    for i in range(q1.shape[0] - 1):
-        motion1 += abs(q1[i + 1] - q1[i])
-        motion2 += abs(q2[i + 1] - q2[i])
-    return (0.0 + fspec[WEIGHT1] * motion1) + fspec[WEIGHT2] * motion2, violation
+    cost, invalid = trace(row, weights, end_weights, fspec, ispec, kx, ky, first, second, q1,
+                          q2, valid, trig)
+    return cost, invalid + unsafe(q1, q2, trig, fspec, ispec, obstacles, radii, lengths, safe)
 
 
 @numba.njit(cache=True, nogil=True)

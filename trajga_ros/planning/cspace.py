@@ -133,6 +133,10 @@ def certified_edges(arm: TwoLinkArm, scene: Scene, axes: list[FloatArray], margi
     obstacles = scene.relevant_to(arm.outer_radius).obstacles
     if len(obstacles) == 0:
         return ok1, ok2
+    if len(obstacles) <= FEW_OBSTACLES and n1 * n2 <= SLAB_NODES and fast.available():
+        # A few obstacles, compiled: the whole grid in one call (the same certificate).
+        return _certify_grid(arm, Scene(obstacles, scene.clearance), axis1, axis2, margin,
+                             second_look)
     if len(obstacles) <= FEW_OBSTACLES and n1 * n2 <= SLAB_NODES:
         # A few obstacles: whole slabs of rows against all of them, a few calls in all.
         rows = max(1, SLAB_NODES // n2)
@@ -150,6 +154,14 @@ def certified_edges(arm: TwoLinkArm, scene: Scene, axes: list[FloatArray], margi
         if should_stop is not None and count % 64 == 0 and should_stop():
             return None
         local = Scene(obstacles[chosen], scene.clearance)
+        if fast.available():
+            # Compiled: the tile's nodes and the next row and column, its edges kept.
+            ok = _certify_grid(arm, local, axis1[i:min(i1 + 1, n1)], axis2[j:min(j1 + 1, n2)],
+                               margin, second_look)
+            stop1, stop2 = min(i1, n1 - 1), min(j1, n2 - 1)
+            ok1[i:stop1, j:j1] = ok[0][:stop1 - i, :j1 - j]
+            ok2[i:i1, j:stop2] = ok[1][:i1 - i, :stop2 - j]
+            continue
         q1, q2 = np.meshgrid(axis1[i:i1], axis2[j:j1], indexing='ij')
         stop = min(i1, n1 - 1)       # edges along joint 1 leave nodes i .. stop - 1
         if stop > i:
@@ -164,6 +176,20 @@ def certified_edges(arm: TwoLinkArm, scene: Scene, axes: list[FloatArray], margi
             ok2[i:i1, j:stop] = certify_motions(np.stack([a, b], axis=-1), arm, local, margin,
                                                 second_look)
     return ok1, ok2
+
+
+def _certify_grid(arm: TwoLinkArm, scene: Scene, axis1: FloatArray, axis2: FloatArray,
+                  margin: float, second_look: bool
+                  ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Certify every edge of the grid ``axis1 x axis2`` compiled (:mod:`~trajga_ros.fast`)."""
+    from trajga_ros.fast import grid_kernel
+
+    obstacles = np.ascontiguousarray(scene.obstacles, dtype=float).reshape(-1, 2)
+    return grid_kernel.certify_grid(
+        np.ascontiguousarray(axis1, dtype=float), np.ascontiguousarray(axis2, dtype=float),
+        np.ascontiguousarray(arm.link_lengths, dtype=float), obstacles,
+        np.ascontiguousarray(np.hypot(obstacles[:, 0], obstacles[:, 1])),
+        float(scene.clearance), float(margin), bool(second_look))
 
 
 def certify_motions(motions: FloatArray, arm: TwoLinkArm, scene: Scene, margin: float,
@@ -232,8 +258,8 @@ def search(arm: TwoLinkArm, scene: Scene, weights: ArrayLike, starts: ArrayLike,
         corners = _cell_corners(axes, index, q)
         motion = np.stack([np.broadcast_to(q[:, None], (2, len(corners))), flat[corners].T],
                           axis=-1)
-        ok = interval_safety_axis_first(motion, arm.link_lengths, scene, margin,
-                                        subdivisions=3)[:, 0]
+        ok = fast.interval_safety_axis_first(motion, arm.link_lengths, scene, margin,
+                                             subdivisions=3)[:, 0]
         rows += [np.full(int(ok.sum()), n1 * n2 + k), [source if k < len(starts) else sink]]
         cols += [corners[ok], [n1 * n2 + k]]
         costs += [_edge_cost(np.broadcast_to(q, (int(ok.sum()), 2)), flat[corners[ok]], weights),

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros.core.collision import interval_safety_axis_first
+from trajga_ros import fast
 from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
 from trajga_ros.planning.problem import PlanningProblem
 
@@ -36,7 +36,8 @@ DENSE_STEP = math.radians(0.5)
 #: joint 1's way from the start to the target.
 DETOUR_TURNS = ((0.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.5), (0.2, 0.8), (-0.2, -0.2),
                 (1.2, 1.2))
-#: Halvings the check may make of an interval (see :func:`interval_safety_axis_first`).
+#: Halvings the check may make of an interval
+#: (:func:`trajga_ros.core.collision.interval_safety_axis_first`).
 SUBDIVISIONS = 6
 
 
@@ -66,8 +67,8 @@ def certified(problem: PlanningProblem, q_path: ArrayLike) -> bool:
         return False
     if len(q_path) < 2:
         return True
-    safe = interval_safety_axis_first(q_path.T, problem.arm.link_lengths, problem.scene,
-                                      problem.execution_margin, SUBDIVISIONS)
+    safe = fast.interval_safety_axis_first(q_path.T, problem.arm.link_lengths, problem.scene,
+                                           problem.execution_margin, SUBDIVISIONS)
     return bool(np.all(safe))
 
 
@@ -164,9 +165,9 @@ def shorten(problem: PlanningProblem, q_path: ArrayLike) -> FloatArray:
         i = kept[-1]
         later = q_path[i + 1:]
         motions = np.stack([np.broadcast_to(q_path[i], later.shape), later], axis=-1)
-        safe = interval_safety_axis_first(np.moveaxis(motions, 1, 0), problem.arm.link_lengths,
-                                          problem.scene, problem.execution_margin,
-                                          SUBDIVISIONS)[:, 0]
+        safe = fast.interval_safety_axis_first(np.moveaxis(motions, 1, 0),
+                                               problem.arm.link_lengths, problem.scene,
+                                               problem.execution_margin, SUBDIVISIONS)[:, 0]
         reach = np.flatnonzero(safe)
         kept.append(i + 1 + int(reach[-1]) if len(reach) else i + 1)
     return q_path[kept]

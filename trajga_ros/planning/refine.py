@@ -48,6 +48,18 @@ def refine(model: PathModel, values: ArrayLike, cost: float,
         return best, cost
     reach = model.arm.outer_radius
     step, last = FIRST_STEP * reach, LAST_STEP * reach
+    spec = model.kernel_spec() if getattr(model, 'compiled', False) else None
+    if spec is not None:
+        # Compiled (the same steps): some 0.2 ms in all, checked against the deadline once.
+        if time.perf_counter() > deadline:
+            return best, cost
+        from trajga_ros.fast import polish_kernel
+
+        lower, upper = _box_arrays(box, best.size)
+        found, found_cost = polish_kernel.compass(best, float(cost), lower, upper,
+                                                  box is not None, step, last, iterations,
+                                                  *spec)
+        return found, float(found_cost)
     moves = np.concatenate([np.eye(best.size), -np.eye(best.size)])
     for _ in range(iterations):
         if step < last or time.perf_counter() > deadline:
@@ -132,9 +144,7 @@ def polish(model: PathModel, starts: ArrayLike, costs: ArrayLike,
     if spec is not None:
         from trajga_ros.fast import polish_kernel
 
-        lower, upper = (np.zeros(size), np.zeros(size)) if box is None else \
-            (np.broadcast_to(np.asarray(box[0], dtype=float), size).copy(),
-             np.broadcast_to(np.asarray(box[1], dtype=float), size).copy())
+        lower, upper = _box_arrays(box, size)
         return polish_kernel.polish(best, cost, lower, upper, box is not None,
                                     first_step * reach, last_step * reach, normals, COMPASS,
                                     GROWTH, SHRINK, ADAPTATION, BEHIND, STALL,
@@ -185,3 +195,12 @@ def polish(model: PathModel, starts: ArrayLike, costs: ArrayLike,
         if len(history) > STALL_ITERATIONS:
             step[cost > (1.0 - STALL) * history[-1 - STALL_ITERATIONS]] = 0.0
     return best, cost, scored, done
+
+
+def _box_arrays(box: tuple[ArrayLike, ArrayLike] | None, size: int
+                ) -> tuple[FloatArray, FloatArray]:
+    """``(Min, Max)`` as float arrays of ``size`` coordinates for the kernels (zeros: none)."""
+    if box is None:
+        return np.zeros(size), np.zeros(size)
+    return (np.broadcast_to(np.asarray(box[0], dtype=float), size).copy(),
+            np.broadcast_to(np.asarray(box[1], dtype=float), size).copy())

@@ -13,17 +13,21 @@ by a cancel, a newer goal, another trajectory sent to the arm or a shutdown.
 
 :class:`Executions` holds the one execution being followed: the arm executes the last
 trajectory sent to it, so sending another ends the following of the previous one (PREEMPTED).
+:class:`GoalRun` is one goal of the action: its job, its following, its interruption.
 A replanning goal also *watches* (:meth:`Executions.watch`): its listener hears of every
 obstacles message and joint state as they arrive (their receive times), after they are stored.
+While a replanning stop is played, :attr:`Executions.braking` says where the arm comes to rest:
+a goal that starts from the arm's state then plans from there, and sends once the arm rests.
 No rclpy here: unit-tested without a graph.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 import threading
 import time
-from typing import Any
+from typing import Any, TYPE_CHECKING
 
 from numpy.typing import ArrayLike
 from sensor_msgs.msg import JointState
@@ -36,6 +40,10 @@ from trajga_ros.ros.execution_monitor import (
     ExecutionMonitor,
     Verdict,
 )
+from trajga_ros.ros.job import CancelReason, PlanJob
+
+if TYPE_CHECKING:
+    from trajga_ros.ros.request import Request
 
 
 def execution_limits(settings: Any) -> ExecutionLimits:
@@ -125,6 +133,30 @@ class ExecutionFollower:
         return self._ended.is_set()
 
 
+@dataclass(frozen=True)
+class Braking:
+    """
+    A stop sent to the moving arm: its trajectory (planner's convention, rad, s) and when.
+
+    :ivar trajectory: the stop, ending at rest at ``trajectory.q[-1]``.
+    :ivar published: when it was published (s, monotonic).
+    :ivar margin: s after its end during which the arm still counts as stopping there.
+    """
+
+    trajectory: Trajectory
+    published: float
+    margin: float = 1.0
+
+    @property
+    def rest(self) -> Any:
+        """Where the arm comes to rest (rad)."""
+        return self.trajectory.q[-1].copy()
+
+    def playing(self, now: float) -> bool:
+        """Return True until ``margin`` s after the stop's end (``now``: s, monotonic)."""
+        return now <= self.published + self.trajectory.duration + self.margin
+
+
 class Executions:
     """The execution being followed, at most one; thread-safe."""
 
@@ -132,6 +164,7 @@ class Executions:
         self._lock = threading.Lock()
         self._current: ExecutionFollower | None = None
         self._listener: Any = None
+        self._braking: Braking | None = None
 
     def watch(self, listener: Any) -> None:
         """
@@ -160,15 +193,23 @@ class Executions:
         """The execution being followed, or None."""
         return self._current
 
-    def sent(self, number: int, source: str,
-             follower: ExecutionFollower | None = None) -> None:
+    @property
+    def braking(self) -> Braking | None:
+        """The stop the arm is playing (the last trajectory sent), or None."""
+        braking = self._braking
+        return braking if braking is not None and braking.playing(time.monotonic()) else None
+
+    def sent(self, number: int, source: str, follower: ExecutionFollower | None = None,
+             braking: Braking | None = None) -> None:
         """
         Note that request ``number`` sent a trajectory: the previous one is no longer followed.
 
         :param follower: the new trajectory's follower, when its execution is followed.
+        :param braking: the trajectory is a stop (or the arm still plays one): where it rests.
         """
         with self._lock:
             previous, self._current = self._current, follower
+            self._braking = braking
         if previous is not None and previous is not follower:
             previous.stop(Outcome.PREEMPTED,
                           f'request {number} ({source}) sent a new trajectory to the arm')
@@ -194,3 +235,56 @@ class Executions:
             follower, self._current = self._current, None
         if follower is not None:
             follower.stop(Outcome.PREEMPTED, reason)
+
+
+class GoalRun:
+    """
+    One goal of the action: its job, then its execution, and why it was interrupted.
+
+    :param goal_handle: the goal.
+    """
+
+    def __init__(self, goal_handle: Any) -> None:
+        self.goal_handle = goal_handle
+        self.accepted_at = time.monotonic()
+        self.call: Request | None = None
+        self.follower: ExecutionFollower | None = None
+        self.braking: Any = None  # the stop whose end is the plan's start, if any
+        self.replans = 0
+        self._job: PlanJob | None = None
+        self._lock = threading.Lock()
+        self.interruption: tuple[Outcome, str] | None = None
+
+    @property
+    def elapsed(self) -> float:
+        """Seconds since the goal was accepted."""
+        return time.monotonic() - self.accepted_at
+
+    def attach(self, job: PlanJob) -> None:
+        """Note the goal's planning job (interrupted at once if the goal already was)."""
+        with self._lock:
+            self._job = job
+        if self.interruption is not None:
+            self.interrupt(*self.interruption)
+
+    def interrupt(self, outcome: Outcome, reason: str) -> None:
+        """Cancel (CANCELED) or preempt (PREEMPTED) the goal: its plan, or its following."""
+        with self._lock:
+            if self.interruption is None:
+                self.interruption = (outcome, reason)
+            outcome, reason = self.interruption
+            job, call = self._job, self.call
+        if job is not None:
+            job.cancel(CancelReason.CANCELED if outcome is Outcome.CANCELED
+                       else CancelReason.PREEMPTED)
+        follower = self.follower or (call.follower if call is not None else None)
+        if follower is not None:
+            follower.stop(outcome, reason)
+
+    def send(self, send: Callable[[], ExecutionFollower | None]) -> ExecutionFollower | None:
+        """Run ``send`` unless the goal was interrupted (atomically); return its follower."""
+        with self._lock:
+            if self.interruption is not None:
+                return None
+            self.follower = send()
+            return self.follower

@@ -17,7 +17,11 @@ the same goal among the latest obstacles, and, once the arm is at rest there (wi
 ``max_replans`` replans per goal; the result's ``replans`` counts them. A failed replan leaves
 the arm at rest: its outcome (e.g. NO_VALID_PATH, proven or not) and reason end the goal. An
 obstacle within the clearance of the arm now, or on its stop, ends the goal at once
-CONTROL_FAILED, the stop sent all the same. Cancel and preemption act as without replanning.
+CONTROL_FAILED, the stop sent all the same. A cancel or a newer goal while REPLANNING ends the
+goal at once (CANCELED, PREEMPTED), the replan dropped: the arm plays its stop to rest and
+nothing more is sent; a newer goal that starts from the arm's state starts from that rest
+(:attr:`~trajga_ros.ros.execution.Executions.braking`). Otherwise cancel and preemption act
+as without replanning.
 """
 
 from __future__ import annotations
@@ -32,13 +36,13 @@ from trajga_ros.core.collision import Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
 from trajga_ros.ros import conversions
-from trajga_ros.ros.execution import execution_limits, ExecutionFollower
+from trajga_ros.ros.execution import Braking, execution_limits, ExecutionFollower
 from trajga_ros.ros.execution_monitor import Execution, Verdict
 from trajga_ros.ros.inputs import Snapshot
 from trajga_ros.ros.job import CancelReason, PlanJob
 from trajga_ros.ros.progress import PROGRESS_PERIOD
 from trajga_ros.ros.replan_curve import check_remainder, ControllerCurve, locate
-from trajga_ros.ros.replan_stop import plan_stop, ReplanEvent, ReplanListener, Stop
+from trajga_ros.ros.replan_stop import follow_to_rest, plan_stop, ReplanEvent, ReplanListener
 from trajga_ros.ros.request import read_obstacles, Request
 from trajga_ros.ros.typed_messages import execution_feedback, replanning_feedback
 
@@ -59,9 +63,11 @@ Wording = Callable[[Request, PlanResult, ExecutionFollower, Verdict, bool],
 class Blocked(Exception):
     """A segment ended in a stop: ``kind`` ``obstacles`` or ``deviation``, the stop, why."""
 
-    def __init__(self, kind: str, stop: Stop, event: ReplanEvent, why: str) -> None:
+    def __init__(self, kind: str, stop: Any, event: ReplanEvent, why: str,
+                 follower: ExecutionFollower | None = None) -> None:
         super().__init__(why)
         self.kind, self.stop, self.event, self.why = kind, stop, event, why
+        self.follower = follower  # the stop's, followed from its publication
 
 
 class Replanning:
@@ -201,14 +207,20 @@ class Replanning:
             msg.header.stamp = stamp  # it starts where the arm was at this state's time
         self._path.executions.finish(follower)
         self._ui.command.publish(msg)
-        event = ReplanEvent(kind, received, time.monotonic(), stop.trajectory.q[-1].copy(),
+        published = time.monotonic()
+        stopping = ExecutionFollower(self._call.number, stop.trajectory, published,
+                                     execution_limits(settings), settings.joint_names,
+                                     settings.joint_signs)
+        self._path.executions.sent(self._call.number, 'replanning stop', stopping,
+                                   Braking(stop.trajectory, published))
+        event = ReplanEvent(kind, received, published, stop.trajectory.q[-1].copy(),
                             stop.trajectory.duration, stop.safe, stop.along)
         self._ui.replan_events.append(event)
         self._log.warning(f'request {self._call.number}: {why}: stop published '
                           f'{1000 * event.reaction_s:.1f} ms after the news, at rest in '
                           f'{event.duration:.2f} s at {np.degrees(event.stop).round(2).tolist()} '
                           f'deg')
-        raise Blocked(kind, stop, event, why)
+        raise Blocked(kind, stop, event, why, stopping)
 
     # --- stopping and replanning --------------------------------------------------------------
 
@@ -222,65 +234,58 @@ class Replanning:
         if blocked.stop is None:
             return fail(Outcome.CONTROL_FAILED, f'{blocked.why}: the arm could not be stopped')
         if not blocked.stop.safe:
+            self._path.executions.finish(blocked.follower)
             what = 'the arm' if blocked.stop.touching else "the arm's stop"
             return fail(Outcome.CONTROL_FAILED, f'{blocked.why}; an obstacle is within the '
                                                 f'clearance of {what}: the arm was stopped')
         if self.replans >= settings.max_replans:
-            self._follow_stop(call, blocked.stop)
+            arrived, why = self._follow_stop(call, blocked.follower)
+            if not arrived and isinstance(why, tuple):
+                return fail(why[0], self._interrupted(why[1]))
             return fail(Outcome.NO_VALID_PATH, f'{blocked.why}; the arm stopped and '
                                                f'max_replans ({settings.max_replans}) replans '
                                                f'were made already')
         self.replans += 1
         # The replan starts at once, from where the stop ends, while the arm brakes.
         new_call, job, refused = self._submit_replan(call, blocked.stop.trajectory.q[-1])
-        arrived, why = self._follow_stop(call, blocked.stop)
+        arrived, why = self._follow_stop(call, blocked.follower)
         if not arrived:
             if job is not None:
                 job.cancel(CancelReason.PREEMPTED)
-            return fail(*why) if isinstance(why, tuple) else \
+            return fail(why[0], self._interrupted(why[1])) if isinstance(why, tuple) else \
                 fail(Outcome.CONTROL_FAILED, f'{blocked.why}; stopping: {why}')
         blocked.event.rest_at = time.monotonic()
         new_result = refused if job is None else self._path.wait(job)
         blocked.event.replan_time_s = new_result.plan_time_s
         blocked.event.replan_timing_s = new_result.timing_time_s
         blocked.event.outcome = new_result.outcome.name
-        if new_result.outcome in (Outcome.CANCELED, Outcome.PREEMPTED):
-            return fail(new_result.outcome, f'{new_result.reason} while replanning (the arm '
-                                            f'is at rest where it stopped)')
+        if run.interruption is not None or new_result.outcome in (Outcome.CANCELED,
+                                                                  Outcome.PREEMPTED):
+            outcome, why = run.interruption or (new_result.outcome, new_result.reason)
+            return fail(outcome, self._interrupted(why, at_rest=True))
         if new_result.outcome is not Outcome.SUCCEEDED:
             return dataclasses.replace(new_result, reason=(
                 f'{blocked.why}; the arm stopped, and replanning from there found no way: '
                 f'{new_result.reason}')), False
-        if run.interruption is not None:
-            return fail(run.interruption[0], f'{run.interruption[1]} while replanning')
-        follower = self._path.send(new_call, new_result)
+        follower = run.send(lambda: self._path.send(new_call, new_result))
+        if follower is None:  # interrupted at the last moment: nothing is sent
+            return fail(run.interruption[0], self._interrupted(run.interruption[1], True))
         blocked.event.resent_at = time.monotonic()
-        run.follower = follower
         return new_call, new_result, follower
 
-    def _follow_stop(self, call: Request, stop: Stop) -> tuple[bool, Any]:
+    @staticmethod
+    def _interrupted(why: str, at_rest: bool = False) -> str:
+        """Word the reason of a goal canceled or preempted while REPLANNING."""
+        where = 'is at rest where it stopped' if at_rest else 'plays its stop to rest'
+        return (f'{why} while replanning: the arm {where}, the replan is dropped (no new '
+                f'trajectory was sent)')
+
+    def _follow_stop(self, call: Request, follower: ExecutionFollower) -> tuple[bool, Any]:
         """Follow the stop until the arm is at rest at its end (REPLANNING feedback)."""
-        settings, run = self._settings, self._run
-        follower = ExecutionFollower(call.number, stop.trajectory, time.monotonic(),
-                                     execution_limits(settings), settings.joint_names,
-                                     settings.joint_signs)
-        self._path.executions.sent(call.number, 'replanning stop', follower)
-        run.follower = follower
-        try:
-            while True:
-                if run.goal_handle.is_cancel_requested:
-                    run.interrupt(Outcome.CANCELED, 'canceled by the client')
-                verdict = follower.wait(FEEDBACK_PERIOD)
-                if follower.stopped is not None:
-                    return False, follower.stopped
-                if verdict.state is Execution.ARRIVED:
-                    return True, ''
-                if verdict.state is Execution.FAILED:
-                    return False, verdict.reason
-                run.goal_handle.publish_feedback(replanning_feedback(
-                    None, call.config.generations, run.elapsed))
-        finally:
-            self._path.executions.finish(follower)
+        run = self._run
+        return follow_to_rest(run, self._path.executions, follower, lambda: (
+            run.goal_handle.publish_feedback(replanning_feedback(
+                None, call.config.generations, run.elapsed))))
 
     def _submit_replan(self, call: Request, rest: np.ndarray
                        ) -> tuple[Request, PlanJob | None, PlanResult | None]:

@@ -7,18 +7,25 @@ the latest matters: a storm of messages is coalesced into one check at a time) o
 state was. :func:`plan_stop` turns the arm's state and the executing curve into a stop
 trajectory (along the path when the arm is on it, else along its velocity) and checks the stop
 against the scene: the configuration now and every interval of the stop. :class:`ReplanEvent`
-records one stop, for the log, the result's reason and the benchmark. No rclpy here.
+records one stop, for the log, the result's reason and the benchmark. :func:`follow_to_rest`
+waits, in a goal's thread, for the arm to rest at a stop's end. No rclpy here.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 import threading
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 from trajga_ros.core.collision import in_collision, Scene
+from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import Trajectory
+from trajga_ros.ros.execution import ExecutionFollower, Executions
+from trajga_ros.ros.execution_monitor import Execution
+from trajga_ros.ros.progress import PROGRESS_PERIOD
 from trajga_ros.ros.replan_brake import braking_along, braking_straight, path_rate
 from trajga_ros.ros.replan_curve import check_polyline, ControllerCurve, FloatArray
 
@@ -167,3 +174,32 @@ def plan_stop(curve: ControllerCurve | None, index: int, tracking_error: float, 
     touching = bool(len(scene.obstacles)) and bool(in_collision(q, lengths, scene))
     certified = check_polyline(np.vstack([q, trajectory.q]), lengths, scene, margin)
     return Stop(trajectory, along, touching, bool(certified.all()) and not touching)
+
+
+def follow_to_rest(run: Any, executions: Executions, follower: ExecutionFollower,
+                   feedback: Callable[[], None]) -> tuple[bool, Any]:
+    """
+    Follow a stop until the arm rests at its end; ``feedback()`` on every wake-up (5 Hz).
+
+    :param run: the goal (a cancel request or an interruption ends the wait).
+    :param follower: the stop's follower, fed by ``executions`` (forgotten there at the end).
+    :return: ``(True, '')`` at rest; ``(False, (outcome, reason))`` when the goal was canceled
+        or preempted; ``(False, reason)`` when the arm did not come to rest there.
+    """
+    run.follower = follower
+    if run.interruption is not None:
+        follower.stop(*run.interruption)
+    try:
+        while True:
+            if run.goal_handle.is_cancel_requested:
+                run.interrupt(Outcome.CANCELED, 'canceled by the client')
+            verdict = follower.wait(PROGRESS_PERIOD)
+            if follower.stopped is not None:
+                return False, follower.stopped
+            if verdict.state is Execution.ARRIVED:
+                return True, ''
+            if verdict.state is Execution.FAILED:
+                return False, verdict.reason
+            feedback()
+    finally:
+        executions.finish(follower)

@@ -23,7 +23,9 @@ With ``execute`` and ``replan`` the execution is followed by
 :class:`~trajga_ros.ros.replan.Replanning` instead: new obstacles that block the rest of the
 trajectory, or an arm that leaves it, stop the arm and replan (feedback REPLANNING, the
 result's ``replans``, at most ``max_replans``). Without ``replan`` an arm farther than
-``max_tracking_error`` from its path ends the goal CONTROL_FAILED.
+``max_tracking_error`` from its path ends the goal CONTROL_FAILED. An executed goal from the
+arm's state while the arm plays a replanning stop (the goal it preempted, or one canceled while
+REPLANNING) plans from where that stop ends and sends its plan once the arm rests there.
 
 A cancel stops the GA within a generation (CANCELED, status CANCELED). During the execution it
 stops the following only: ``joint_trajectory`` has no cancel, and a controller refuses a hold
@@ -50,13 +52,13 @@ from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
-from trajga_ros.ros.execution import ExecutionFollower
+from trajga_ros.ros.execution import execution_limits, ExecutionFollower, GoalRun
 from trajga_ros.ros.execution_monitor import Execution
 from trajga_ros.ros.inputs import Snapshot
-from trajga_ros.ros.job import CancelReason, internal_error, PlanJob
+from trajga_ros.ros.job import internal_error
 from trajga_ros.ros.progress import Progress, PROGRESS_PERIOD
 from trajga_ros.ros.replan import Replanning
-from trajga_ros.ros.replan_stop import ReplanEvent
+from trajga_ros.ros.replan_stop import follow_to_rest, ReplanEvent
 from trajga_ros.ros.request import Request
 from trajga_ros.ros.request_path import RequestPath
 from trajga_ros.ros.typed_messages import (
@@ -76,50 +78,8 @@ START_OFFSET_NOTE = 0.01
 CONTROLLER_POLL = 0.05
 #: Stops of replanning goals kept for :attr:`TypedInterface.replan_events`.
 REPLAN_EVENTS_KEPT = 200
-
-
-class GoalRun:
-    """
-    One goal of the action: its job, then its execution, and why it was interrupted.
-
-    :param goal_handle: the goal.
-    """
-
-    def __init__(self, goal_handle: ServerGoalHandle) -> None:
-        self.goal_handle = goal_handle
-        self.accepted_at = time.monotonic()
-        self.call: Request | None = None
-        self.follower: ExecutionFollower | None = None
-        self.replans = 0
-        self._job: PlanJob | None = None
-        self._lock = threading.Lock()
-        self.interruption: tuple[Outcome, str] | None = None
-
-    @property
-    def elapsed(self) -> float:
-        """Seconds since the goal was accepted."""
-        return time.monotonic() - self.accepted_at
-
-    def attach(self, job: PlanJob) -> None:
-        """Note the goal's planning job (interrupted at once if the goal already was)."""
-        with self._lock:
-            self._job = job
-        if self.interruption is not None:
-            self.interrupt(*self.interruption)
-
-    def interrupt(self, outcome: Outcome, reason: str) -> None:
-        """Cancel (CANCELED) or preempt (PREEMPTED) the goal: its plan, or its following."""
-        with self._lock:
-            if self.interruption is None:
-                self.interruption = (outcome, reason)
-            outcome, reason = self.interruption
-            job, call = self._job, self.call
-        if job is not None:
-            job.cancel(CancelReason.CANCELED if outcome is Outcome.CANCELED
-                       else CancelReason.PREEMPTED)
-        follower = self.follower or (call.follower if call is not None else None)
-        if follower is not None:
-            follower.stop(outcome, reason)
+#: ``start_source`` of a goal that starts where the arm's replanning stop ends.
+STOP_START = 'replanning stop'
 
 
 class TypedInterface:
@@ -157,11 +117,16 @@ class TypedInterface:
         self._server.destroy()
         self._node.destroy_service(self._service)
 
-    def _reader(self, msg: Any) -> Any:
-        values = self._values()
+    def _reader(self, msg: Any, run: GoalRun | None = None) -> Any:
+        values, executions = self._values(), self._path.executions
 
         def read(call: Request, inputs: Snapshot) -> None:
             read_typed(call, msg, inputs, values)
+            braking = executions.braking
+            if run is not None and braking is not None and call.start_source == 'joint_states':
+                run.braking, call.start_source = braking, STOP_START  # start where it rests
+                call.start_joints = braking.rest
+                call.start = call.settings.arm.forward(call.start_joints)
         return read
 
     def _stamp(self) -> Any:
@@ -214,7 +179,8 @@ class TypedInterface:
             run.goal_handle.publish_feedback(
                 planning_feedback(progress, call.config.generations, run.elapsed))
 
-        call, refused = self._path.prepare('plan_trajectory', self._reader(goal),
+        reader = self._reader(goal, run if goal.execute else None)
+        call, refused = self._path.prepare('plan_trajectory', reader,
                                            stamp=goal.goal.header.stamp, send=goal.execute,
                                            follow=goal.execute, on_progress=feedback)
         run.call = call
@@ -239,19 +205,30 @@ class TypedInterface:
 
     def _execute_plan(self, run: GoalRun, call: Request, result: PlanResult,
                       goal: PlanTrajectory.Goal) -> tuple[PlanResult, bool]:
-        """Send the plan once the arm's controller is there, follow its execution."""
-        heard = self._await_controller(run, call.settings.execution_start_timeout)
-        if run.interruption is not None:
-            outcome, why = run.interruption
-            return dataclasses.replace(result, outcome=outcome, note='',
-                                       reason=f'{why} before the plan was sent to the arm'), False
+        """Send the plan once the arm rests at its start and the controller is there; follow."""
+        settings = call.settings
+        if run.braking is not None:  # the arm plays a stop: the plan starts where it rests
+            follower = ExecutionFollower(call.number, run.braking.trajectory,
+                                         run.braking.published, execution_limits(settings),
+                                         settings.joint_names, settings.joint_signs)
+            self._path.executions.sent(call.number, 'waiting for the arm to stop', follower,
+                                       run.braking)
+            rested, why = follow_to_rest(run, self._path.executions, follower, lambda: None)
+            if not rested and not isinstance(why, tuple):
+                why = f'the arm did not come to rest where its stop ends: {why}'
+                return dataclasses.replace(result, outcome=Outcome.CONTROL_FAILED, note='',
+                                           reason=why), False
+        heard = self._await_controller(run, settings.execution_start_timeout)
         try:
-            follower = self._path.send(call, result)
+            follower = run.send(lambda: self._path.send(call, result))
         except Exception as exc:  # noqa: BLE001 - a success not sent is not a success
             self._node.get_logger().error(f'request {call.number}: sending the plan raised:\n'
                                           f'{traceback.format_exc()}')
             return internal_error(exc, 'sending the plan raised', result.seed), False
-        run.follower = follower
+        if follower is None:
+            outcome, why = run.interruption
+            return dataclasses.replace(result, outcome=outcome, note='',
+                                       reason=f'{why} before the plan was sent to the arm'), False
         if goal.replan:
             replanning = Replanning(self, run, call, points_xy(goal.obstacles),
                                     not goal.ignore_obstacles_topic, self._word)
