@@ -6,7 +6,8 @@
 #   make test    lint, then the test suite (what CI runs: .ci/run)
 #   make demo    run the planner and fake-arm nodes; the arm executes the paper's case 1
 #   make figures redraw the README's figures of the paper's three cases into docs/figures
-#   make bench   trajga bench, then the comparison with OMPL, a grid optimum, DE, CMA-ES, DEAP
+#   make bench   trajga bench, the families, the comparison with OMPL, DE, CMA-ES, DEAP, the profile,
+#                the compiled speed-up, latency and replanning (about 10 minutes)
 #   make load    200 service calls from 4 clients against a planner node (bounded, loopback)
 #   make lint    ruff, and package.xml is well-formed
 #   make colcon  build the package with colcon into build/ and install/, as on a robot
@@ -107,10 +108,15 @@ bench: $(STAMP) kernels
 	$(BIN)/trajga bench --seeds 10
 	$(BIN)/python -m benchmarks.families
 	$(BIN)/python -m benchmarks.compare
+	$(BIN)/python -m benchmarks.profile
+	$(BIN)/python -m benchmarks.speedup --repeats 30 --seeds 9
+	$(BIN)/python -m benchmarks.latency
+	$(BIN)/python -m benchmarks.replanning --trials 20 --json benchmarks/results/replanning.json \
+		--plot docs/figures/replanning.png
 
 # The long load test of the planner node (a 40-call version runs in make test).
 .PHONY: load
-load: $(STAMP)
+load: $(STAMP) kernels
 	$(BIN)/python -m trajga_ros.ros.load
 
 # --paths . builds exactly this package: plain discovery would recurse into .venv, which holds

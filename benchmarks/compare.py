@@ -8,7 +8,7 @@ provably unsolvable: :mod:`benchmarks.scenes`), under the same collision model a
 (:mod:`benchmarks.model`), on this machine, in this run. For each claimed path the benchmark
 computes ``T``, ``T / T_opt`` (``T_opt``: the grid optimum, :mod:`benchmarks.grid`), the verdict
 of the independent checker (a claimed path that fails it is a false success) and the execution
-time under the scenario's joint velocity and acceleration limits: TOPP-RA along the spline for
+time under the scenario's joint velocity and acceleration limits: time-optimal along the spline for
 smooth paths (:func:`trajga_ros.core.timing.time_parameterise`), rest at every corner for polylines
 (:mod:`benchmarks.polyline`). Output (``--out``, default ``benchmarks/results``): every run's
 numbers as JSON, ``comparison.md`` (tables, machine, date, command, targets) and

@@ -44,7 +44,7 @@ def markdown(summary: dict[str, Any], rows: list[dict[str, Any]], meta: dict[str
         "- DE and CMA-ES search the interior points of the `default` preset's polar Hermite "
         "path, scored by trajga's own vectorised path model, with the same final dense check",
         '- columns: success = claimed and accepted by the independent checker; times = planning '
-        'wall time; duration = execution time under the joint limits (TOPP-RA for smooth '
+        'wall time; duration = execution time under the joint limits (time-optimal for smooth '
         'paths; rest at every corner for polylines); stops = corners where the arm rests',
     ]
     if meta['missing_peers']:

@@ -11,7 +11,7 @@ own glue). With the compiled kernels the model's ``evaluate`` is not wrapped (th
 loop needs the model's own method): the evaluations then count in the stage that calls them.
 Stages are shown as call paths (``ga > evaluate`` is the evaluations inside the GA, ``ga``
 alone its selection, crossover, mutation, decoding and caching). Figures are medians over the
-seeds, in milliseconds, with the calls per plan. The time parameterisation (TOPP-RA) is
+seeds, in milliseconds, with the calls per plan. The time parameterisation (``timing``) is
 listed but is not part of ``plan_time_s``. ``--cprofile N`` also prints cProfile's top ``N``
 functions by own time over all the plans of a case (cProfile's overhead inflates them; read it
 for the ranking, not the milliseconds).
@@ -60,7 +60,7 @@ STAGES = (
     ('trajga_ros.planning.fallback', 'prove_no_path', 'proof'),
     ('trajga_ros.planning.model', 'PathModel.evaluate', 'evaluate'),
     ('trajga_ros.planning.model', 'PathModel.joint_paths', 'joint_paths'),
-    ('trajga_ros.planning.planner', 'time_parameterise', 'toppra (not in plan time)'),
+    ('trajga_ros.planning.planner', 'time_parameterise', 'timing (not in plan time)'),
 )
 
 #: Not wrapped when the kernels are compiled: the GA's evaluations then run inside its compiled

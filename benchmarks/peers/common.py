@@ -40,7 +40,7 @@ class Attempt:
     :ivar q_path: that path (rad), shape ``(n, 2)``; None when none is claimed.
     :ivar plan_time_s: wall time (s) of the search and the planner's own final checks.
     :ivar smooth: True when the path is a dense sampling of a smooth curve (time-parameterised
-        by TOPP-RA along a spline), False for a polyline with corners (stops at each corner).
+        time-optimally along a spline), False for a polyline with corners (stops at each corner).
     :ivar duration_s: execution time when the planner computed it itself (trajga), else None.
     :ivar note: outcome or remark.
     :ivar extra: planner-specific counters (evaluations, generations...).
