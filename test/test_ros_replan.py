@@ -13,18 +13,17 @@ import threading
 import time
 
 from action_msgs.msg import GoalStatus
-from conftest import RosGraph, typed_request, wait_for
+from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
+from support.replanning import OBSTACLE, replanning_goal, states_since, TARGET
 from support.ros_checks import independent_violations
 from support.typed_goals import ready_client
-from trajga_interfaces.action import PlanTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 
 pytestmark = pytest.mark.timeout(120)
 
-TARGET, OBSTACLE = (-1.8, 0.2), (-0.2, 1.5)
 ARM = TwoLinkArm()
 CLEARANCE = 0.02                                           # config/planner.yaml
 Q_TARGET = ARM.inverse(np.array(TARGET))
@@ -34,16 +33,6 @@ WALL = (0.0, 0.5)
 #: Far below the paper's path.
 ELSEWHERE = [(0.3, -1.8), (-0.4, -1.7)]
 PLANNER = {'seed': 1, 'max_planning_time': 10.0}
-
-
-def goal(**fields: object) -> PlanTrajectory.Goal:
-    fields = {'execute': True, 'replan': True, **fields}
-    return typed_request(PlanTrajectory.Goal, TARGET, **fields)
-
-
-def states_since(client: object, since: float) -> np.ndarray:
-    with client.lock:
-        return np.array([msg.position for t, msg in client.joint_states if t >= since])
 
 
 def wait_for_progress(client: object, fraction: float) -> np.ndarray:
@@ -60,7 +49,7 @@ def test_an_obstacle_on_the_rest_of_the_path_stops_the_arm_which_replans_and_arr
     planner = ros_graph.planner(**PLANNER)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     plan = wait_for_progress(client, 0.25)
     # On the rest of the path: where the tip will be at two thirds of the plan.
     new = tuple(ARM.forward(plan[int(0.65 * len(plan))]))
@@ -98,7 +87,7 @@ def test_an_obstacle_that_blocks_every_path_stops_the_arm_no_valid_path(
     ros_graph.planner(**PLANNER)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     wait_for_progress(client, 0.1)
     published = time.monotonic()
     client.obstacles_publisher.publish(conversions.points_to_pose_array([OBSTACLE, WALL],
@@ -123,7 +112,7 @@ def test_an_obstacle_elsewhere_does_not_replan(ros_graph: RosGraph) -> None:
     planner = ros_graph.planner(**PLANNER)
     ros_graph.fake_arm(publish_rate=100.0, time_scale=2.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     plan = wait_for_progress(client, 0.2)
     assert independent_violations(plan, ELSEWHERE, 0.2) == (0, 0)  # far indeed
     client.obstacles_publisher.publish(conversions.points_to_pose_array(
@@ -155,7 +144,7 @@ def test_a_storm_of_obstacle_messages_does_not_miss_the_goal(ros_graph: RosGraph
     thread.start()
     try:
         cpu = time.process_time()
-        status, result = client.send_goal(goal()).result(60.0)
+        status, result = client.send_goal(replanning_goal()).result(60.0)
         cpu = time.process_time() - cpu
     finally:
         stop.set()
@@ -174,7 +163,7 @@ def test_an_arm_pushed_off_its_path_is_stopped_and_replans(ros_graph: RosGraph) 
     # tolerance); so does the fake arm here.
     arm = ros_graph.fake_arm(publish_rate=100.0, start_tolerance=0.05)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     wait_for_progress(client, 0.3)
     arm.push(np.array([0.0, 0.1]))  # beyond max_tracking_error 0.05 rad
     status, result = record.result(60.0)
@@ -190,7 +179,7 @@ def test_without_replan_an_arm_pushed_off_its_path_is_control_failed(
     ros_graph.planner(**PLANNER)
     arm = ros_graph.fake_arm(publish_rate=100.0, time_scale=2.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal(replan=False))
+    record = client.send_goal(replanning_goal(replan=False))
     wait_for_progress(client, 0.3)
     arm.push(np.array([0.0, 0.1]))
     status, result = record.result(60.0)
@@ -206,7 +195,7 @@ def test_with_max_replans_zero_a_blocked_path_stops_the_arm_and_ends_the_goal(
     ros_graph.planner(**PLANNER, max_replans=0)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     plan = wait_for_progress(client, 0.25)
     new = tuple(ARM.forward(plan[int(0.65 * len(plan))]))
     client.obstacles_publisher.publish(conversions.points_to_pose_array([OBSTACLE, new],
@@ -224,7 +213,7 @@ def test_an_obstacle_on_the_arm_itself_is_control_failed_at_once(ros_graph: RosG
     ros_graph.planner(**PLANNER)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     wait_for_progress(client, 0.25)
     # On link 1, near the base, where the arm is now: it stays within the clearance of the
     # turning link for 0.2 s (0.1 m from the base at 1 rad/s), longer than the news takes.

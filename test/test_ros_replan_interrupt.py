@@ -13,18 +13,17 @@ from __future__ import annotations
 import time
 
 from action_msgs.msg import GoalStatus
-from conftest import RosGraph, typed_request, wait_for
+from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
+from support.replanning import OBSTACLE, replanning_goal, states_since, TARGET
 from support.ros_checks import independent_violations
 from support.typed_goals import ready_client
-from trajga_interfaces.action import PlanTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 
 pytestmark = pytest.mark.timeout(120)
 
-TARGET, OBSTACLE = (-1.8, 0.2), (-0.2, 1.5)
 ARM = TwoLinkArm()
 CLEARANCE = 0.02                                           # config/planner.yaml
 Q_TARGET = ARM.inverse(np.array(TARGET))
@@ -34,16 +33,6 @@ SLOW_BRAKES = {'seed': 1, 'max_planning_time': 10.0, 'max_acceleration': [0.4, 0
 #: such as the straight joint motion): the replan outlasts the stop.
 LONG_SEARCH = {'seed': 1, 'generations': 10**8, 'stagnation_generations': 0,
                'max_planning_time': 4.0}
-
-
-def goal(**fields: object) -> PlanTrajectory.Goal:
-    fields = {'execute': True, 'replan': True, **fields}
-    return typed_request(PlanTrajectory.Goal, TARGET, **fields)
-
-
-def states_since(client: object, since: float) -> np.ndarray:
-    with client.lock:
-        return np.array([msg.position for t, msg in client.joint_states if t >= since])
 
 
 def block_the_rest(client: object, record: object) -> tuple[tuple[float, float], float]:
@@ -83,7 +72,7 @@ def test_a_cancel_while_the_arm_brakes_ends_canceled_at_rest_and_the_node_serves
     planner = ros_graph.planner(**SLOW_BRAKES)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     new, published = block_the_rest(client, record)
     assert arm.playing  # the stop lasts about 1.5 s: the cancel comes while the arm brakes
     record.cancel()
@@ -99,7 +88,7 @@ def test_a_cancel_while_the_arm_brakes_ends_canceled_at_rest_and_the_node_serves
     assert independent_violations(states_since(client, published), [OBSTACLE, new],
                                   CLEARANCE) == (0, 0)
     # The node serves on: a next goal from where the arm stopped arrives.
-    status, result = client.send_goal(goal()).result(60.0)
+    status, result = client.send_goal(replanning_goal()).result(60.0)
     assert status == GoalStatus.STATUS_SUCCEEDED, result.outcome
     assert result.executed and result.replans == 0
     assert np.max(np.abs(arm.state.q - Q_TARGET)) <= planner.settings.goal_tolerance
@@ -110,7 +99,7 @@ def test_a_cancel_while_the_replan_is_searched_ends_canceled_at_rest(
     planner = ros_graph.planner(**LONG_SEARCH)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal(preset='paper'))
+    record = client.send_goal(replanning_goal(preset='paper'))
     block_the_rest(client, record)
     assert wait_for(lambda: seen_at_rest(planner), 10.0)
     assert planner.planning  # the replan searches for 4 s: the cancel comes meanwhile
@@ -122,7 +111,7 @@ def test_a_cancel_while_the_replan_is_searched_ends_canceled_at_rest(
     assert 'the arm is at rest where it stopped, the replan is dropped' in reason
     assert result.replans == 1 and not result.executed
     at_rest_with_nothing_more_sent(planner, arm, client)
-    status, result = client.send_goal(goal(max_planning_time=1.0)).result(60.0)
+    status, result = client.send_goal(replanning_goal(max_planning_time=1.0)).result(60.0)
     assert status == GoalStatus.STATUS_SUCCEEDED, result.outcome
     assert np.max(np.abs(arm.state.q - Q_TARGET)) <= planner.settings.goal_tolerance
 
@@ -132,10 +121,10 @@ def test_a_newer_goal_preempts_a_goal_whose_arm_brakes_and_starts_where_it_rests
     planner = ros_graph.planner(**SLOW_BRAKES)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    first = client.send_goal(goal())
+    first = client.send_goal(replanning_goal())
     new, published = block_the_rest(client, first)
     assert arm.playing  # the newer goal comes while the arm brakes
-    second = client.send_goal(goal())
+    second = client.send_goal(replanning_goal())
     status, result = first.result(30.0)
     assert status == GoalStatus.STATUS_ABORTED and result.outcome.name == 'PREEMPTED'
     assert result.outcome.reason.startswith('preempted by a newer goal (request '), result.outcome
@@ -157,11 +146,11 @@ def test_a_newer_goal_preempts_a_goal_whose_replan_is_searched(ros_graph: RosGra
     planner = ros_graph.planner(**LONG_SEARCH)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    first = client.send_goal(goal(preset='paper'))
+    first = client.send_goal(replanning_goal(preset='paper'))
     new, published = block_the_rest(client, first)
     assert wait_for(lambda: seen_at_rest(planner), 10.0)
     assert planner.planning
-    second = client.send_goal(goal(max_planning_time=1.0))
+    second = client.send_goal(replanning_goal(max_planning_time=1.0))
     status, result = first.result(30.0)
     assert status == GoalStatus.STATUS_ABORTED and result.outcome.name == 'PREEMPTED'
     assert 'while replanning' in result.outcome.reason, result.outcome

@@ -15,31 +15,21 @@ from __future__ import annotations
 import time
 
 from action_msgs.msg import GoalStatus
-from conftest import RosGraph, typed_request, wait_for
+from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
+from support.replanning import OBSTACLE, replanning_goal, states_since, TARGET
 from support.ros_checks import independent_violations
 from support.typed_goals import ready_client
-from trajga_interfaces.action import PlanTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 
 pytestmark = pytest.mark.timeout(120)
 
-TARGET, OBSTACLE = (-1.8, 0.2), (-0.2, 1.5)
 ARM = TwoLinkArm()
 CLEARANCE = 0.02                                           # config/planner.yaml
 Q_TARGET = ARM.inverse(np.array(TARGET))
 PLANNER = {'seed': 1, 'max_planning_time': 10.0}
-
-
-def goal() -> PlanTrajectory.Goal:
-    return typed_request(PlanTrajectory.Goal, TARGET, execute=True, replan=True)
-
-
-def states_since(client: object, since: float) -> np.ndarray:
-    with client.lock:
-        return np.array([msg.position for t, msg in client.joint_states if t >= since])
 
 
 def executing_after(record: object, replans: int, progress: float) -> None:
@@ -89,7 +79,7 @@ def test_two_obstacles_one_after_the_other_make_two_replans_and_the_arm_arrives(
     planner = ros_graph.planner(**PLANNER)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     obstacles, published = two_obstacles_one_after_the_other(client, record)
     status, result = record.result(60.0)
     assert status == GoalStatus.STATUS_SUCCEEDED, result.outcome
@@ -114,7 +104,7 @@ def test_a_second_block_with_max_replans_used_up_stops_the_arm_no_valid_path(
     planner = ros_graph.planner(**PLANNER, max_replans=1)
     arm = ros_graph.fake_arm(publish_rate=100.0)
     client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(goal())
+    record = client.send_goal(replanning_goal())
     obstacles, published = two_obstacles_one_after_the_other(client, record)
     status, result = record.result(60.0)
     assert status == GoalStatus.STATUS_ABORTED

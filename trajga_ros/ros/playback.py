@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 
@@ -100,12 +100,7 @@ def interpolate(t0: float, q0: FloatArray, t1: float, q1: FloatArray, t: float, 
                            2.0 * c2 + 6.0 * s * c3)
     a0, a1 = np.asarray(qdd0, dtype=float), np.asarray(qdd1, dtype=float)
     c2 = 0.5 * a0
-    c3 = (20.0 * (q1 - q0) - (8.0 * v1 + 12.0 * v0) * span
-          - (3.0 * a0 - a1) * span ** 2) / (2.0 * span ** 3)
-    c4 = (30.0 * (q0 - q1) + (14.0 * v1 + 16.0 * v0) * span
-          + (3.0 * a0 - 2.0 * a1) * span ** 2) / (2.0 * span ** 4)
-    c5 = (12.0 * (q1 - q0) - 6.0 * (v1 + v0) * span
-          - (a0 - a1) * span ** 2) / (2.0 * span ** 5)
+    c3, c4, c5 = quintic_terms(q0, q1, v0, v1, a0, a1, span)
     return JointSample(q0 + s * (v0 + s * (c2 + s * (c3 + s * (c4 + s * c5)))),
                        v0 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5))),
                        2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5)))
@@ -162,3 +157,20 @@ class Playback:
         return {'q': traj.q[i],
                 'qd': None if traj.qd is None else traj.qd[i],
                 'qdd': None if traj.qdd is None else traj.qdd[i]}
+
+
+def quintic_terms(q0: ArrayLike, q1: ArrayLike, v0: ArrayLike, v1: ArrayLike, a0: ArrayLike,
+                  a1: ArrayLike, span: ArrayLike) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """
+    Return ``c3, c4, c5`` of the quintic between two points, joint_trajectory_controller's.
+
+    ``q(s) = q0 + v0 s + a0 s^2 / 2 + c3 s^3 + c4 s^4 + c5 s^5`` for ``s`` in ``[0, span]``
+    meets ``q1, v1, a1`` at ``span``; the arguments broadcast (one segment or many).
+    """
+    c3 = (20.0 * (q1 - q0) - (8.0 * v1 + 12.0 * v0) * span
+          - (3.0 * a0 - a1) * span ** 2) / (2.0 * span ** 3)
+    c4 = (30.0 * (q0 - q1) + (14.0 * v1 + 16.0 * v0) * span
+          + (3.0 * a0 - 2.0 * a1) * span ** 2) / (2.0 * span ** 4)
+    c5 = (12.0 * (q1 - q0) - 6.0 * (v1 + v0) * span
+          - (a0 - a1) * span ** 2) / (2.0 * span ** 5)
+    return c3, c4, c5

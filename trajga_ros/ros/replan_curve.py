@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.core.collision import in_collision, interval_safety_axis_first, Scene
 from trajga_ros.core.timing import Trajectory
+from trajga_ros.ros.playback import quintic_terms
 
 FloatArray = NDArray[np.float64]
 
@@ -52,12 +53,7 @@ def quintic_coefficients(trajectory: Trajectory) -> FloatArray:
     qd, qdd = np.asarray(trajectory.qd, float), np.asarray(trajectory.qdd, float)
     span = np.diff(t)[:, None]
     q0, q1, v0, v1, a0, a1 = q[:-1], q[1:], qd[:-1], qd[1:], qdd[:-1], qdd[1:]
-    c3 = (20.0 * (q1 - q0) - (8.0 * v1 + 12.0 * v0) * span
-          - (3.0 * a0 - a1) * span ** 2) / (2.0 * span ** 3)
-    c4 = (30.0 * (q0 - q1) + (14.0 * v1 + 16.0 * v0) * span
-          + (3.0 * a0 - 2.0 * a1) * span ** 2) / (2.0 * span ** 4)
-    c5 = (12.0 * (q1 - q0) - 6.0 * (v1 + v0) * span
-          - (a0 - a1) * span ** 2) / (2.0 * span ** 5)
+    c3, c4, c5 = quintic_terms(q0, q1, v0, v1, a0, a1, span)
     return np.stack([q0, v0, 0.5 * a0, c3, c4, c5])
 
 
