@@ -156,8 +156,9 @@ def test_a_goal_canceled_while_planning_ends_canceled(ros_graph: RosGraph) -> No
     assert not client.trajectories  # nothing was sent
 
 
-def test_a_goal_canceled_while_executing_stops_following_and_says_the_arm_goes_on(
+def test_a_goal_canceled_while_executing_stops_the_arm_short_of_the_target(
         ros_graph: RosGraph) -> None:
+    """The cancel sends a stop (test_ros_cancel.py checks it along the path, in detail)."""
     ros_graph.planner(**QUICK)
     arm = ros_graph.fake_arm(time_scale=1.0, publish_rate=50.0)  # about 3 s of motion
     client = ready_client(ros_graph, [OBSTACLE])
@@ -168,11 +169,15 @@ def test_a_goal_canceled_while_executing_stops_following_and_says_the_arm_goes_o
     assert status == GoalStatus.STATUS_CANCELED
     reason = result.outcome.reason
     assert result.outcome.name == 'CANCELED' and not result.executed
-    assert reason.startswith('canceled by the client at ') and '% of the execution' in reason
-    assert 'the arm was not stopped' in reason
-    assert arm.playing  # as the reason says: the arm goes on to the last point
-    assert wait_for(lambda: np.max(np.abs(arm.state.q - Q_TARGET)) < 1e-9, 20.0)
-    assert arm.accepted_count == 1
+    assert reason.startswith('canceled by the client at ') and '% of the execution: ' in reason
+    assert 'the arm was stopped along its path within the acceleration limits' in reason
+    assert wait_for(lambda: len(client.trajectories) == 2)  # the plan, then the stop
+    stop = client.trajectories[1]
+    assert list(stop.points[-1].velocities) == [0.0, 0.0]
+    assert wait_for(lambda: not arm.playing, 10.0)
+    assert_allclose(arm.state.q, stop.points[-1].positions, atol=1e-9)
+    assert np.max(np.abs(arm.state.q - Q_TARGET)) > 0.1  # stopped well short of the target
+    assert (arm.accepted_count, arm.rejected_count) == (2, 0)
 
 
 def test_a_newer_goal_preempts_a_goal_that_is_planning(ros_graph: RosGraph) -> None:
@@ -202,10 +207,15 @@ def test_a_newer_goal_preempts_a_goal_that_is_executing(ros_graph: RosGraph) -> 
     assert status == GoalStatus.STATUS_ABORTED and result.outcome.name == 'PREEMPTED'
     assert result.outcome.reason.startswith(f'preempted by a newer goal (request '
                                             f'{result.request_id + 1}) at ')
+    assert 'the arm was stopped along its path' in result.outcome.reason
     assert not result.executed
     status, newer = second.result(20.0)
     assert status == GoalStatus.STATUS_SUCCEEDED and not newer.executed
-    assert arm.accepted_count == 1  # the plan-only goal sent nothing
+    time.sleep(0.5)  # a trajectory sent now would have arrived by then
+    # The preempted goal stopped its arm; the plan-only goal sent nothing.
+    assert len(client.trajectories) == 2 and (arm.accepted_count, arm.rejected_count) == (2, 0)
+    assert wait_for(lambda: not arm.playing, 10.0)
+    assert_allclose(arm.state.q, client.trajectories[1].points[-1].positions, atol=1e-9)
 
 
 def test_a_bad_goal_is_aborted_with_its_outcome_and_leaves_the_running_goal_alone(
@@ -253,7 +263,7 @@ def test_an_arm_whose_urdf_turns_joint_1_about_minus_z_is_planned_and_executed(
 
 def test_a_trajectory_another_request_sends_ends_the_goals_execution(ros_graph: RosGraph) -> None:
     ros_graph.planner(**QUICK)
-    ros_graph.fake_arm(time_scale=1.0, publish_rate=50.0)
+    arm = ros_graph.fake_arm(time_scale=1.0, publish_rate=50.0)
     client = ready_client(ros_graph, [OBSTACLE])
     record = client.send_goal(goal(execute=True))
     record.wait_feedback(lambda f: f.state == 'EXECUTING')
@@ -263,7 +273,11 @@ def test_a_trajectory_another_request_sends_ends_the_goals_execution(ros_graph: 
     assert status == GoalStatus.STATUS_ABORTED and result.outcome.name == 'PREEMPTED'
     assert result.outcome.reason.startswith(
         f'request {plan_status["request"]} (plan) sent a new trajectory to the arm at ')
-    assert not result.executed
+    assert 'stopped' not in result.outcome.reason and not result.executed
+    # The new trajectory replaces the playing one (the arm takes it up, or refuses it if it
+    # starts elsewhere, as a controller would): no stop is sent.
+    assert wait_for(lambda: np.max(np.abs(arm.state.q - Q_TARGET)) < 1e-9, 20.0)
+    assert len(client.trajectories) == 2 and arm.accepted_count + arm.rejected_count == 2
 
 
 def test_a_plan_to_execute_without_a_controller_is_control_failed_and_says_so(

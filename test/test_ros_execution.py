@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import threading
 import time
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from support.urdfs import other_arm_urdf
+from trajga_ros.core.collision import Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.io.urdf import parse_arm
 from trajga_ros.ros import conversions
-from trajga_ros.ros.execution import ExecutionFollower, Executions
+from trajga_ros.ros.execution import ExecutionFollower, Executions, GoalRun
 from trajga_ros.ros.execution_monitor import Execution, ExecutionLimits
 from trajga_ros.ros.node_settings import NodeSettings
 from trajga_ros.ros.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
+from trajga_ros.ros.replan_curve import ControllerCurve, locate
+from trajga_ros.ros.replan_stop import halt
 
 pytestmark = pytest.mark.timeout(30)
 
@@ -115,6 +119,76 @@ def test_a_new_trajectory_sent_ends_the_following_of_the_previous_one() -> None:
     executions.stop_all('the planner is shutting down')
     assert third.stopped == (Outcome.PREEMPTED, 'the planner is shutting down')
     assert executions.current is None
+
+
+# --- a goal canceled or preempted while it executes: its stop ------------------------------
+
+
+def test_a_newer_goal_waits_until_the_moving_goal_has_settled() -> None:
+    still = GoalRun(None)
+    started = time.monotonic()
+    still.preempt('preempted by a newer goal (request 2)', 10.0)  # not moving: no wait
+    assert time.monotonic() - started < 5.0
+    assert still.interruption == (Outcome.PREEMPTED, 'preempted by a newer goal (request 2)')
+    moving, clock = GoalRun(None), Clock()
+    sent = follower(clock)
+    assert moving.send(lambda: sent) is sent and moving.moving and not moving.halted.is_set()
+    done = threading.Event()
+    waiter = threading.Thread(target=lambda: (moving.preempt('newer', 10.0), done.set()))
+    waiter.start()
+    assert wait_stopped(sent) and not done.wait(0.3)  # stopped, and waiting for the halt
+    moving.settled()
+    assert done.wait(5.0) and not moving.moving
+    waiter.join(5.0)
+
+
+def wait_stopped(sent: ExecutionFollower) -> bool:
+    deadline = time.monotonic() + 5.0
+    while sent.stopped is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return sent.stopped == (Outcome.PREEMPTED, 'newer')
+
+
+def halting_graph(q: np.ndarray, qd: np.ndarray) -> SimpleNamespace:
+    """Return a typed interface's stand-in: clock, logger, joint state, command publisher."""
+    clock = SimpleNamespace(now=lambda: SimpleNamespace(nanoseconds=0))
+    node = SimpleNamespace(get_clock=lambda: clock,
+                           get_logger=lambda: SimpleNamespace(warning=lambda line: None))
+    inputs = SimpleNamespace(snapshot=lambda: SimpleNamespace(joint_state=state(q, qd)))
+    published: list[object] = []
+    return SimpleNamespace(node=node, command=SimpleNamespace(publish=published.append),
+                           path=SimpleNamespace(executions=Executions(), inputs=inputs),
+                           published=published)
+
+
+SETTINGS = SimpleNamespace(joint_names=NAMES, joint_signs=(1, 1), frame_id='base_link',
+                           max_acceleration=[2.0, 2.0])
+
+
+@pytest.mark.parametrize('replaced', [False, True], ids=['canceled', 'another_trajectory'])
+def test_a_goal_interrupted_while_executing_stops_its_arm_along_its_path(replaced: bool) -> None:
+    curve = ControllerCurve.build(TRAJECTORY, [1.0, 1.0])
+    q, qd, _ = curve.sample(0.4 * TRAJECTORY.duration)
+    graph, clock, run = halting_graph(q, qd), Clock(), GoalRun(None)
+    sent = follower(clock)
+    run.send(lambda: (graph.path.executions.sent(7, 'plan_trajectory', sent), sent)[1])
+    if replaced:  # another request's trajectory replaces the playing one: no stop
+        graph.path.executions.sent(8, 'plan', None)
+    run.interrupt(Outcome.CANCELED, 'canceled by the client')
+    note = halt(graph, run, SimpleNamespace(number=7, settings=SETTINGS), curve, 0, sent,
+                Scene(np.zeros((0, 2))))
+    assert run.halted.is_set() and not run.moving
+    if replaced:
+        assert note == '' and not graph.published and graph.path.executions.braking is None
+        return
+    assert note.startswith(': the arm was stopped along its path within the acceleration '
+                           'limits (at rest in '), note
+    [stop] = graph.published
+    end = np.array(stop.points[-1].positions)
+    assert list(stop.points[-1].velocities) == [0.0, 0.0]
+    assert locate(curve, end, 0)[1] < 1e-3  # it rests on the path, further along
+    assert np.all((end - q) * np.sign(qd) >= 0.0)
+    np.testing.assert_allclose(graph.path.executions.braking.rest, end, atol=1e-12)
 
 
 # --- the settings in force --------------------------------------------------------------------

@@ -16,9 +16,12 @@ trajectory sent to it, so sending another ends the following of the previous one
 :class:`GoalRun` is one goal of the action: its job, its following, its interruption.
 A replanning goal also *watches* (:meth:`Executions.watch`): its listener hears of every
 obstacles message and joint state as they arrive (their receive times), after they are stored.
-While a replanning stop is played, :attr:`Executions.braking` says where the arm comes to rest:
-a goal that starts from the arm's state then plans from there, and sends once the arm rests.
-No rclpy here: unit-tested without a graph.
+While a stop is played (a replanning stop, or the stop of a goal canceled or preempted while
+it executed), :attr:`Executions.braking` says where the arm comes to rest: a goal that starts
+from the arm's state then plans from there, and sends once the arm rests. A goal that follows
+the plan it sent is :attr:`GoalRun.moving`: its thread stops the arm on a cancel or a newer
+goal, and :meth:`GoalRun.preempt` waits until that stop is sent. No rclpy here: unit-tested
+without a graph.
 """
 
 from __future__ import annotations
@@ -254,6 +257,13 @@ class GoalRun:
         self._job: PlanJob | None = None
         self._lock = threading.Lock()
         self.interruption: tuple[Outcome, str] | None = None
+        #: True while the goal follows a plan it sent (EXECUTING); see :meth:`settled`.
+        self.moving = False
+        #: Set while the goal is not moving: the stop of its interruption, if any, was sent.
+        self.halted = threading.Event()
+        self.halted.set()
+        #: Wakes the goal's thread at once on an interruption (a replanning goal's), or None.
+        self.wake: Callable[[], None] | None = None
 
     @property
     def elapsed(self) -> float:
@@ -280,6 +290,25 @@ class GoalRun:
         follower = self.follower or (call.follower if call is not None else None)
         if follower is not None:
             follower.stop(outcome, reason)
+        if self.wake is not None:
+            self.wake()
+
+    def preempt(self, reason: str, timeout: float) -> None:
+        """
+        Preempt the goal (PREEMPTED) and wait up to ``timeout`` s for its arm's stop to be sent.
+
+        A goal that follows its plan (:attr:`moving`) publishes a stop along its path from its
+        own thread; a newer goal that starts from the arm's state waits for it, then plans
+        from where it ends (:attr:`Executions.braking`).
+        """
+        self.interrupt(Outcome.PREEMPTED, reason)
+        if self.moving:
+            self.halted.wait(timeout)
+
+    def settled(self) -> None:
+        """Note that the goal no longer follows its plan (stopped, arrived, failed, replanning)."""
+        self.moving = False
+        self.halted.set()
 
     def send(self, send: Callable[[], ExecutionFollower | None]) -> ExecutionFollower | None:
         """Run ``send`` unless the goal was interrupted (atomically); return its follower."""
@@ -287,4 +316,7 @@ class GoalRun:
             if self.interruption is not None:
                 return None
             self.follower = send()
+            if self.follower is not None:
+                self.halted.clear()
+                self.moving = True
             return self.follower

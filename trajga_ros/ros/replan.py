@@ -10,9 +10,9 @@ than ``max_tracking_error`` (the execution monitor's ``deviated`` verdict), it a
 publishes a stop within the acceleration limits, along the path
 (:mod:`trajga_ros.ros.replan_brake`), stamped with the time of the joint state it starts from
 (the controller plays it from where the arm is by then; it brakes only after the age of that
-state plus :data:`STOP_LATENCY`: the arm goes on meanwhile), plans at once (while the arm
-brakes, feedback REPLANNING) from the configuration where the stop ends (``start_joints``) to
-the same goal among the latest obstacles, and, once the arm is at rest there (within
+state plus ``replan_stop.STOP_LATENCY``: the arm goes on meanwhile), plans at once (while the
+arm brakes, feedback REPLANNING) from the configuration where the stop ends (``start_joints``)
+to the same goal among the latest obstacles, and, once the arm is at rest there (within
 ``goal_tolerance``), sends the new trajectory, which is watched the same way. At most
 ``max_replans`` replans per goal; the result's ``replans`` counts them. A failed replan leaves
 the arm at rest: its outcome (e.g. NO_VALID_PATH, proven or not) and reason end the goal. An
@@ -20,8 +20,8 @@ obstacle within the clearance of the arm now, or on its stop, ends the goal at o
 CONTROL_FAILED, the stop sent all the same. A cancel or a newer goal while REPLANNING ends the
 goal at once (CANCELED, PREEMPTED), the replan dropped: the arm plays its stop to rest and
 nothing more is sent; a newer goal that starts from the arm's state starts from that rest
-(:attr:`~trajga_ros.ros.execution.Executions.braking`). Otherwise cancel and preemption act
-as without replanning.
+(:attr:`~trajga_ros.ros.execution.Executions.braking`). While EXECUTING, cancel and preemption
+act as without replanning: a stop along the path (:func:`~trajga_ros.ros.replan_stop.halt`).
 """
 
 from __future__ import annotations
@@ -35,28 +35,29 @@ import numpy as np
 from trajga_ros.core.collision import Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
-from trajga_ros.ros import conversions
 from trajga_ros.ros.execution import Braking, execution_limits, ExecutionFollower
 from trajga_ros.ros.execution_monitor import Execution, Verdict
 from trajga_ros.ros.inputs import Snapshot
 from trajga_ros.ros.job import CancelReason, PlanJob
 from trajga_ros.ros.progress import PROGRESS_PERIOD
 from trajga_ros.ros.replan_curve import check_remainder, ControllerCurve, locate
-from trajga_ros.ros.replan_stop import follow_to_rest, plan_stop, ReplanEvent, ReplanListener
+from trajga_ros.ros.replan_stop import (
+    arm_state,
+    follow_to_rest,
+    halt,
+    ReplanEvent,
+    ReplanListener,
+    stop_message,
+)
 from trajga_ros.ros.request import read_obstacles, Request
 from trajga_ros.ros.typed_messages import execution_feedback, replanning_feedback
 
 #: Seconds between two feedback messages (as the GA's progress: 5 Hz).
 FEEDBACK_PERIOD = PROGRESS_PERIOD
-#: Seconds a stop may take to reach the controller, beyond the age of the state it starts from:
-#: the arm goes on along its path that long before the stop brakes. Whenever the stop arrives
-#: within it, the controller takes it up exactly where the arm is (a few cm of extra travel at
-#: most, and the stop is checked with them); one arriving later would find the arm ahead of it.
-STOP_LATENCY = 0.05
 
-#: ``word(call, result, follower, verdict, heard) -> (result, executed)``: the typed
-#: interface's wording of how a followed execution ended.
-Wording = Callable[[Request, PlanResult, ExecutionFollower, Verdict, bool],
+#: ``word(call, result, follower, verdict, heard, note) -> (result, executed)``: the typed
+#: interface's wording of how a followed execution ended (``note``: what a stop adds).
+Wording = Callable[[Request, PlanResult, ExecutionFollower, Verdict, bool, str],
                    tuple[PlanResult, bool]]
 
 
@@ -89,6 +90,7 @@ class Replanning:
         self._settings = call.settings
         self._log = interface.node.get_logger()
         self._listener = ReplanListener()
+        self._note = ''  # what the stop of a cancel or a newer goal adds to the reason
         self.replans = 0
 
     # --- the goal -----------------------------------------------------------------------------
@@ -97,11 +99,12 @@ class Replanning:
                 heard: bool) -> tuple[PlanResult, bool]:
         """Follow, stop and replan until the arm arrives or the goal ends."""
         self._path.executions.watch(self._listener)
+        self._run.wake = self._listener.wake
         call = self._call
         try:
             while True:
                 try:
-                    verdict = self._segment(result, follower)
+                    verdict = self._segment(call, result, follower)
                 except Blocked as blocked:
                     outcome = self._after_stop(blocked, call, result)
                     if len(outcome) == 2:  # the goal's end: (result, executed)
@@ -109,11 +112,13 @@ class Replanning:
                     call, result, follower = outcome
                     heard = True
                     continue
-                return self._word(call, result, follower, verdict, heard)
+                return self._word(call, result, follower, verdict, heard, self._note)
         finally:
+            self._run.wake = None
             self._path.executions.unwatch(self._listener)
 
-    def _segment(self, result: PlanResult, follower: ExecutionFollower) -> Verdict:
+    def _segment(self, call: Request, result: PlanResult,
+                 follower: ExecutionFollower) -> Verdict:
         """Watch one trajectory until it ends (its verdict) or is stopped (raises Blocked)."""
         settings, run = self._settings, self._run
         curve = ControllerCurve.build(result.trajectory, settings.arm.link_lengths)
@@ -125,7 +130,9 @@ class Replanning:
                     run.interrupt(Outcome.CANCELED, 'canceled by the client')
                 news = self._listener.wait(FEEDBACK_PERIOD)
                 verdict = follower.wait(0.0)
-                if follower.stopped is not None:
+                if follower.stopped is not None:  # a cancel or a newer goal: stop the arm
+                    scene = self.scene() or Scene(call.obstacles, settings.clearance)
+                    self._note = halt(self._ui, run, call, curve, index, follower, scene)
                     return verdict
                 if verdict.state is not Execution.RUNNING:
                     if verdict.deviated:
@@ -140,21 +147,10 @@ class Replanning:
                     run.goal_handle.publish_feedback(execution_feedback(
                         result, self._call.config.generations, verdict.progress, run.elapsed))
         finally:
+            run.settled()
             self._path.executions.finish(follower)
 
     # --- checking -----------------------------------------------------------------------------
-
-    def _arm_state(self) -> tuple[np.ndarray, np.ndarray | None, Any] | None:
-        """Return the arm's latest state: positions, velocities (planner signs), its stamp."""
-        msg = self._path.inputs.snapshot().joint_state
-        if msg is None:
-            return None
-        try:
-            q, qd = conversions.joint_state_positions(msg, self._settings.joint_names,
-                                                      self._settings.joint_signs)
-        except ValueError:
-            return None
-        return q, qd, msg.header.stamp
 
     def scene(self, inputs: Snapshot | None = None) -> Scene | None:
         """Return the obstacles now: the topic's (unless ignored) and the goal's; None if bad."""
@@ -172,7 +168,7 @@ class Replanning:
     def _check(self, curve: ControllerCurve, index: int, received: float,
                follower: ExecutionFollower) -> int:
         """Check the rest of the curve against the latest obstacles; stop when blocked."""
-        state, scene = self._arm_state(), self.scene()
+        state, scene = arm_state(self._path.inputs, self._settings), self.scene()
         if state is None or scene is None:
             return index
         index, _ = locate(curve, state[0], index)
@@ -189,22 +185,12 @@ class Replanning:
                   why: str, follower: ExecutionFollower, state: Any = None,
                   scene: Scene | None = None) -> None:
         """Publish the stop at once, follow it; raise Blocked."""
-        state = state or self._arm_state()
+        state = state or arm_state(self._path.inputs, self._settings)
         scene = scene if scene is not None else (self.scene() or Scene(np.zeros((0, 2))))
         if state is None:
             raise Blocked(kind, None, ReplanEvent(kind, received), why + '; no joint state')
-        q, qd, stamp = state
-        _, error = locate(curve, q, index)
-        age = (self._ui.node.get_clock().now().nanoseconds
-               - conversions.nanoseconds_from_time(stamp)) * 1e-9
-        cruise = STOP_LATENCY + (age if 0.0 <= age < 1.0 else 0.0)
-        stop = plan_stop(curve, index, error, q, qd, self._settings.max_acceleration, scene,
-                         cruise)
         settings = self._settings
-        msg = conversions.trajectory_to_msg(stop.trajectory, settings.joint_names,
-                                            settings.frame_id, settings.joint_signs)
-        if conversions.nanoseconds_from_time(stamp) > 0:
-            msg.header.stamp = stamp  # it starts where the arm was at this state's time
+        stop, msg = stop_message(self._ui.node, settings, curve, index, state, scene)
         self._path.executions.finish(follower)
         self._ui.command.publish(msg)
         published = time.monotonic()

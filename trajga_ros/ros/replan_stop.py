@@ -8,7 +8,11 @@ state was. :func:`plan_stop` turns the arm's state and the executing curve into 
 trajectory (along the path when the arm is on it, else along its velocity) and checks the stop
 against the scene: the configuration now and every interval of the stop. :class:`ReplanEvent`
 records one stop, for the log, the result's reason and the benchmark. :func:`follow_to_rest`
-waits, in a goal's thread, for the arm to rest at a stop's end. No rclpy here.
+waits, in a goal's thread, for the arm to rest at a stop's end. :func:`stop_message` plans the
+stop from the arm's latest state and stamps it with that state's time; :func:`halt` sends one
+when a goal is canceled or preempted while EXECUTING (with or without ``replan``), so the arm
+comes to rest on the path it was executing. No rclpy here (the node and its publisher are
+passed in).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -23,14 +28,20 @@ from numpy.typing import ArrayLike
 from trajga_ros.core.collision import in_collision, Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import Trajectory
-from trajga_ros.ros.execution import ExecutionFollower, Executions
+from trajga_ros.ros import conversions
+from trajga_ros.ros.execution import Braking, ExecutionFollower, Executions
 from trajga_ros.ros.execution_monitor import Execution
 from trajga_ros.ros.progress import PROGRESS_PERIOD
 from trajga_ros.ros.replan_brake import braking_along, braking_straight, path_rate
-from trajga_ros.ros.replan_curve import check_polyline, ControllerCurve, FloatArray
+from trajga_ros.ros.replan_curve import check_polyline, ControllerCurve, FloatArray, locate
 
 #: Farther (rad) from the curve than this, the arm is stopped along its own velocity.
 ON_PATH = 0.01
+#: Seconds a stop may take to reach the controller, beyond the age of the state it starts from:
+#: the arm goes on along its path that long before the stop brakes. Whenever the stop arrives
+#: within it, the controller takes it up exactly where the arm is (a few cm of extra travel at
+#: most, and the stop is checked with them); one arriving later would find the arm ahead of it.
+STOP_LATENCY = 0.05
 
 
 class ReplanListener:
@@ -49,6 +60,10 @@ class ReplanListener:
 
     def on_joint_state(self, received: float) -> None:
         """Note a joint state received: wake the waiter (the execution may have ended)."""
+        self._event.set()
+
+    def wake(self) -> None:
+        """Wake the waiter (the goal was canceled or preempted)."""
         self._event.set()
 
     def force(self, received: float) -> None:
@@ -203,3 +218,94 @@ def follow_to_rest(run: Any, executions: Executions, follower: ExecutionFollower
             feedback()
     finally:
         executions.finish(follower)
+
+
+def arm_state(inputs: Any, settings: Any) -> tuple[np.ndarray, np.ndarray | None, Any] | None:
+    """
+    Return the arm's latest state: positions (rad), velocities (rad/s), its stamp; or None.
+
+    :param inputs: the node's latest inputs (``snapshot().joint_state``); planner signs.
+    """
+    msg = inputs.snapshot().joint_state
+    if msg is None:
+        return None
+    try:
+        q, qd = conversions.joint_state_positions(msg, settings.joint_names,
+                                                  settings.joint_signs)
+    except ValueError:
+        return None
+    return q, qd, msg.header.stamp
+
+
+def track(inputs: Any, settings: Any, curve: ControllerCurve, index: int) -> int:
+    """Return the curve's sample where the arm is now, from ``index`` on (``index``: unknown)."""
+    state = arm_state(inputs, settings)
+    return index if state is None else locate(curve, state[0], index)[0]
+
+
+def stop_message(node: Any, settings: Any, curve: ControllerCurve, index: int, state: Any,
+                 scene: Scene) -> tuple[Stop, Any]:
+    """
+    Plan the stop of the arm's ``state`` (:func:`arm_state`) on ``curve`` and its message.
+
+    The arm is located on the curve from sample ``index`` on (where it was last found).
+
+    The message (arm's joint convention) is stamped with the state's time: the controller takes
+    it up where the arm is. The stop goes on along the path for the state's age (by ``node``'s
+    clock) plus :data:`STOP_LATENCY` before it brakes.
+
+    :return: the stop (:func:`plan_stop`) and its ``JointTrajectory``.
+    """
+    q, qd, stamp = state
+    index, error = locate(curve, q, index)
+    stamped = conversions.nanoseconds_from_time(stamp)
+    age = (node.get_clock().now().nanoseconds - stamped) * 1e-9
+    cruise = STOP_LATENCY + (age if 0.0 <= age < 1.0 else 0.0)
+    stop = plan_stop(curve, index, error, q, qd, settings.max_acceleration, scene, cruise)
+    msg = conversions.trajectory_to_msg(stop.trajectory, settings.joint_names,
+                                        settings.frame_id, settings.joint_signs)
+    if stamped > 0:
+        msg.header.stamp = stamp  # it starts where the arm was at this state's time
+    return stop, msg
+
+
+def halt(interface: Any, run: Any, call: Any, curve: ControllerCurve, index: int,
+         follower: ExecutionFollower, scene: Scene) -> str:
+    """
+    Stop the arm along its path: the goal was canceled or preempted while EXECUTING.
+
+    Sent only when the following was stopped by the goal's own interruption (``run``) and
+    nothing else was sent to the arm since: a trajectory another request sends replaces the
+    playing one, as before. The stop is :func:`stop_message`'s, within the acceleration
+    limits; it is the arm's last command from this goal, and :attr:`Executions.braking` tells
+    a goal that starts from the arm's state where it ends. The goal is settled in any case.
+
+    :param interface: the typed interface (``node``, ``path``, ``command``).
+    :param curve: the executing trajectory's curve; ``index``: where the arm was last found.
+    :param scene: the obstacles the stop is checked against (the log says when it is not clear).
+    :return: what the goal's reason adds ('' when no stop was sent).
+    """
+    try:
+        executions, settings = interface.path.executions, call.settings
+        if run.interruption is None or follower.stopped != run.interruption \
+                or executions.current is not follower:
+            return ''
+        state = arm_state(interface.path.inputs, settings)
+        if state is None:
+            return (': the arm could not be stopped (no joint state to stop it from): it goes on '
+                    'to the last point of the trajectory')
+        stop, msg = stop_message(interface.node, settings, curve, index, state, scene)
+        executions.finish(follower)
+        interface.command.publish(msg)
+        executions.sent(call.number, 'stop', None, Braking(stop.trajectory, time.monotonic()))
+        how = 'along its path' if stop.along else 'along its own velocity (it was off its path)'
+        interface.node.get_logger().warning(
+            f'request {call.number}: {run.interruption[1]}: the arm is stopped {how}, at rest '
+            f'in {stop.trajectory.duration:.2f} s at '
+            f'{np.degrees(stop.trajectory.q[-1]).round(2).tolist()} deg'
+            + ('' if stop.safe else '; the stop is NOT certified clear of the obstacles'))
+        after = '; nothing more is sent' if run.interruption[0] is Outcome.CANCELED else ''
+        return (f': the arm was stopped {how} within the acceleration limits (at rest in '
+                f'{stop.trajectory.duration:.2f} s{after})')
+    finally:
+        run.settled()

@@ -23,14 +23,16 @@ With ``execute`` and ``replan`` the execution is followed by
 :class:`~trajga_ros.ros.replan.Replanning` instead: new obstacles that block the rest of the
 trajectory, or an arm that leaves it, stop the arm and replan (feedback REPLANNING, the
 result's ``replans``, at most ``max_replans``). Without ``replan`` an arm farther than
-``max_tracking_error`` from its path ends the goal CONTROL_FAILED. An executed goal from the
-arm's state while the arm plays a replanning stop (the goal it preempted, or one canceled while
-REPLANNING) plans from where that stop ends and sends its plan once the arm rests there.
+``max_tracking_error`` from its path ends the goal CONTROL_FAILED.
 
-A cancel stops the GA within a generation (CANCELED, status CANCELED). During the execution it
-stops the following only: ``joint_trajectory`` has no cancel, and a controller refuses a hold
-point that the moving arm has already left, so the arm is not stopped and goes on to the
-trajectory's last point; the reason says so (a client stops it by sending a new trajectory).
+A cancel stops the GA within a generation (CANCELED, status CANCELED). During the execution
+(with or without ``replan``) a cancel or a newer goal stops the arm along the path it executes,
+within the acceleration limits (:func:`~trajga_ros.ros.replan_stop.halt`: the replanning stop,
+stamped so that the controller takes it up where the arm is), and the goal ends once the stop
+is sent. An executed goal from the arm's state while the arm plays such a stop (the goal that
+preempted it, which waits for the stop to be sent, or one sent after a cancel) plans from where
+the stop ends and sends its plan once the arm rests there. A trajectory sent by another request
+replaces the playing one: no stop.
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.srv import ComputeTrajectory
+from trajga_ros.core.collision import Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
 from trajga_ros.ros.execution import execution_limits, ExecutionFollower, GoalRun
@@ -58,7 +61,8 @@ from trajga_ros.ros.inputs import Snapshot
 from trajga_ros.ros.job import internal_error
 from trajga_ros.ros.progress import Progress, PROGRESS_PERIOD
 from trajga_ros.ros.replan import Replanning
-from trajga_ros.ros.replan_stop import follow_to_rest, ReplanEvent
+from trajga_ros.ros.replan_curve import ControllerCurve
+from trajga_ros.ros.replan_stop import follow_to_rest, halt, ReplanEvent, track
 from trajga_ros.ros.request import Request
 from trajga_ros.ros.request_path import RequestPath
 from trajga_ros.ros.typed_messages import (
@@ -78,8 +82,10 @@ START_OFFSET_NOTE = 0.01
 CONTROLLER_POLL = 0.05
 #: Stops of replanning goals kept for :attr:`TypedInterface.replan_events`.
 REPLAN_EVENTS_KEPT = 200
-#: ``start_source`` of a goal that starts where the arm's replanning stop ends.
-STOP_START = 'replanning stop'
+#: ``start_source`` of a goal that starts where the arm's stop ends (replanning, cancel...).
+STOP_START = "the arm's stop"
+#: Seconds a newer goal from the arm's state waits for the executing goal's stop to be sent.
+HALT_WAIT = 2.0
 
 
 class TypedInterface:
@@ -122,6 +128,12 @@ class TypedInterface:
 
         def read(call: Request, inputs: Snapshot) -> None:
             read_typed(call, msg, inputs, values)
+            with self._lock:
+                previous = self._current
+            if run is not None and previous is not None and previous.moving \
+                    and call.start_source == 'joint_states':
+                call.build_problem()  # a bad goal is refused before it stops the arm
+                previous.preempt(f'preempted by a newer goal (request {call.number})', HALT_WAIT)
             braking = executions.braking
             if run is not None and braking is not None and call.start_source == 'joint_states':
                 run.braking, call.start_source = braking, STOP_START  # start where it rests
@@ -169,6 +181,7 @@ class TypedInterface:
                 goal_handle.abort()
             return msg
         finally:
+            run.settled()
             with self._lock:
                 self._runs.pop(key, None)
                 if self._current is run:
@@ -260,6 +273,8 @@ class TypedInterface:
     def _follow(self, run: GoalRun, call: Request, result: PlanResult,
                 follower: ExecutionFollower, heard: bool) -> tuple[PlanResult, bool]:
         """Follow the execution of the plan sent; return its result and whether it arrived."""
+        settings, note, index = call.settings, '', 0
+        curve = ControllerCurve.build(result.trajectory, settings.arm.link_lengths)
         try:
             if run.interruption is not None:
                 follower.stop(*run.interruption)
@@ -267,27 +282,30 @@ class TypedInterface:
                 if run.goal_handle.is_cancel_requested:
                     run.interrupt(Outcome.CANCELED, 'canceled by the client')
                 verdict = follower.wait(FEEDBACK_PERIOD)
-                if follower.stopped is not None or verdict.state is not Execution.RUNNING:
+                if follower.stopped is not None:  # a cancel or a newer goal: stop the arm
+                    note = halt(self, run, call, curve, index, follower,
+                                Scene(call.obstacles, settings.clearance))
                     break
+                if verdict.state is not Execution.RUNNING:
+                    break
+                index = track(self._path.inputs, settings, curve, index)
                 run.goal_handle.publish_feedback(execution_feedback(
                     result, call.config.generations, verdict.progress, run.elapsed))
         finally:
+            run.settled()
             self._path.executions.finish(follower)
-        return self._word(call, result, follower, verdict, heard)
+        return self._word(call, result, follower, verdict, heard, note)
 
     def _word(self, call: Request, result: PlanResult, follower: ExecutionFollower,
-              verdict: Any, heard: bool) -> tuple[PlanResult, bool]:
-        """Word how a followed execution ended: arrived, stopped early or failed."""
+              verdict: Any, heard: bool, note: str = '') -> tuple[PlanResult, bool]:
+        """Word how a followed execution ended: arrived, stopped early (``note``: the stop)."""
         logger = self._node.get_logger()
         if verdict.state is Execution.ARRIVED:
             logger.info(f'request {call.number} ({call.source}): executed, the arm arrived')
             return result, True
         if follower.stopped is not None:
             outcome, why = follower.stopped
-            reason = f'{why} at {100 * verdict.progress:.0f}% of the execution'
-            if outcome is Outcome.CANCELED:
-                reason += ('; the arm was not stopped: it goes on to the last point of the '
-                           'trajectory (send a new trajectory to stop it)')
+            reason = f'{why} at {100 * verdict.progress:.0f}% of the execution{note}'
         else:
             outcome, reason = Outcome.CONTROL_FAILED, verdict.reason
             if follower.start_offset > START_OFFSET_NOTE:
