@@ -34,6 +34,7 @@ from trajga_ros.ros.execution_monitor import Execution
 from trajga_ros.ros.progress import PROGRESS_PERIOD
 from trajga_ros.ros.replan_brake import braking_along, braking_straight, path_rate
 from trajga_ros.ros.replan_curve import check_polyline, ControllerCurve, FloatArray, locate
+from trajga_ros.ros.request import joint_state_or_none
 
 #: Farther (rad) from the curve than this, the arm is stopped along its own velocity.
 ON_PATH = 0.01
@@ -227,14 +228,8 @@ def arm_state(inputs: Any, settings: Any) -> tuple[np.ndarray, np.ndarray | None
     :param inputs: the node's latest inputs (``snapshot().joint_state``); planner signs.
     """
     msg = inputs.snapshot().joint_state
-    if msg is None:
-        return None
-    try:
-        q, qd = conversions.joint_state_positions(msg, settings.joint_names,
-                                                  settings.joint_signs)
-    except ValueError:
-        return None
-    return q, qd, msg.header.stamp
+    state = joint_state_or_none(msg, settings)
+    return None if state is None else (*state, msg.header.stamp)
 
 
 def track(inputs: Any, settings: Any, curve: ControllerCurve, index: int) -> int:

@@ -246,11 +246,22 @@ def start_offset(msg: JointState | None, settings: PlannerSettings,
     :param q_start: the trajectory's first configuration (rad).
     :return: the offset, or None without a usable joint state.
     """
+    state = joint_state_or_none(msg, settings)
+    return None if state is None else float(np.max(np.abs(state[0] - q_start)))
+
+
+def joint_state_or_none(msg: JointState | None, settings: PlannerSettings
+                        ) -> tuple[FloatArray, FloatArray | None] | None:
+    """
+    Read a joint state in the planner's signs: positions (rad) and velocities (rad/s).
+
+    :return: None without a message, or for one the planner cannot use (see
+        :func:`~trajga_ros.ros.conversions.joint_state_positions`).
+    """
     if msg is None:
         return None
     try:
-        q, _ = conversions.joint_state_positions(msg, settings.joint_names,
+        return conversions.joint_state_positions(msg, settings.joint_names,
                                                  settings.joint_signs)
     except ValueError:
         return None
-    return float(np.max(np.abs(q - q_start)))
