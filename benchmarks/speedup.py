@@ -41,7 +41,15 @@ CASES = ('paper_one_obstacle_neg', 'paper_one_obstacle_pos', 'paper_four_obstacl
          'paper_near_start')
 
 
-def _setting(name: str, preset: str):
+def paper_case(name: str, preset: str) -> tuple:
+    """
+    Load a paper case and build what its GA runs on.
+
+    :param name: a scenario in ``config/scenarios`` (e.g. ``paper_four_obstacles``).
+    :param preset: ``paper`` or ``default`` (seed 0).
+    :return: ``(scenario, model, lower, upper, config)``: the path model from the start's
+        configuration and the GA's search box, one ``(x, y)`` box per interior point.
+    """
     scenario = load_scenario(config_path('scenarios', f'{name}.yaml'))
     problem = scenario.problem
     config = scenario.ga_config(preset, seed=0)
@@ -63,7 +71,7 @@ def _median_time(call, repeats: int) -> float:
 
 def evaluate_row(name: str, preset: str, repeats: int) -> list[str]:
     """Time one population's scoring, reference and compiled."""
-    _, model, lower, upper, config = _setting(name, preset)
+    _, model, lower, upper, config = paper_case(name, preset)
     best = run_ga(model.evaluate, lower, upper, config.with_overrides(generations=50)).best
     rng = np.random.default_rng(0)
     values = rng.uniform(lower, upper, (120, lower.size))
@@ -86,7 +94,7 @@ def _timed(call):
 
 def ga_rows(name: str, seeds: int) -> list[list[str]]:
     """Time the paper preset's GA on the case's model: numpy engine and compiled loop."""
-    _, model, lower, upper, config = _setting(name, 'paper')
+    _, model, lower, upper, config = paper_case(name, 'paper')
     rows = {}
     for label, engine in (('reference', run_ga_reference), ('compiled', run_ga)):
         runs = [_timed(lambda s=s: engine(model.evaluate, lower, upper,
@@ -107,7 +115,7 @@ def ga_rows(name: str, seeds: int) -> list[list[str]]:
 
 def plan_row(name: str, seeds: int) -> list[str]:
     """Time whole plans with the paper preset: numpy everywhere, then compiled."""
-    scenario = _setting(name, 'paper')[0]
+    scenario = paper_case(name, 'paper')[0]
     times = {}
     for label, disabled in (('reference', '1'), ('compiled', '')):
         os.environ[fast.DISABLE_VARIABLE] = disabled

@@ -16,9 +16,8 @@ from trajga_ros import fast
 from trajga_ros.ga import compiled, operators, PRESETS
 from trajga_ros.ga.coding import decode
 from trajga_ros.ga.engine import _HallOfFame, run_ga, run_ga_reference
-from trajga_ros.io.paths import config_path
-from trajga_ros.io.scenario import load_scenario
-from trajga_ros.planning import PathModel
+
+from benchmarks.speedup import paper_case
 
 pytestmark = pytest.mark.skipif(not fast.available(), reason='numba is not available')
 if fast.available():
@@ -27,14 +26,7 @@ if fast.available():
 
 
 def _case(name, preset='paper'):
-    scenario = load_scenario(config_path('scenarios', f'{name}.yaml'))
-    problem = scenario.problem
-    config = scenario.ga_config(preset, seed=0)
-    model = PathModel(problem, problem.arm.inverse(problem.start), config.path_space)
-    box = problem.arm.workspace_bounds() if problem.search_bounds is None \
-        else problem.search_bounds
-    k = problem.interior_points
-    return model, np.tile(box[:, 0], k), np.tile(box[:, 1], k), config
+    return paper_case(name, preset)[1:]
 
 
 def test_roulette_picks_the_reference_slots_for_the_same_spins():
