@@ -47,12 +47,13 @@ class GAConfig:
         ``'cartesian'`` coordinates (the paper) or ``'polar'`` ones (see
         :func:`trajga_ros.core.hermite.sample_path`). It is tuned with the GA, in the presets.
     :param memetic: how the planner runs the GA (read by the planner, not by the engine):
-        True makes it a memetic search (:mod:`trajga_ros.planning.attempt`): a free straight
-        joint motion is reported without a GA run, the first population is seeded with
-        detours of the straight joint motion, the joint-space grid runs only when the GA finds
-        nothing, and the best few candidates are polished by a local search
-        (:func:`trajga_ros.planning.refine.polish`). False: the GA seeded with the grid's path
-        as well, its best polished by a compass search.
+        True makes it a memetic search (:mod:`trajga_ros.planning.attempt`,
+        :mod:`trajga_ros.planning.memetic`): a free straight joint motion is reported after one
+        generation, the first population is seeded with detours of the straight joint motion,
+        the coarse joint-space grid runs up front only where the smooth model is weak (else as
+        a restart when the GA finds nothing), and the best few candidates are polished by a
+        local search (:func:`trajga_ros.planning.refine.polish`). False: the GA seeded with the
+        straight joint motion and the grid's path, its best polished by a compass search.
     """
 
     population_size: int = 120
