@@ -20,9 +20,8 @@ from action_msgs.msg import GoalStatus
 from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
-from support.replanning import OBSTACLE, replanning_goal, TARGET
+from support.replanning import OBSTACLE, replanning_goal, start_goal, TARGET
 from support.ros_checks import independent_violations
-from support.typed_goals import ready_client
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 
@@ -122,10 +121,7 @@ def check_the_stop(plan: JointTrajectory, stop: JointTrajectory, arm: object,
 @REPLAN
 def test_a_cancel_while_executing_stops_the_arm_along_its_path(ros_graph: RosGraph,
                                                                 replan: bool) -> None:
-    planner = ros_graph.planner(**SETTINGS)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
-    client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(replanning_goal(replan=replan))
+    planner, arm, client, record = start_goal(ros_graph, SETTINGS, replan=replan)
     record.wait_feedback(lambda f: f.state == 'EXECUTING' and f.progress >= 0.3)
     assert arm.playing
     record.cancel()
@@ -154,10 +150,7 @@ def test_a_cancel_while_executing_stops_the_arm_along_its_path(ros_graph: RosGra
 @REPLAN
 def test_a_newer_goal_preempts_an_executing_goal_and_starts_where_its_stop_ends(
         ros_graph: RosGraph, replan: bool) -> None:
-    planner = ros_graph.planner(**SETTINGS)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
-    client = ready_client(ros_graph, [OBSTACLE])
-    first = client.send_goal(replanning_goal(replan=replan))
+    planner, arm, client, first = start_goal(ros_graph, SETTINGS, replan=replan)
     first.wait_feedback(lambda f: f.state == 'EXECUTING' and f.progress >= 0.3)
     assert arm.playing
     second = client.send_goal(replanning_goal(replan=replan))

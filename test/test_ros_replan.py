@@ -16,7 +16,7 @@ from action_msgs.msg import GoalStatus
 from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
-from support.replanning import OBSTACLE, replanning_goal, states_since, TARGET
+from support.replanning import OBSTACLE, replanning_goal, start_goal, states_since, TARGET
 from support.ros_checks import independent_violations
 from support.typed_goals import ready_client
 from trajga_ros.core.kinematics import TwoLinkArm
@@ -46,10 +46,7 @@ def wait_for_progress(client: object, fraction: float) -> np.ndarray:
 
 def test_an_obstacle_on_the_rest_of_the_path_stops_the_arm_which_replans_and_arrives(
         ros_graph: RosGraph) -> None:
-    planner = ros_graph.planner(**PLANNER)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
-    client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(replanning_goal())
+    planner, arm, client, record = start_goal(ros_graph, PLANNER)
     plan = wait_for_progress(client, 0.25)
     # On the rest of the path: where the tip will be at two thirds of the plan.
     new = tuple(ARM.forward(plan[int(0.65 * len(plan))]))

@@ -16,9 +16,8 @@ from action_msgs.msg import GoalStatus
 from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
-from support.replanning import OBSTACLE, replanning_goal, states_since, TARGET
+from support.replanning import OBSTACLE, replanning_goal, start_goal, states_since, TARGET
 from support.ros_checks import independent_violations
-from support.typed_goals import ready_client
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 
@@ -69,10 +68,7 @@ def at_rest_with_nothing_more_sent(planner: object, arm: object, client: object)
 
 def test_a_cancel_while_the_arm_brakes_ends_canceled_at_rest_and_the_node_serves_on(
         ros_graph: RosGraph) -> None:
-    planner = ros_graph.planner(**SLOW_BRAKES)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
-    client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(replanning_goal())
+    planner, arm, client, record = start_goal(ros_graph, SLOW_BRAKES)
     new, published = block_the_rest(client, record)
     assert arm.playing  # the stop lasts about 1.5 s: the cancel comes while the arm brakes
     record.cancel()
@@ -96,10 +92,7 @@ def test_a_cancel_while_the_arm_brakes_ends_canceled_at_rest_and_the_node_serves
 
 def test_a_cancel_while_the_replan_is_searched_ends_canceled_at_rest(
         ros_graph: RosGraph) -> None:
-    planner = ros_graph.planner(**LONG_SEARCH)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
-    client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(replanning_goal(preset='paper'))
+    planner, arm, client, record = start_goal(ros_graph, LONG_SEARCH, preset='paper')
     block_the_rest(client, record)
     assert wait_for(lambda: seen_at_rest(planner), 10.0)
     assert planner.planning  # the replan searches for 4 s: the cancel comes meanwhile
@@ -118,10 +111,7 @@ def test_a_cancel_while_the_replan_is_searched_ends_canceled_at_rest(
 
 def test_a_newer_goal_preempts_a_goal_whose_arm_brakes_and_starts_where_it_rests(
         ros_graph: RosGraph) -> None:
-    planner = ros_graph.planner(**SLOW_BRAKES)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
-    client = ready_client(ros_graph, [OBSTACLE])
-    first = client.send_goal(replanning_goal())
+    planner, arm, client, first = start_goal(ros_graph, SLOW_BRAKES)
     new, published = block_the_rest(client, first)
     assert arm.playing  # the newer goal comes while the arm brakes
     second = client.send_goal(replanning_goal())
@@ -143,10 +133,7 @@ def test_a_newer_goal_preempts_a_goal_whose_arm_brakes_and_starts_where_it_rests
 
 
 def test_a_newer_goal_preempts_a_goal_whose_replan_is_searched(ros_graph: RosGraph) -> None:
-    planner = ros_graph.planner(**LONG_SEARCH)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
-    client = ready_client(ros_graph, [OBSTACLE])
-    first = client.send_goal(replanning_goal(preset='paper'))
+    planner, arm, client, first = start_goal(ros_graph, LONG_SEARCH, preset='paper')
     new, published = block_the_rest(client, first)
     assert wait_for(lambda: seen_at_rest(planner), 10.0)
     assert planner.planning

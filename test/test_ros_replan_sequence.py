@@ -18,7 +18,7 @@ from action_msgs.msg import GoalStatus
 from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
-from support.replanning import OBSTACLE, replanning_goal, states_since, TARGET
+from support.replanning import OBSTACLE, replanning_goal, start_goal, states_since, TARGET
 from support.ros_checks import independent_violations
 from support.typed_goals import ready_client
 from trajga_ros.core.kinematics import TwoLinkArm
@@ -76,10 +76,7 @@ def two_obstacles_one_after_the_other(client: object, record: object) -> tuple[l
 
 def test_two_obstacles_one_after_the_other_make_two_replans_and_the_arm_arrives(
         ros_graph: RosGraph) -> None:
-    planner = ros_graph.planner(**PLANNER)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
-    client = ready_client(ros_graph, [OBSTACLE])
-    record = client.send_goal(replanning_goal())
+    planner, arm, client, record = start_goal(ros_graph, PLANNER)
     obstacles, published = two_obstacles_one_after_the_other(client, record)
     status, result = record.result(60.0)
     assert status == GoalStatus.STATUS_SUCCEEDED, result.outcome

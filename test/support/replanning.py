@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from trajga_interfaces.action import PlanTrajectory
 
-from support.typed_goals import typed_request
+from support.typed_goals import ready_client, typed_request
 
 #: The paper's one-obstacle case: the goal every replanning test sends, and its obstacle.
 TARGET, OBSTACLE = (-1.8, 0.2), (-0.2, 1.5)
@@ -23,3 +23,17 @@ def states_since(client: Any, since: float) -> np.ndarray:
     """Return the joint positions the client received since ``since`` (monotonic s), (n, dof)."""
     with client.lock:
         return np.array([msg.position for t, msg in client.joint_states if t >= since])
+
+
+def start_goal(ros_graph: Any, planner: dict[str, Any], **fields: Any) -> tuple[Any, ...]:
+    """
+    Start a planner (``planner``: its parameters) and a fake arm, and send a replanning goal.
+
+    :param fields: the goal's fields (see :func:`replanning_goal`).
+    :return: ``(planner node, fake arm, test client, goal record)``; the client knows the
+        paper's obstacle and sees the arm's joint states.
+    """
+    node = ros_graph.planner(**planner)
+    arm = ros_graph.fake_arm(publish_rate=100.0)
+    client = ready_client(ros_graph, [OBSTACLE])
+    return node, arm, client, client.send_goal(replanning_goal(**fields))
