@@ -23,12 +23,9 @@ import time
 import traceback
 from typing import Any
 
-import numpy as np
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
-from trajga_ros import fast
 from trajga_ros.core.outcome import Outcome
-from trajga_ros.core.timing import time_parameterise
 from trajga_ros.planning import PlanResult
 from trajga_ros.ros import conversions, status
 from trajga_ros.ros.execution import execution_limits, ExecutionFollower, Executions
@@ -52,14 +49,14 @@ InputReader = Callable[[Request, Snapshot], None]
 
 def _warm_up() -> None:
     """
-    Load the compiled kernels and time a tiny path before the first request needs them.
+    Import what a plan may need later, in the worker's thread before its first job.
 
-    The planner node loads (or, on a fresh machine, compiles) the kernels before it reports
-    ready (:func:`trajga_ros.fast.warm_up`); here, in the worker's thread, they are found
-    loaded, and the first plan pays for nothing but itself.
+    The compiled kernels are loaded by the node before it reports ready
+    (:func:`trajga_ros.fast.warm_up`); scipy's graph search (0.1-0.2 s to import) is needed
+    only by the joint-space search, which the core imports when it first runs: here it is
+    paid before any request instead.
     """
-    fast.warm_up()
-    time_parameterise(np.array([[0.0, 0.0], [0.1, 0.1]]), 1.0, 1.0)
+    import scipy.sparse.csgraph  # noqa: F401
 
 
 class RequestPath:
