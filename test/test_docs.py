@@ -291,19 +291,44 @@ def link_targets(markdown: str) -> list[str]:
     return LINK.findall(text) + HTML_LINK.findall(text)
 
 
+def heading_anchors(markdown: str) -> set[str]:
+    """
+    Return the anchors GitHub gives the headings of a markdown text.
+
+    A heading's anchor is its text in lower case, without any character but letters, digits,
+    spaces, ``-`` and ``_``, spaces turned into ``-``; a repeated one gets ``-1``, ``-2``, ...
+    Headings inside fenced code blocks do not count.
+    """
+    text = re.sub(r'^( {0,3})(```|~~~).*?^\1\2[^\n]*$', '', markdown, flags=re.M | re.S)
+    anchors: set[str] = set()
+    for match in re.finditer(r'^#{1,6}[ \t]+(.+?)[ \t#]*$', text, flags=re.M):
+        slug = re.sub(r'[^\w\- ]', '', match.group(1).strip().lower()).replace(' ', '-')
+        anchor, repeat = slug, 0
+        while anchor in anchors:
+            repeat += 1
+            anchor = f'{slug}-{repeat}'
+        anchors.add(anchor)
+    return anchors
+
+
 def broken_links(path: Path) -> list[str]:
     """
-    Return the relative link targets of a markdown file that name no existing file.
+    Return the relative link targets of a markdown file that name no existing file or heading.
 
-    Targets with a scheme (``https:``, ``mailto:``) and pure anchors (``#...``) are not
-    checked; a ``#fragment`` after a path is dropped.
+    Targets with a scheme (``https:``, ``mailto:``) are not checked. A ``#fragment`` of a link
+    to a markdown file (or of a bare ``#fragment``: this file) must be one of its headings'
+    anchors (:func:`heading_anchors`).
     """
     broken = []
     for target in link_targets(path.read_text(encoding='utf-8')):
-        if re.match(r'[A-Za-z][A-Za-z0-9+.-]*:', target) or target.startswith('#'):
+        if re.match(r'[A-Za-z][A-Za-z0-9+.-]*:', target):
             continue
-        file_part = target.split('#', 1)[0]
-        if not (path.parent / file_part).exists():
+        file_part, _, fragment = target.partition('#')
+        linked = (path.parent / file_part) if file_part else path
+        if not linked.exists():
+            broken.append(target)
+        elif fragment and linked.suffix == '.md' and fragment not in heading_anchors(
+                linked.read_text(encoding='utf-8')):
             broken.append(target)
     return broken
 
@@ -426,12 +451,20 @@ def test_link_targets_skip_code_and_find_images_and_html():
                                   'b.png']
 
 
-def test_broken_links_names_only_missing_relative_files(tmp_path):
-    (tmp_path / 'there.md').write_text('x', encoding='utf-8')
+def test_broken_links_names_missing_files_and_headings(tmp_path):
+    (tmp_path / 'there.md').write_text('# Top\n\n## The `x` part (y/z)\n', encoding='utf-8')
     page = tmp_path / 'page.md'
-    page.write_text('[a](there.md) [b](there.md#part) [c](gone.md) [d](#top) '
-                    '[e](mailto:x@example.org)\n', encoding='utf-8')
-    assert broken_links(page) == ['gone.md']
+    page.write_text('## Here\n[a](there.md) [b](there.md#the-x-part-yz) [c](gone.md) '
+                    '[d](#here) [e](mailto:x@example.org) [f](there.md#nowhere) [g](#gone)\n',
+                    encoding='utf-8')
+    assert broken_links(page) == ['gone.md', 'there.md#nowhere', '#gone']
+
+
+def test_heading_anchors_follow_github():
+    text = ("# The paper's cases: `trajga bench`\n## Outcomes (`a/msg/B`)\n## Tests\n## Tests\n"
+            '```\n# not a heading\n```\n')
+    assert heading_anchors(text) == {'the-papers-cases-trajga-bench', 'outcomes-amsgb',
+                                     'tests', 'tests-1'}
 
 
 # --- the repository's documents (ROS-free) ------------------------------------------------------
