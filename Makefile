@@ -71,7 +71,8 @@ lint: $(STAMP)
 # and the benchmarks, so that no test's timeout and no measured plan includes a compilation.
 .PHONY: kernels
 kernels: $(STAMP)
-	$(BIN)/python -c 'from trajga_ros import fast; seconds = fast.warm_up(print); \
+	$(BIN)/python -c 'from trajga_ros import fast; from trajga_ros.planning import warm; \
+		seconds = warm.warm_up(print); \
 		print(f"kernels: ready in {seconds:.1f} s" if fast.available() \
 		      else "kernels: numba unavailable, the numpy reference runs")'
 

@@ -35,7 +35,6 @@ import time
 from typing import Any, Callable
 
 import numpy as np
-from trajga_ros import fast
 from trajga_ros.core.timing import time_parameterise
 
 from benchmarks import peers, report
@@ -185,7 +184,9 @@ def _worker_init() -> None:
     # Infeasible candidates have NaN angles by design; their warnings are noise here.
     np.seterr(all='ignore')
     # Load the compiled kernels before anything is timed (compiled once per machine).
-    fast.warm_up()
+    from trajga_ros.planning import warm
+
+    warm.warm_up()
 
 
 def _scene_job(arguments: tuple[Task, float, Settings]) -> list[dict[str, Any]]:

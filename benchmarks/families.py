@@ -34,7 +34,6 @@ import time
 from typing import Any
 
 import numpy as np
-from trajga_ros.core.collision import Scene
 from trajga_ros.core.objective import joint_weights
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS
@@ -44,6 +43,7 @@ from trajga_ros.planning.cspace import resolution_for, search
 from trajga_ros.planning.joint_paths import densify
 from trajga_ros.planning.problem import end_configurations
 from trajga_ros.planning.proof import prove_no_path
+from trajga_ros.robot.two_link.collision import Scene
 
 from benchmarks.family_scenes import FAMILIES, family_scenes, FamilyScene
 from benchmarks.independent_check import path_violations

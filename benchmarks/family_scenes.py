@@ -166,8 +166,8 @@ def _ray_wall(rng: np.random.Generator) -> dict[str, Any]:
 
 def _around_arc(rng: np.random.Generator, count: int, clearance: float) -> dict[str, Any]:
     """``count`` obstacles kept clear of the arc about the base from the start to the target."""
-    from trajga_ros.core.collision import link_distances
-    from trajga_ros.core.kinematics import TwoLinkArm
+    from trajga_ros.robot.two_link.collision import link_distances
+    from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
     arm = TwoLinkArm(np.array([1.0, 1.0]), np.array(PAPER_LIMITS))
     q = _ends(rng, PAPER_LIMITS)

@@ -4,8 +4,8 @@ The C-space grid optimum: Dijkstra on a joint grid with the weighted-L1 cost ``T
 The search is the planner's own (:func:`trajga_ros.planning.cspace.search`, one implementation
 for both): the joint box of the limits is cut into cells of about ``resolution`` (deg); nodes
 are the cell corners, edges join 4-neighbours. An edge is kept when
-:func:`trajga_ros.core.collision.interval_safety_axis_first` certifies the straight motion
-between them with margin 0 (the exact model: both links, the clearance, continuously). The
+:func:`~trajga_ros.robot.two_link.collision.interval_safety_axis_first` certifies the straight
+motion between them with margin 0 (the exact model: both links, the clearance, continuously). The
 start and the target, which are generally not nodes, are joined to the corners of their cells
 by certified straight segments. Dijkstra (:func:`scipy.sparse.csgraph.dijkstra`) gives the
 cheapest certified path.

@@ -142,13 +142,13 @@ def service_latency(scenario_file: str, requests: int) -> tuple[Recorder, list[f
     from rclpy.context import Context
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from trajga_ros import fast
     from trajga_ros.io.scenario import load_scenario
+    from trajga_ros.planning import warm
     from trajga_ros.ros import conversions
     from trajga_ros.ros.executor import ThreadedExecutor
     from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode
 
-    fast.warm_up(lambda line: print(line, file=sys.stderr))
+    warm.warm_up(lambda line: print(line, file=sys.stderr))
     scenario = load_scenario(scenario_file)
     problem = scenario.problem
     recorder = Recorder()

@@ -2,11 +2,11 @@
 The one collision model, cost and verdict every planner of the benchmark is held to.
 
 Collision: both links against every point obstacle with the scenario's clearance, checked
-continuously by :func:`trajga_ros.core.collision.interval_safety_axis_first`, the certificate
-trajga's own planner uses. A joint-space segment is certified piece by piece, each piece moving
-no joint by more than :data:`MAX_PIECE` (the certificate's slack grows with the square of the
-motion, so short pieces waste almost no free space). Joint limits:
-:class:`trajga_ros.core.kinematics.TwoLinkArm`.
+continuously by :func:`~trajga_ros.robot.two_link.collision.interval_safety_axis_first`, the
+certificate trajga's own planner uses. A joint-space segment is certified piece by piece, each
+piece moving no joint by more than :data:`MAX_PIECE` (the certificate's slack grows with the square
+of the motion, so short pieces waste almost no free space). Joint limits:
+:class:`trajga_ros.robot.two_link.kinematics.TwoLinkArm`.
 Cost: ``T`` of :func:`trajga_ros.core.objective.joint_motion_cost_axis_first`, weights
 ``(mu, 1 - mu)``,
 on each planner's final joint path. Verdict: a path claimed valid is re-checked by the test
@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros.core.collision import interval_safety_axis_first
 from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
 from trajga_ros.planning import check_endpoint, PlanningProblem
+from trajga_ros.robot.two_link.collision import interval_safety_axis_first
 
 from benchmarks import independent_check
 

@@ -144,10 +144,14 @@ def compiled_label() -> str:
 def warm_up() -> float:
     """Compile or load the kernels before timing, when they exist; seconds taken."""
     try:
-        fast = importlib.import_module('trajga_ros.fast')
+        warm = importlib.import_module('trajga_ros.planning.warm')
     except ImportError:
-        return 0.0
-    return float(fast.warm_up()) if fast.available() else 0.0
+        # Before the warm-up moved to trajga_ros.planning.warm (kernels of an older checkout).
+        try:
+            warm = importlib.import_module('trajga_ros.fast')
+        except ImportError:
+            return 0.0
+    return float(warm.warm_up())
 
 
 def profile_case(case: str, preset: str, seeds: int, timer: StageTimer,

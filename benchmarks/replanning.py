@@ -119,7 +119,7 @@ def _client(context: Any) -> Any:
 def trial(graph: Graph, target: tuple[float, float]) -> dict[str, Any]:
     """Run one goal with an obstacle published onto the rest of its path; return figures."""
     from trajga_interfaces.action import PlanTrajectory
-    from trajga_ros.core.kinematics import TwoLinkArm
+    from trajga_ros.robot.two_link.kinematics import TwoLinkArm
     from trajga_ros.ros import conversions
 
     from benchmarks.independent_check import path_violations
@@ -178,10 +178,10 @@ def check_timing(counts: tuple[int, ...] = (1, 10, 100), repeats: int = 50) -> d
     :return: median milliseconds per check for each number of obstacles (random, near the
         arm), and of planning a stop.
     """
-    from trajga_ros.core.collision import Scene
-    from trajga_ros.core.kinematics import TwoLinkArm
     from trajga_ros.ga import PRESETS
     from trajga_ros.planning import plan, PlanningProblem
+    from trajga_ros.robot.two_link.collision import Scene
+    from trajga_ros.robot.two_link.kinematics import TwoLinkArm
     from trajga_ros.ros.replan_curve import check_remainder, ControllerCurve
     from trajga_ros.ros.replan_stop import plan_stop
 

@@ -18,8 +18,8 @@ Cartesian paths, the ``default`` preset's polar ones):
   does (seeds, the coarse grid, the GA, refinement, the dense check), with
   ``TRAJGA_NO_COMPILE=1`` (numpy everywhere) and without.
 
-Kernels are warmed up (:func:`trajga_ros.fast.warm_up`) before anything is timed. The machine's
-load moves the figures; the ratios of one run are the figures to quote, with its date.
+Kernels are warmed up (:func:`trajga_ros.planning.warm.warm_up`) before anything is timed. The
+machine's load moves the figures; the ratios of one run are the figures to quote, with its date.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from trajga_ros import fast
 from trajga_ros.ga.engine import run_ga, run_ga_reference
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
-from trajga_ros.planning import PathModel, plan
+from trajga_ros.planning import PathModel, plan, warm
 
 CASES = ('paper_one_obstacle_neg', 'paper_one_obstacle_pos', 'paper_four_obstacles',
          'paper_near_start')
@@ -72,7 +72,8 @@ def _median_time(call, repeats: int) -> float:
 def evaluate_row(name: str, preset: str, repeats: int) -> list[str]:
     """Time one population's scoring, reference and compiled."""
     _, model, lower, upper, config = paper_case(name, preset)
-    best = run_ga(model.evaluate, lower, upper, config.with_overrides(generations=50)).best
+    best = run_ga(model.evaluate, lower, upper, config.with_overrides(generations=50),
+                  kernel=model.kernel_spec()).best
     rng = np.random.default_rng(0)
     values = rng.uniform(lower, upper, (120, lower.size))
     values[60:] = best + rng.normal(0.0, 0.02, (60, lower.size))
@@ -96,7 +97,10 @@ def ga_rows(name: str, seeds: int) -> list[list[str]]:
     """Time the paper preset's GA on the case's model: numpy engine and compiled loop."""
     _, model, lower, upper, config = paper_case(name, 'paper')
     rows = {}
-    for label, engine in (('reference', run_ga_reference), ('compiled', run_ga)):
+    def compiled_ga(evaluate, lower, upper, config):
+        return run_ga(evaluate, lower, upper, config, kernel=model.kernel_spec())
+
+    for label, engine in (('reference', run_ga_reference), ('compiled', compiled_ga)):
         runs = [_timed(lambda s=s: engine(model.evaluate, lower, upper,
                                           config.with_overrides(seed=s)))
                 for s in range(seeds)]
@@ -153,9 +157,9 @@ def main(argv: list[str] | None = None) -> int:
         print('the compiled kernels are not available (numba missing or '
               f'{fast.DISABLE_VARIABLE}=1): nothing to compare')
         return 1
-    warm = fast.warm_up(lambda message: print(message, flush=True))
+    warmed = warm.warm_up(lambda message: print(message, flush=True))
     started = datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')
-    print(f'{started}, {os.cpu_count()} CPUs, kernels warmed in {warm:.2f} s; medians '
+    print(f'{started}, {os.cpu_count()} CPUs, kernels warmed in {warmed:.2f} s; medians '
           f'({args.repeats} evaluate calls, {args.seeds} seeds per GA and plan)')
     rows = []
     for name in args.cases:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.planning.analysis import first_violation, joint_space_occupancy
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 
 def test_occupancy_holds_every_obstacle_configuration_and_little_else() -> None:

@@ -13,10 +13,10 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from trajga_ros.cli import bench, bench_results
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.io.paths import config_path
 from trajga_ros.planning import PlanningProblem
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 import yaml
 
 from benchmarks import compare, grid, model, optima, peers, polyline, report, scenes

@@ -20,11 +20,11 @@ from trajga_ros.cli import bench, bench_results
 from trajga_ros.cli import plan as plan_command
 from trajga_ros.cli.main import main
 from trajga_ros.cli.plan import ProgressBar
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.io.exit_codes import EXIT_BROKEN_PIPE, EXIT_INTERNAL_ERROR
 from trajga_ros.io.paths import config_path
 from trajga_ros.planning import PlanResult
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]

@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.core.collision import (
+from trajga_ros.core.validate import FieldError
+from trajga_ros.robot.two_link.collision import (
     curvature_bound,
     in_collision,
     interval_safety_axis_first,
@@ -18,7 +19,6 @@ from trajga_ros.core.collision import (
     link_distances,
     Scene,
 )
-from trajga_ros.core.validate import FieldError
 
 from benchmarks.independent_check import path_violations
 
@@ -168,7 +168,7 @@ def test_halving_certifies_long_free_intervals_and_never_a_colliding_one():
 
 def test_an_interval_proven_to_collide_is_not_halved(monkeypatch: pytest.MonkeyPatch) -> None:
     """Link 1 sweeps over a point inside its length: proven at once, no halving."""
-    from trajga_ros.core import collision
+    from trajga_ros.robot.two_link import collision
 
     calls = []
     verdicts = collision._verdicts

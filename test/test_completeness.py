@@ -12,8 +12,6 @@ import math
 import numpy as np
 import pytest
 from trajga_ros.cli.bench import load_optima
-from trajga_ros.core.collision import link_distances, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.objective import joint_weights
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS, run_ga
@@ -22,6 +20,8 @@ from trajga_ros.io.scenario import load_scenario, scenario_from_dict
 from trajga_ros.planning import cspace, plan, PlanningProblem
 from trajga_ros.planning.fallback import search_joint_space
 from trajga_ros.planning.problem import end_configurations
+from trajga_ros.robot.two_link.collision import link_distances, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 from benchmarks.families import verified
 
@@ -106,7 +106,7 @@ def test_the_smooth_model_leaves_the_stretched_arm_only_along_the_circle(flat, m
         model = model_module.PathModel(problem, np.zeros(2), 'polar')
         bounds = PAPER.workspace_bounds()
         ga = run_ga(model.evaluate, np.tile(bounds[:, 0], 2), np.tile(bounds[:, 1], 2),
-                    default(1))
+                    default(1), kernel=model.kernel_spec())
         feasible += first_dense_feasible(model, ga.candidates[ga.candidate_violations == 0]) \
             is not None
     assert feasible == (3 if flat else 0)

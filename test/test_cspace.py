@@ -11,9 +11,9 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from support.scenes import known_path_problem
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.planning import cspace
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 from benchmarks.independent_check import path_violations
 

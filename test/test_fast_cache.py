@@ -8,7 +8,9 @@ tests use are warmed once per machine like any other run's.
 import os
 
 import pytest
+from support.kernels import COMPILED
 from trajga_ros import fast
+from trajga_ros.planning import warm
 
 
 def test_the_cache_is_beside_the_sources_when_writable(monkeypatch):
@@ -37,16 +39,16 @@ def test_numba_cache_dir_replaces_the_base(monkeypatch, tmp_path):
     assert fast.cache_directory().startswith(str(tmp_path / 'trajga_ros-numba-'))
 
 
-@pytest.mark.skipif(not fast.available(), reason='numba is not available')
+@COMPILED
 def test_warm_up_says_so_only_when_it_compiles(monkeypatch):
     messages = []
-    fast.warm_up(messages.append)
+    warm.warm_up(messages.append)
     assert fast.cache_is_warm() and messages == []
     monkeypatch.setattr(fast, 'cache_is_warm', lambda: False)
-    seconds = fast.warm_up(messages.append)
+    seconds = warm.warm_up(messages.append)
     assert seconds > 0.0 and len(messages) == 1 and 'once per machine' in messages[0]
 
 
 def test_the_environment_disables_the_kernels(monkeypatch):
     monkeypatch.setenv(fast.DISABLE_VARIABLE, '1')
-    assert not fast.available() and fast.warm_up() == 0.0
+    assert not fast.available() and warm.warm_up() == 0.0

@@ -12,6 +12,7 @@ paper's cases against the reference's over the same seeds.
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
+from support.kernels import COMPILED
 from trajga_ros import fast
 from trajga_ros.ga import compiled, operators, PRESETS
 from trajga_ros.ga.coding import decode
@@ -19,8 +20,8 @@ from trajga_ros.ga.engine import _HallOfFame, run_ga, run_ga_reference
 
 from benchmarks.speedup import paper_case
 
-pytestmark = pytest.mark.skipif(not fast.available(), reason='numba is not available')
-if fast.available():
+pytestmark = COMPILED
+if not fast.disabled():
     from trajga_ros.fast import ga_kernel as op
     from trajga_ros.fast import ga_loop
 
@@ -148,18 +149,43 @@ def test_mutation_flips_bits_independently_at_the_rate(rate):
     assert columns.max() - columns.min() < 12 * np.sqrt(columns.mean()) + 5
 
 
-def test_the_model_evaluate_runs_compiled_and_a_wrapper_does_not():
+def _compiled(model, lower, upper, config, **options):
+    """Run the GA compiled: the model's kernel description given explicitly."""
+    return run_ga(model.evaluate, lower, upper, config, kernel=model.kernel_spec(), **options)
+
+
+def test_the_kernel_given_runs_compiled_and_none_the_reference():
     model, lower, upper, config = _case('paper_one_obstacle_pos')
     config = config.with_overrides(generations=20)
-    assert run_ga(model.evaluate, lower, upper, config).compiled
-    assert not run_ga(lambda v: model.evaluate(v), lower, upper, config).compiled
+    assert _compiled(model, lower, upper, config).compiled
+    # The same evaluator without a kernel: the numpy engine, whatever the function is called.
+    assert not run_ga(model.evaluate, lower, upper, config).compiled
+
+
+def test_the_loop_refuses_arrays_it_was_not_compiled_for():
+    from trajga_ros.fast.ga_loop import LoopState
+    from trajga_ros.fast.interface import KernelArgumentError, ScoreSpec
+
+    model, *_ = _case('paper_one_obstacle_pos')
+    spec = model.kernel_spec()
+    with pytest.raises(KernelArgumentError, match='ispec'):
+        ScoreSpec.checked(*spec[:3], spec.ispec.astype(np.int32), *spec[4:],
+                          len(spec.fspec), len(spec.ispec))
+    with pytest.raises(KernelArgumentError, match='radii'):
+        ScoreSpec.checked(*spec[:5], spec.radii[::2].copy() if len(spec.radii) > 1
+                          else np.zeros(3), len(spec.fspec), len(spec.ispec))
+    with pytest.raises(KernelArgumentError, match='C-contiguous'):
+        ScoreSpec.checked(np.asfortranarray(np.zeros((5, 4))), np.zeros((5, 2)), *spec[2:],
+                          len(spec.fspec), len(spec.ispec))
+    with pytest.raises(TypeError, match='population'):
+        LoopState(*([None] * 21))
 
 
 def test_equal_seeds_give_identical_runs_and_the_scores_are_the_models():
     model, lower, upper, config = _case('paper_four_obstacles')
-    first = run_ga(model.evaluate, lower, upper, config.with_overrides(seed=4))
-    second = run_ga(model.evaluate, lower, upper, config.with_overrides(seed=4))
-    other = run_ga(model.evaluate, lower, upper, config.with_overrides(seed=5))
+    first = _compiled(model, lower, upper, config.with_overrides(seed=4))
+    second = _compiled(model, lower, upper, config.with_overrides(seed=4))
+    other = _compiled(model, lower, upper, config.with_overrides(seed=5))
     assert_array_equal(first.candidates, second.candidates)
     assert first.best_history == second.best_history
     assert other.best_history != first.best_history
@@ -176,9 +202,9 @@ def test_equal_seeds_give_identical_runs_and_the_scores_are_the_models():
 def test_the_cache_grows_and_empties_without_changing_scores(monkeypatch):
     model, lower, upper, config = _case('paper_four_obstacles')
     config = config.with_overrides(mutation_rate=0.05, generations=120, seed=2)
-    grown = run_ga(model.evaluate, lower, upper, config)
+    grown = _compiled(model, lower, upper, config)
     monkeypatch.setattr(compiled, 'MAX_ENTRIES', 500)
-    emptied = run_ga(model.evaluate, lower, upper, config)
+    emptied = _compiled(model, lower, upper, config)
     # The same run: the cache only saves work, and when emptied it scores chromosomes again.
     assert grown.best_history == emptied.best_history
     assert grown.unique_evaluations > 8192 // 2
@@ -190,7 +216,7 @@ def test_the_cache_grows_and_empties_without_changing_scores(monkeypatch):
 def test_callbacks_stops_and_snapshots():
     model, lower, upper, config = _case('paper_one_obstacle_neg')
     calls = []
-    result = run_ga(model.evaluate, lower, upper, config, snapshot_generations=(5, 100, 500),
+    result = _compiled(model, lower, upper, config, snapshot_generations=(5, 100, 500),
                     on_generation=lambda *args: calls.append(args))
     assert [c[0] for c in calls] == list(range(1, 501))
     assert [c[1] for c in calls] == result.best_history
@@ -201,13 +227,13 @@ def test_callbacks_stops_and_snapshots():
     snapshot_costs = model.evaluate(np.stack([result.snapshots[g] for g in (5, 100, 500)]))[0]
     assert snapshot_costs[0] >= snapshot_costs[1] >= snapshot_costs[2]
     polls = []
-    cancelled = run_ga(model.evaluate, lower, upper, config,
+    cancelled = _compiled(model, lower, upper, config,
                        should_stop=lambda: polls.append(1) or len(polls) >= 3)
     assert cancelled.stop_reason == 'cancelled' and cancelled.generations < 500
-    timed = run_ga(model.evaluate, lower, upper, config.with_overrides(max_planning_time=1e-4))
+    timed = _compiled(model, lower, upper, config.with_overrides(max_planning_time=1e-4))
     assert timed.stop_reason == 'time' and timed.generations < 500
     default = _case('paper_one_obstacle_neg', 'default')
-    stagnated = run_ga(default[0].evaluate, *default[1:3],
+    stagnated = _compiled(default[0], *default[1:3],
                        default[3].with_overrides(generations=1000))
     assert stagnated.compiled and stagnated.stop_reason == 'stagnation'
 
@@ -218,8 +244,9 @@ def test_outcomes_match_the_reference_over_seeds(name, preset):
     """The same algorithm: over 8 seeds, the same success and about the same costs."""
     model, lower, upper, config = _case(name, preset)
     runs = {}
-    for label, engine in (('compiled', run_ga), ('reference', run_ga_reference)):
-        runs[label] = [engine(model.evaluate, lower, upper, config.with_overrides(seed=s))
+    for label, engine in (('compiled', _compiled), ('reference', run_ga_reference)):
+        evaluator = model if label == 'compiled' else model.evaluate
+        runs[label] = [engine(evaluator, lower, upper, config.with_overrides(seed=s))
                        for s in range(8)]
     assert all(r.compiled for r in runs['compiled'])
     assert not any(r.compiled for r in runs['reference'])
@@ -239,7 +266,7 @@ def test_a_long_run_keeps_every_generation():
     model, lower, upper, config = _case('paper_near_start')
     config = config.with_overrides(population_size=20, generations=1500, seed=1)
     calls = []
-    result = run_ga(model.evaluate, lower, upper, config,
+    result = _compiled(model, lower, upper, config,
                     on_generation=lambda *args: calls.append(args[0]))
     assert result.generations == 1500 == len(result.best_history) == len(calls)
     assert calls == list(range(1, 1501))

@@ -4,9 +4,9 @@ The compiled joint grid's edges (trajga_ros.fast.grid_kernel) against the numpy 
 Random arms, scenes (no obstacle to a few, near the links' reach, with or without a clearance),
 margins and cell sizes: every edge of the grid gets the same verdict from
 :func:`trajga_ros.fast.grid_kernel.certify_grid` as from the reference's certificate
-(:func:`trajga_ros.core.collision.interval_safety_axis_first`), with and without the second
-look, on whole grids and tile by tile (many obstacles, large grids); the scenes exercise both
-verdicts.
+(:func:`~trajga_ros.robot.two_link.collision.interval_safety_axis_first`), with and without the
+second look, on whole grids and tile by tile (many obstacles, large grids); the scenes exercise
+both verdicts.
 """
 
 from __future__ import annotations
@@ -14,12 +14,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.testing import assert_array_equal
 import pytest
+from support.kernels import COMPILED
 from trajga_ros import fast
-from trajga_ros.core.collision import interval_safety_axis_first, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.planning import cspace
+from trajga_ros.robot.two_link.collision import interval_safety_axis_first, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
-pytestmark = pytest.mark.skipif(not fast.available(), reason='no compiled kernels here')
+pytestmark = COMPILED
 
 
 def reference_edges(arm, scene, axes, margin, second_look):

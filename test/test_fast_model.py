@@ -11,12 +11,14 @@ the same violation counts (so the same feasibility), costs within 1e-9 relative.
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
+from support.kernels import COMPILED
 from trajga_ros import fast
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
-from trajga_ros.planning import PathModel, PlanningProblem
+from trajga_ros.planning import PathModel, PlanningProblem, warm
+from trajga_ros.robot.two_link import certify
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
-pytestmark = pytest.mark.skipif(not fast.available(), reason='numba is not available')
+pytestmark = COMPILED
 
 LIMITS = (np.array([[0.0, np.pi], [0.0, np.pi]]), np.array([[-np.pi, np.pi], [-2.5, 2.5]]),
           np.array([[-2 * np.pi, 2 * np.pi], [0.0, np.pi]]),
@@ -118,19 +120,19 @@ def test_disabled_by_the_environment(monkeypatch):
     assert not fast.available()
     problem, model, _ = random_model(4)
     assert not PathModel(problem, model.q_start).compiled
-    assert fast.warm_up() == 0.0
+    assert warm.warm_up() == 0.0
 
 
 @pytest.mark.parametrize('seed', range(0, 120, 11))
 def test_the_drop_in_continuous_check_matches_the_reference(seed):
-    from trajga_ros.core.collision import interval_safety_axis_first
+    from trajga_ros.robot.two_link.collision import interval_safety_axis_first
 
     problem, model, rng = random_model(seed)
     q = rng.uniform(-3, 3, (2, 3, 4, 9))
     scene = problem.scene
     for depth, second_look in ((0, False), (2, True)):
         assert_array_equal(
-            fast.interval_safety_axis_first(q, problem.arm.link_lengths, scene, 0.01, depth,
+            certify.interval_safety_axis_first(q, problem.arm.link_lengths, scene, 0.01, depth,
                                             second_look),
             interval_safety_axis_first(q, problem.arm.link_lengths, scene, 0.01, depth,
                                        second_look))

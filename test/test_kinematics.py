@@ -5,8 +5,8 @@ from hypothesis import strategies as st
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.core.kinematics import TwoLinkArm, wrap_into
 from trajga_ros.core.validate import FieldError
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm, wrap_into
 
 FULL = np.array([[-np.pi, np.pi], [-np.pi, np.pi]])
 

@@ -15,14 +15,15 @@ import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
 from support.plans import assert_valid_plan
+from support.kernels import COMPILED
 from trajga_ros import fast
-from trajga_ros.core.collision import Scene
 from trajga_ros.ga import PRESETS, run_ga
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import joint_paths, memetic, plan, refine
 from trajga_ros.planning.model import PathModel
 from trajga_ros.planning.problem import end_configurations
+from trajga_ros.robot.two_link.collision import Scene
 
 
 def _case(name):
@@ -54,7 +55,7 @@ def _ga_candidates(name, seed):
     model = PathModel(problem, q_start, 'polar', q_target)
     box = _box(problem)
     config = PRESETS['default'].with_overrides(seed=seed, generations=8)
-    ga = run_ga(model.evaluate, *box, config,
+    ga = run_ga(model.evaluate, *box, config, kernel=model.kernel_spec(),
                 seeds=memetic.seed_pool(model, [np.stack([q_start, q_target])],
                                         np.array(joint_paths.detours(problem, q_start,
                                                                      q_target))))
@@ -77,7 +78,7 @@ def test_the_polish_never_makes_a_candidate_worse_or_infeasible(name, seed):
     assert polished.min() < costs.min()     # 8 generations leave room: it does improve
 
 
-@pytest.mark.skipif(not fast.available(), reason='no compiled kernels here')
+@COMPILED
 @pytest.mark.parametrize('seed', range(3))
 def test_compiled_and_numpy_polish_take_the_same_steps(seed):
     model, box, starts, costs = _ga_candidates('paper_near_start', seed)
@@ -89,7 +90,7 @@ def test_compiled_and_numpy_polish_take_the_same_steps(seed):
     assert_allclose(compiled[1], reference[1], rtol=1e-12)
 
 
-@pytest.mark.skipif(not fast.available(), reason='no compiled kernels here')
+@COMPILED
 @pytest.mark.parametrize('seed', range(3))
 @pytest.mark.parametrize('name', ['paper_four_obstacles', 'paper_near_start'])
 def test_compiled_and_numpy_compass_search_take_the_same_steps(name, seed):

@@ -15,14 +15,14 @@ import pytest
 from support.plans import assert_valid_plan
 from support.scenes import known_path_problem, random_problem
 from trajga_ros.cli.bench import load_optima
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.validate import FieldError
 from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import PathModel, plan, PlanningProblem
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 SEEDS = range(10)
 PAPER_T = {'paper_one_obstacle_neg': 158.4, 'paper_one_obstacle_pos': 158.4,

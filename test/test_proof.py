@@ -14,12 +14,12 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 from support.scenes import known_path_problem
-from trajga_ros.core.collision import in_collision, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import cspace
 from trajga_ros.planning.proof import prove_no_path
+from trajga_ros.robot.two_link.collision import in_collision, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 
 def _ends(problem):

@@ -27,13 +27,13 @@ from numpy.testing import assert_allclose
 import pytest
 from support.ros_checks import independent_violations
 from trajga_ros.cli.main import main
-from trajga_ros.core import collision
-from trajga_ros.core.collision import interval_safety_axis_first, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ga import PRESETS
 from trajga_ros.planning import attempt, PathModel, plan, PlanningProblem
+from trajga_ros.robot.two_link import collision
+from trajga_ros.robot.two_link.collision import interval_safety_axis_first, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 pytestmark = pytest.mark.timeout(120)
 

@@ -23,7 +23,7 @@ from support.typed_goals import ready_client
 from support.urdfs import shipped_urdf
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 from trajga_ros.ros.typed_interface import FEEDBACK_PERIOD
 

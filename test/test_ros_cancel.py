@@ -23,7 +23,7 @@ import pytest
 from support.replanning import OBSTACLE, replanning_goal, start_goal, TARGET
 from support.ros_checks import independent_violations
 from trajectory_msgs.msg import JointTrajectory
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 pytestmark = pytest.mark.timeout(120)
 

@@ -26,9 +26,9 @@ from support.typed_goals import ready_client
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
 from trajga_interfaces.srv import ComputeTrajectory
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 from trajga_ros.ros.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
 from trajga_ros.ros.request import RequestRefused

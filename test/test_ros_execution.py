@@ -9,10 +9,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from support.urdfs import other_arm_urdf
-from trajga_ros.core.collision import Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.io.urdf import parse_arm
+from trajga_ros.robot.two_link.collision import Scene
 from trajga_ros.ros import conversions
 from trajga_ros.ros.execution import ExecutionFollower, Executions, GoalRun
 from trajga_ros.ros.execution_monitor import Execution, ExecutionLimits

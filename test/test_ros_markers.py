@@ -9,14 +9,14 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from support.ros_results import fake_result
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.io.serialize import summary_line
 from trajga_ros.planning import plan, PlanningProblem, PlanResult
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros import markers
 from visualization_msgs.msg import Marker, MarkerArray
 

@@ -33,7 +33,7 @@ from rclpy.parameter import Parameter, parameter_dict_from_yaml_file, parameter_
 from sensor_msgs.msg import JointState
 from support.urdfs import other_arm_urdf
 from trajectory_msgs.msg import JointTrajectory
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 from trajga_ros.ros.processes import NodeProcess
 import yaml

@@ -34,9 +34,9 @@ from std_srvs.srv import Trigger
 from support.ros_results import fake_result
 from support.urdfs import other_arm_urdf
 from trajga_interfaces.srv import ComputeTrajectory
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import plan, PlanResult
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions, planner_node, request_path
 from trajga_ros.ros.node_support import ConfigurationError
 from trajga_ros.ros.parameters import PLANNER_PARAMETERS

@@ -32,8 +32,8 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from support.ros_checks import independent_violations
 from trajectory_msgs.msg import JointTrajectory
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.timing import time_parameterise
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions, load
 from trajga_ros.ros.fake_arm_node import FakeArmNode
 from trajga_ros.ros.node_support import ConfigurationError

@@ -19,7 +19,7 @@ import pytest
 from support.replanning import OBSTACLE, replanning_goal, start_goal, states_since, TARGET
 from support.ros_checks import independent_violations
 from support.typed_goals import ready_client
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 
 pytestmark = pytest.mark.timeout(120)

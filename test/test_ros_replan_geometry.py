@@ -13,10 +13,10 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from support.ros_checks import independent_violations
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise, Trajectory
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros.execution import Braking, ExecutionFollower, Executions, GoalRun
 from trajga_ros.ros.execution_monitor import (
     Execution,

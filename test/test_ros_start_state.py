@@ -19,7 +19,7 @@ from numpy.testing import assert_allclose
 import pytest
 from sensor_msgs.msg import JointState
 from trajga_interfaces.srv import ComputeTrajectory
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.ros import conversions
 
 pytestmark = pytest.mark.timeout(90)

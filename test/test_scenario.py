@@ -12,13 +12,13 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from support.scenes import paper_one_obstacle_data
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.validate import FieldError
 from trajga_ros.ga import GAConfig, PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario, scenario_from_dict, ScenarioError
 from trajga_ros.planning import PlanningProblem
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 SHIPPED = sorted(config_path('scenarios').glob('*.yaml'))
 PAPER_CASES = {'paper_one_obstacle_neg', 'paper_one_obstacle_pos', 'paper_four_obstacles',

@@ -5,6 +5,7 @@ import logging
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
+from support.kernels import COMPILED
 from trajga_ros import fast
 from trajga_ros.core.timing import per_joint_limits, time_parameterise
 from trajga_ros.core.validate import FieldError
@@ -179,7 +180,7 @@ def _random_paths(rng, count):
             yield np.cumsum(rng.normal(scale=0.05, size=(rng.integers(3, 100), 2)), axis=0)
 
 
-@pytest.mark.skipif(not fast.available(), reason='no compiled kernels (numba)')
+@COMPILED
 def test_compiled_and_reference_agree(paper_paths):
     rng = np.random.default_rng(0)
     for path in [*paper_paths, *_random_paths(rng, 30)]:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from trajga_ros.core.collision import interval_safety_axis_first
+from trajga_ros.robot.two_link.collision import interval_safety_axis_first
 
 from benchmarks.model import MAX_PIECE, Task
 from benchmarks.peers.common import Attempt

@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 from benchmarks.independent_check import densify, path_violations
 

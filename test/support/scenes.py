@@ -11,9 +11,9 @@ import math
 from typing import Any
 
 import numpy as np
-from trajga_ros.core.collision import link_distances, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.planning import PlanningProblem
+from trajga_ros.robot.two_link.collision import link_distances, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 from benchmarks.independent_check import path_violations
 
@@ -23,7 +23,7 @@ KNOWN_PATH_GAP = 0.05
 
 
 def paper_one_obstacle_data(name: str, ga: dict[str, Any]) -> dict[str, Any]:
-    """Return the paper's one-obstacle case as scenario data, with every key INTERFACES fixes."""
+    """Return the paper's one-obstacle case as scenario data, every key of the format set."""
     return {
         'name': name,
         'arm': {'link_lengths': [1.0, 1.0], 'joint_limits': [[0.0, math.pi], [0.0, math.pi]]},

@@ -117,14 +117,19 @@ def warm_up() -> str:
     """
     Compile or load the planner's kernels before any plan is timed; say which kernels run.
 
-    :return: ``'compiled (numba)'``, or ``'numpy reference'`` (``TRAJGA_NO_COMPILE=1``, or no
-        numba).
+    :return: ``'compiled (numba)'``, or ``'numpy reference'`` (``TRAJGA_NO_COMPILE=1``, or
+        the kernels cannot be loaded: then one line on stderr says why,
+        :func:`trajga_ros.fast.choose`).
     """
     from trajga_ros import fast
+    from trajga_ros.planning import warm
 
-    if not fast.available():
+    def say(message: str) -> None:
+        print(f'trajga bench: {message}', file=sys.stderr, flush=True)
+
+    if fast.choose(say) is not fast.Backend.COMPILED:
         return 'numpy reference'
-    fast.warm_up(lambda message: print(f'trajga bench: {message}', file=sys.stderr))
+    warm.warm_up(say)
     return 'compiled (numba)'
 
 

@@ -1,7 +1,7 @@
 """
 ``trajga plan SCENARIO.yaml [--seed N] [--preset paper|default] [--json] [--plot FILE.png]``.
 
-Plans one scenario offline, without a ROS graph (``INTERFACES.md``), and prints the result:
+Plans one scenario offline, without a ROS graph (``docs/ros.md``), and prints the result:
 one JSON object with ``--json`` (:func:`trajga_ros.io.serialize.plan_json`), else a few lines
 for people (:func:`trajga_ros.io.serialize.plan_report`); a progress bar on a terminal's stderr
 while the GA runs. Exit status (:mod:`trajga_ros.io.exit_codes`): 0 when a collision-free path
@@ -10,7 +10,8 @@ stderr and nothing on stdout.
 
 Before planning, the compiled kernels are loaded from numba's on-disk cache, or compiled when
 it is cold (once per machine, some seconds; the command says so on stderr), so that the plan's
-own time never includes a compilation (:func:`trajga_ros.fast.warm_up`).
+own time never includes a compilation (:func:`trajga_ros.planning.warm.warm_up`). When the
+kernels cannot be loaded, one line on stderr says that the numpy reference runs, and why.
 """
 
 from __future__ import annotations
@@ -91,11 +92,21 @@ def warm_up_kernels() -> float:
     """
     Load the planner's compiled kernels, or compile them, saying so on stderr when compiling.
 
-    :return: seconds spent (0 without numba, or with ``TRAJGA_NO_COMPILE=1``).
+    When they cannot be loaded (numba missing, a kernel module broken) and
+    ``TRAJGA_NO_COMPILE=1`` is not set, one line on stderr says that the numpy reference runs
+    and why (:func:`trajga_ros.fast.choose`), and the plan goes on with it.
+
+    :return: seconds spent (0 when the numpy reference runs).
     """
     from trajga_ros import fast
+    from trajga_ros.planning import warm
+
+    def say(message: str) -> None:
+        print(f'trajga: {message}', file=sys.stderr, flush=True)
+
     started = time.perf_counter()
-    fast.warm_up(lambda message: print(f'trajga: {message}', file=sys.stderr, flush=True))
+    if fast.choose(say) is fast.Backend.COMPILED:
+        warm.warm_up(say)
     return time.perf_counter() - started
 
 

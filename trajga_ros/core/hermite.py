@@ -158,7 +158,7 @@ def sample_path(knots: ArrayLike, steps: int, space: str = 'cartesian',
     ``space = 'cartesian'`` interpolates ``(x(t), y(t))``, the paper's reading, and returns
     positions. ``'polar'`` interpolates the polar coordinates about the arm's base,
     ``(rho_ref psi(t), rho(t))``, and returns ``(psi, rho)``, which the inverse kinematics
-    takes directly (:meth:`trajga_ros.core.kinematics.TwoLinkArm.inverse_polar`);
+    takes directly (:meth:`trajga_ros.robot.two_link.kinematics.TwoLinkArm.inverse_polar`);
     :func:`path_positions` turns them into positions. For an arm on a revolute base, arcs
     around the base, which keep the elbow still, are straight lines in polar coordinates, and
     the minimum-rotation paths of the paper's cases are close to such arcs. Both pass through

@@ -326,7 +326,7 @@ def joint_axis_first(value: Any, field: str, joints: int) -> FloatArray:
     """
     Check an array of joint angles with the joint axis first, ``(joints, ..., samples)``.
 
-    The hot paths take this layout (:mod:`trajga_ros.core.collision`,
+    The hot paths take this layout (:mod:`trajga_ros.robot.two_link.collision`,
     :mod:`trajga_ros.core.objective`); an array with the joint axis last is refused, not
     misread. Its values are not checked (NaN marks an unreachable sample).
 

@@ -1,25 +1,34 @@
 """
 Compiled hot paths (numba): paths, kinematics, collision certificate, objective, GA loop.
 
-Path sampling, inverse kinematics, the continuous collision certificate, the objective and the
-GA's generation loop.
+Path sampling, inverse kinematics, the continuous collision certificate, the objective, the
+GA's generation loop, the time parameterisation, the memetic polish and the joint-space grid.
+This package is the lowest layer: its kernels take plain arrays (their bundles and the
+constants they share with the numpy reference are :mod:`trajga_ros.fast.interface`'s) and it
+imports no other part of trajga_ros.
 
-The numpy code in :mod:`trajga_ros.core`, :mod:`trajga_ros.planning.model` and
-:mod:`trajga_ros.ga` stays the reference (the tests' oracle); the kernels here compute the same
-results (same feasibility, costs within rounding) and the model and the GA dispatch to them when
-:func:`available`. Setting the environment variable ``TRAJGA_NO_COMPILE=1`` selects the numpy
-reference everywhere.
+The numpy code in :mod:`trajga_ros.core`, :mod:`trajga_ros.robot.two_link`,
+:mod:`trajga_ros.planning` and :mod:`trajga_ros.ga` stays the reference (the tests' oracle);
+the kernels here compute the same results (same feasibility, costs within rounding). Which of
+the two runs is decided explicitly: an object that can use the kernels asks :func:`available`
+once, when it is built, and keeps the answer (``PathModel.compiled``; ``run_ga``'s ``kernel``).
+
+**Nothing falls back silently.** ``TRAJGA_NO_COMPILE=1`` is the one quiet way to the numpy
+reference. When numba, or a kernel module, cannot be imported, :func:`available` raises
+:class:`KernelsUnavailable` naming the exception, until an entry point that can go on without
+the kernels has said so (:func:`choose` reports the reason, then accepts the reference);
+:func:`status` says in one line which kernels run, and why.
 
 **Compilation happens once per machine.** Every kernel is ``numba.njit(cache=True)``: the first
 process compiles it (some seconds) and writes the machine code to numba's on-disk cache; later
-processes load it (tens of milliseconds). :func:`warm_up` compiles or loads every kernel, so that
-no plan pays for it; the planner node calls it before it reports ready. numba keys a cached
-kernel on its own source file only, not on the files of the kernels it calls, so the cache lives
-in a directory named for a hash of all the kernels' sources and numba's version
-(:func:`cache_directory`): a changed kernel anywhere is compiled afresh, never loaded stale. The
-directory is ``__pycache__/numba-<hash>`` beside this package's sources; when that is not
-writable (a system-wide install) it is ``$XDG_CACHE_HOME/trajga_ros/numba-<hash>`` (default
-``~/.cache/trajga_ros/...``), and when that is not writable either, under the system's
+processes load it (tens of milliseconds). :func:`trajga_ros.planning.warm.warm_up` compiles or
+loads every kernel, so that no plan pays for it; the planner node calls it before it reports
+ready. numba keys a cached kernel on its own source file only, not on the files of the kernels
+it calls, so the cache lives in a directory named for a hash of all the kernels' sources and
+numba's version (:func:`cache_directory`): a changed kernel anywhere is compiled afresh, never
+loaded stale. The directory is ``__pycache__/numba-<hash>`` beside this package's sources; when
+that is not writable (a system-wide install) it is ``$XDG_CACHE_HOME/trajga_ros/numba-<hash>``
+(default ``~/.cache/trajga_ros/...``), and when that is not writable either, under the system's
 temporary directory; ``NUMBA_CACHE_DIR``, when set, replaces the base of these. A cache numba
 cannot use (another CPU, say) is recompiled over, never used wrongly. A warm-up that compiles
 removes the directories of other hashes beside its own (untouched for an hour).
@@ -27,6 +36,7 @@ removes the directories of other hashes beside its own (untouched for an hour).
 
 from __future__ import annotations
 
+import enum
 import functools
 import hashlib
 import importlib
@@ -36,17 +46,43 @@ import shutil
 import tempfile
 import time
 from types import ModuleType
-from typing import Any, Callable
+from typing import Callable
 
 #: The environment variable that, set to ``1``, selects the numpy reference everywhere.
 DISABLE_VARIABLE = 'TRAJGA_NO_COMPILE'
-#: The modules holding the kernels, loaded by :func:`kernels`.
-KERNEL_MODULES = ('paths', 'certify', 'population', 'ga_kernel', 'ga_loop')
-#: Kernel modules of other parts of the planner (the time parameterisation's, the memetic
-#: polish's), each with a ``warm_up()``: warmed up and hashed when present.
-OPTIONAL_MODULES = ('timing_kernels', 'polish_kernel', 'grid_kernel')
+#: The modules holding the kernels, imported by :func:`kernels` (numba caches each one).
+KERNEL_MODULES = ('paths', 'certify', 'population', 'ga_kernel', 'ga_loop', 'timing_kernels',
+                  'polish_kernel', 'grid_kernel')
+#: Modules whose source the kernels read (constants): hashed with them, never compiled.
+SHARED_SOURCES = ('interface',)
 
 _here = os.path.dirname(os.path.abspath(__file__))
+
+
+class KernelsUnavailable(RuntimeError):
+    """
+    The compiled kernels cannot be loaded: numba, llvmlite or a kernel module failed to import.
+
+    :ivar reason: one line naming the exception (``"ModuleNotFoundError: No module named
+        'numba'"``).
+    """
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(f'the compiled kernels cannot be loaded ({reason}); numba is a '
+                         f'dependency: install it, or set {DISABLE_VARIABLE}=1 to run the '
+                         f'numpy reference')
+        self.reason = reason
+
+
+class Backend(enum.Enum):
+    """Which implementation runs the hot paths."""
+
+    COMPILED = 'compiled'
+    REFERENCE = 'numpy reference'
+
+
+# The reason an entry point accepted the reference without the kernels (None: not accepted).
+_accepted: list[str] = []
 
 
 def disabled() -> bool:
@@ -54,13 +90,74 @@ def disabled() -> bool:
     return os.environ.get(DISABLE_VARIABLE, '').strip() == '1'
 
 
-def available() -> bool:
+def failure() -> str | None:
     """
-    Tell whether the compiled kernels are used: numba imports and they are not disabled.
+    Say why the kernels cannot be loaded: the exception, in one line; None when they can.
 
     The first call imports numba and the kernel modules (about 0.5 s; no compilation).
     """
-    return not disabled() and _loaded() is not None
+    loaded = _loaded()
+    return loaded if isinstance(loaded, str) else None
+
+
+def backend() -> Backend:
+    """
+    Decide which implementation runs: compiled, unless disabled (or accepted, :func:`choose`).
+
+    :raises KernelsUnavailable: when the kernels cannot be loaded and neither
+        ``TRAJGA_NO_COMPILE=1`` nor :func:`choose` chose the reference.
+    """
+    if disabled():
+        return Backend.REFERENCE
+    reason = failure()
+    if reason is None:
+        return Backend.COMPILED
+    if _accepted:
+        return Backend.REFERENCE
+    raise KernelsUnavailable(reason)
+
+
+def available() -> bool:
+    """
+    Tell whether the compiled kernels are used (:func:`backend` is :attr:`Backend.COMPILED`).
+
+    :raises KernelsUnavailable: as :func:`backend`.
+    """
+    return backend() is Backend.COMPILED
+
+
+def choose(report: Callable[[str], None]) -> Backend:
+    """
+    Decide the backend for an entry point that can go on without the kernels, saying why.
+
+    When the kernels cannot be loaded (and ``TRAJGA_NO_COMPILE=1`` is not set), ``report`` is
+    told one line with the reason and the rest of the process runs the numpy reference.
+
+    :param report: a logger's ``warning``, or a line printer to stderr.
+    :return: the backend that runs from now on.
+    """
+    try:
+        return backend()
+    except KernelsUnavailable as error:
+        report(f'running the numpy reference (several times slower): compiled kernels '
+               f'unavailable: {error.reason}')
+        _accepted.append(error.reason)
+        return Backend.REFERENCE
+
+
+def status() -> str:
+    """
+    Say in one line which implementation runs and why (never raises; for logs and reports).
+
+    :return: ``'compiled (numba)'``, ``'numpy reference (TRAJGA_NO_COMPILE=1)'`` or
+        ``'numpy reference: compiled kernels unavailable: <exception>'``.
+    """
+    if disabled():
+        return f'numpy reference ({DISABLE_VARIABLE}=1)'
+    reason = failure()
+    if reason is None:
+        return 'compiled (numba)'
+    return f'numpy reference: compiled kernels unavailable: {reason}'
 
 
 def kernels() -> ModuleType:
@@ -70,44 +167,12 @@ def kernels() -> ModuleType:
     Whether to use them is decided by :func:`available` when an object is built (a model made
     before ``TRAJGA_NO_COMPILE=1`` was set keeps its kernels).
 
-    :raises RuntimeError: when numba (or the kernels) cannot be imported.
+    :raises KernelsUnavailable: when numba (or a kernel module) cannot be imported.
     """
     loaded = _loaded()
-    if loaded is None:
-        raise RuntimeError('compiled kernels are not available: numba cannot be imported')
+    if isinstance(loaded, str):
+        raise KernelsUnavailable(loaded)
     return loaded
-
-
-def interval_safety_axis_first(q_path: Any, link_lengths: Any, scene: Any, margin: float = 0.0,
-                               subdivisions: int = 0, second_look: bool = True) -> Any:
-    """
-    :func:`trajga_ros.core.collision.interval_safety_axis_first`, compiled (the same result).
-
-    For two-link arms; falls back to the reference when the kernels are not :func:`available`
-    or the arm has another number of links.
-
-    :param q_path: joint angles (rad), shape ``(2, ..., steps + 1)``.
-    :return: certified intervals, shape ``(..., steps)``.
-    """
-    import numpy as np
-    from trajga_ros.core import collision
-
-    q_path = np.asarray(q_path, dtype=float)
-    lengths = np.ascontiguousarray(link_lengths, dtype=float).reshape(-1)
-    if not available() or len(lengths) != 2 or q_path.ndim < 2 or len(q_path) != 2 \
-            or q_path.shape[-1] < 1:
-        return collision.interval_safety_axis_first(q_path, link_lengths, scene, margin,
-                                                    subdivisions, second_look)
-    # The kernels' one signature: C-contiguous, writable float64 (module docstring).
-    obstacles = np.require(np.reshape(scene.obstacles, (-1, 2)), np.float64, ['C', 'W', 'A'])
-    lengths = np.require(lengths, np.float64, ['C', 'W', 'A'])
-    batch = q_path.shape[1:-1]
-    flat = np.require(q_path.reshape(2, -1, q_path.shape[-1]), np.float64, ['C', 'W', 'A'])
-    safe = kernels().certify_paths(flat, lengths, obstacles,
-                                   np.hypot(obstacles[:, 0], obstacles[:, 1]),
-                                   float(scene.clearance), float(margin), int(subdivisions),
-                                   bool(second_look))
-    return safe.reshape(batch + (q_path.shape[-1] - 1,))
 
 
 def cache_directory() -> str:
@@ -130,35 +195,17 @@ def cache_directory() -> str:
 
 
 def cache_is_warm() -> bool:
-    """Tell (best effort, from the files present) whether :func:`warm_up` only loads kernels."""
+    """
+    Tell (best effort, from the files present) whether a warm-up only loads kernels.
+
+    (:func:`trajga_ros.planning.warm.warm_up`.)
+    """
     names = [name for _, _, files in os.walk(cache_directory()) for name in files]
     return all(any(name.startswith(module + '.') and name.endswith('.nbi') for name in names)
-               for module in _kernel_modules())
+               for module in KERNEL_MODULES)
 
 
-def warm_up(log: Callable[[str], None] | None = None) -> float:
-    """
-    Compile, or load from numba's on-disk cache, every kernel the planner calls.
-
-    :param log: told ``'compiling the planner's kernels (once per machine) ...'`` when the cache
-        is cold, before the compilation starts (which takes some seconds).
-    :return: seconds spent; 0.0 when the kernels are not :func:`available`.
-    """
-    started = time.perf_counter()
-    if not available():
-        return 0.0
-    cold = not cache_is_warm()
-    if log is not None and cold:
-        log(f"compiling the planner's kernels (once per machine, cached in "
-            f'{cache_directory()}) ...')
-    from trajga_ros.fast import warm
-    warm.run_all()
-    if cold:
-        _remove_stale_caches(cache_directory())
-    return time.perf_counter() - started
-
-
-def _remove_stale_caches(current: str, age: float = 3600.0) -> None:
+def remove_stale_caches(current: str, age: float = 3600.0) -> None:
     """
     Remove the caches of other sources beside ``current`` (best effort: a few MB each).
 
@@ -186,9 +233,8 @@ def _writable(directory: str) -> bool:
 
 
 def _kernel_modules() -> tuple[str, ...]:
-    """Name the modules of this package that hold kernels (the optional ones if present)."""
-    return KERNEL_MODULES + tuple(name for name in OPTIONAL_MODULES
-                                  if os.path.exists(os.path.join(_here, f'{name}.py')))
+    """Name the modules of this package whose sources the compiled kernels depend on."""
+    return KERNEL_MODULES + SHARED_SOURCES
 
 
 @functools.lru_cache(maxsize=1)
@@ -206,16 +252,21 @@ def _source_hash() -> str:
 
 
 @functools.lru_cache(maxsize=1)
-def _loaded() -> ModuleType | None:
-    """Import numba, point its cache (module docstring), import the kernels; None on failure."""
+def _loaded() -> ModuleType | str:
+    """
+    Import numba, point its cache (module docstring), import the kernels.
+
+    :return: :mod:`trajga_ros.fast.population`, or the reason (the exception, one line) why
+        numba or a kernel module could not be imported.
+    """
     try:
         from numba.core import config
-    except Exception:  # noqa: BLE001 - a broken numba (or llvmlite) means: use numpy
-        return None
+    except Exception as error:  # noqa: BLE001 - any failure here is reported, with its type
+        return f'numba cannot be imported: {type(error).__name__}: {error}'
     config.CACHE_DIR = cache_directory()
-    try:
-        for name in KERNEL_MODULES:
+    for name in KERNEL_MODULES:
+        try:
             importlib.import_module(f'trajga_ros.fast.{name}')
-        return importlib.import_module('trajga_ros.fast.population')
-    except Exception:  # noqa: BLE001 - no usable cache locator, or a numba bug: use numpy
-        return None
+        except Exception as error:  # noqa: BLE001 - reported, with its type
+            return f'kernel module trajga_ros.fast.{name} failed: {type(error).__name__}: {error}'
+    return importlib.import_module('trajga_ros.fast.population')

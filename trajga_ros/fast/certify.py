@@ -1,9 +1,9 @@
 """
 The continuous collision certificate, compiled, for one two-link joint path at a time.
 
-The same tests as :func:`trajga_ros.core.collision.interval_safety_axis_first` (its module
-docstring has the argument): each interval between two samples is certified from its ends for
-both links against every obstacle near enough, with the slack ``M / 8``,
+The same tests as :func:`~trajga_ros.robot.two_link.collision.interval_safety_axis_first` (its
+module docstring has the argument): each interval between two samples is certified from its ends
+for both links against every obstacle near enough, with the slack ``M / 8``,
 ``M_j = r dphi_j^2 + sum_{i<j} L_i (dphi_i - dphi_j)^2``; an interval that fails is looked at
 again with the links' ends rounded (``M_tip / 8``, ``|P''| <= sum L_i dphi_i^2``) and halved up
 to ``subdivisions`` times, unless an end is within the clearance or a point crosses a link while

@@ -5,9 +5,9 @@ The same arithmetic as the numpy reference, sample by sample: the ordered knots
 (:meth:`trajga_ros.planning.model.PathModel.knots`), the Hermite cubic in Cartesian or polar
 coordinates with its flat ends (:func:`trajga_ros.core.hermite.sample_path`, through the same
 sampling matrix ``W`` and end-tangent weights), the closed-form inverse kinematics
-(:meth:`trajga_ros.core.kinematics.TwoLinkArm.inverse_polar`, ``snap=False``), the unwrap of a
-joint 1 over more than a turn (:func:`numpy.unwrap`) and the joint limits. Angles in radians,
-lengths in metres.
+(:meth:`~trajga_ros.robot.two_link.kinematics.TwoLinkArm.inverse_polar`, ``snap=False``), the
+unwrap of a joint 1 over more than a turn (:func:`numpy.unwrap`) and the joint limits. Angles in
+radians, lengths in metres.
 
 The problem's constants travel in two arrays, indexed by the names below: ``fspec`` (float64)
 and ``ispec`` (int64); :meth:`~trajga_ros.planning.model.PathModel.fast_spec` builds them.
@@ -19,6 +19,7 @@ import math
 
 import numba
 import numpy as np
+from trajga_ros.fast.interface import LIMIT_TOLERANCE
 
 # fspec: start, target, reference radius, link lengths, joint limits, q_start, q_target,
 # clearance, margin, the objective's joint weights.
@@ -32,8 +33,6 @@ POLAR, FLAT_START, FLAT_TARGET, ELBOW_UP, UNWRAP, HAS_TARGET = range(6)
 SUBDIVISIONS, SECOND_LOOK, NARROW = 6, 7, 8
 ISPEC_SIZE = 9
 
-#: :data:`trajga_ros.core.kinematics.LIMIT_TOLERANCE` (rad).
-LIMIT_TOLERANCE = 1e-9
 TWO_PI = 2.0 * np.pi
 
 
@@ -147,7 +146,7 @@ def sample(kx: np.ndarray, ky: np.ndarray, weights: np.ndarray, end_weights: np.
 
 @numba.njit(cache=True)
 def wrap_into(angle: float, lower: float, upper: float) -> float:
-    """:func:`trajga_ros.core.kinematics.wrap_into` and its snap, for one angle (rad)."""
+    """:func:`trajga_ros.robot.two_link.kinematics.wrap_into` and its snap, for one angle (rad)."""
     base = lower - LIMIT_TOLERANCE
     shifted = base + np_mod(angle - base, TWO_PI)
     middle = 0.5 * (lower + upper)

@@ -228,24 +228,3 @@ def compass(best: np.ndarray, cost: float, lower: np.ndarray, upper: np.ndarray,
         else:
             step /= 2.0
     return best, cost
-
-
-def warm_up() -> None:
-    """Compile (or load) the kernel with the argument types the planner passes."""
-    from trajga_ros.core.collision import Scene
-    from trajga_ros.core.kinematics import TwoLinkArm
-    from trajga_ros.planning.model import PathModel
-    from trajga_ros.planning.problem import PlanningProblem
-    from trajga_ros.planning.refine import polish as reference
-    from trajga_ros.planning.refine import refine
-
-    problem = PlanningProblem(arm=TwoLinkArm(), scene=Scene(np.array([[0.5, 1.2]]), 0.05),
-                              start=np.array([1.5, 0.3]), target=np.array([-1.2, 0.6]),
-                              interior_points=2, steps=8)
-    model = PathModel(problem, problem.arm.inverse(problem.start), 'polar')
-    if model.compiled:
-        box = problem.arm.workspace_bounds()
-        reference(model, np.array([[0.5, 1.5, -0.5, 1.5]]), np.array([10.0]),
-                  (np.tile(box[:, 0], 2), np.tile(box[:, 1], 2)), iterations=2)
-        for box_or_none in (None, (np.tile(box[:, 0], 2), np.tile(box[:, 1], 2))):
-            refine(model, np.array([0.5, 1.5, -0.5, 1.5]), 10.0, box_or_none, iterations=2)

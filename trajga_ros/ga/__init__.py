@@ -9,7 +9,8 @@ The names below are the package's public API; import them from here, not from it
 
 from trajga_ros.ga.coding import decode
 from trajga_ros.ga.config import GAConfig, PRESETS
-from trajga_ros.ga.engine import GAResult, run_ga
+from trajga_ros.ga.engine import run_ga
 from trajga_ros.ga.operators import rank_order, rank_weights
+from trajga_ros.ga.result import GAResult
 
 __all__ = ['decode', 'GAConfig', 'GAResult', 'PRESETS', 'rank_order', 'rank_weights', 'run_ga']

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from trajga_ros.ga.config import GAConfig
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -77,3 +78,18 @@ def encode(values: ArrayLike, bits_per_gene: int, lower: ArrayLike, upper: Array
     shifts = np.arange(bits_per_gene - 1, -1, -1, dtype=np.int64)
     genes = (integers[..., None] >> shifts) & 1
     return genes.reshape(values.shape[0], -1).astype(np.uint8)
+
+
+def initial_population(rng: np.random.Generator, config: GAConfig, lower: FloatArray,
+                       upper: FloatArray, seeds: ArrayLike | None) -> BitArray:
+    """Draw the first generation: random bits, the seeds coded into its first rows."""
+    n, length = config.population_size, lower.size * config.bits
+    if length == 0:
+        # Nothing to search (no interior point): the one candidate is evaluated once.
+        n = 1
+    population = rng.integers(0, 2, size=(n, length), dtype=np.uint8)
+    if seeds is not None and length:
+        coded = encode(np.asarray(seeds, dtype=float).reshape(-1, lower.size), config.bits,
+                       lower, upper, config.gray_code)[:n]
+        population[:len(coded)] = coded
+    return population

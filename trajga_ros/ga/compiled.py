@@ -17,12 +17,13 @@ from typing import Callable, Collection
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.fast import ga_kernel as op
-from trajga_ros.fast.ga_loop import rehash, run_generations
+from trajga_ros.fast.ga_loop import LoopState, rehash, run_generations
+from trajga_ros.fast.interface import ScoreSpec
 from trajga_ros.ga import operators
 from trajga_ros.ga.cache import MAX_ENTRIES
-from trajga_ros.ga.coding import decode
+from trajga_ros.ga.coding import decode, initial_population
 from trajga_ros.ga.config import GAConfig
-from trajga_ros.ga.engine import GAResult, initial_population, STAGNATION_TOLERANCE
+from trajga_ros.ga.result import GAResult, STAGNATION_TOLERANCE
 
 FloatArray = NDArray[np.float64]
 
@@ -71,6 +72,8 @@ class _Run:
         # As decode: x = Min + B * ((Max - Min) / (2^L - 1)), the same rounding.
         self.scale = (upper - lower) / float((1 << config.bits) - 1)
         self.cumulative = np.cumsum(operators.rank_weights(n, config.selection_pressure))
+        # The arrays as the kernel takes them, checked once; rebuilt when one is replaced.
+        self._state: LoopState | None = None
 
     def make_room(self) -> None:
         """Double the cache (up to MAX_ENTRIES), or empty it when it is that large already."""
@@ -91,19 +94,26 @@ class _Run:
         keys[:entries], scores[:entries] = self.keys[:entries], self.scores[:entries]
         self.keys, self.scores = keys, scores
         self.table = np.full(_table_size(capacity), -1, dtype=np.int64)
+        self._state = None
         rehash(self.table, self.keys, entries)
 
-    def step(self, first: int, last: int, spec: tuple[FloatArray, ...]) -> int:
+    def step(self, first: int, last: int, spec: ScoreSpec) -> int:
         """Run generations ``first .. last``; return the kernel's code."""
         if last > len(self.history):
             grown = np.zeros((max(last, 2 * len(self.history)), 3))
             grown[:len(self.history)] = self.history
             self.history = grown
-        return run_generations(
-            first, last, self.population, self.children, self.entry_of, self.order, self.cost,
-            self.violation, self.state, self.keys, self.scores, self.table, self.fame_bits,
-            self.fame_words, self.fame_scores, self.history, self.counters, self.best, self.ga_int,
-            self.ga_float, self.lower, self.scale, self.cumulative, *spec)
+            self._state = None
+        if self._state is None:
+            self._state = LoopState(
+                population=self.population, children=self.children, entry_of=self.entry_of,
+                order=self.order, cost=self.cost, violation=self.violation, random=self.state,
+                keys=self.keys, scores=self.scores, table=self.table, fame_bits=self.fame_bits,
+                fame_words=self.fame_words, fame_scores=self.fame_scores, history=self.history,
+                counters=self.counters, best=self.best, settings=self.ga_int,
+                rates=self.ga_float, lower=self.lower, scale=self.scale,
+                cumulative=self.cumulative)
+        return run_generations(first, last, self._state, spec)
 
 
 def _table_size(capacity: int) -> int:
@@ -111,7 +121,7 @@ def _table_size(capacity: int) -> int:
     return 1 << max(4, (2 * capacity - 1).bit_length())
 
 
-def run_ga_compiled(spec: tuple[FloatArray, ...], lower: ArrayLike, upper: ArrayLike,
+def run_ga_compiled(spec: ScoreSpec, lower: ArrayLike, upper: ArrayLike,
                     config: GAConfig, rng: np.random.Generator | None = None, *,
                     should_stop: Callable[[], bool] | None = None,
                     on_generation: Callable[[int, float, bool, float], None] | None = None,
@@ -120,8 +130,8 @@ def run_ga_compiled(spec: tuple[FloatArray, ...], lower: ArrayLike, upper: Array
     """
     :func:`trajga_ros.ga.engine.run_ga`, compiled (the module docstring).
 
-    :param spec: the evaluator's kernel arguments (:func:`trajga_ros.ga.engine.kernel_spec`);
-        the other parameters are ``run_ga``'s.
+    :param spec: how the kernels score a candidate (``run_ga``'s ``kernel``); the other
+        parameters are ``run_ga``'s.
     """
     started = time.perf_counter()
     rng = rng if rng is not None else np.random.default_rng(config.seed)

@@ -11,87 +11,38 @@ infeasible ones by violation, then cost. A generation is reproduction, crossover
 given, so equal seeds give identical runs.
 
 :func:`run_ga` runs the same algorithm compiled (:mod:`trajga_ros.ga.compiled`, the whole
-generation loop in :mod:`trajga_ros.fast`) when the evaluator offers compiled kernels (a
-:class:`~trajga_ros.planning.model.PathModel`'s bound ``evaluate``, see :func:`kernel_spec`) and
-they are available; :func:`run_ga_reference`, the numpy engine, is the reference it is tested
-against. Each is deterministic for a seed; they draw different random streams.
+generation loop in :mod:`trajga_ros.fast`) when the caller hands it the kernels' description of
+the cost (``kernel=``, a :class:`~trajga_ros.planning.model.PathModel`'s ``kernel_spec()``);
+:func:`run_ga_reference`, the numpy engine, is the reference it is tested against. Each is
+deterministic for a seed; they draw different random streams.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 import math
 import time
-from typing import Callable, Collection
+from typing import Callable, Collection, TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.ga import operators
 from trajga_ros.ga.cache import EvaluationCache, Evaluator
-from trajga_ros.ga.coding import decode, encode
+from trajga_ros.ga.coding import decode, initial_population
 from trajga_ros.ga.config import GAConfig
+from trajga_ros.ga.result import GAResult, STAGNATION_TOLERANCE
+
+if TYPE_CHECKING:
+    from trajga_ros.fast.interface import ScoreSpec
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BitArray = NDArray[np.uint8]
 
-#: An improvement of the best cost smaller than this fraction does not reset the stagnation
-#: count: the GA would otherwise polish the last digits for many generations.
-STAGNATION_TOLERANCE = 1e-3
-
 # The first Generator of a process costs about 10 ms (lazy initialisation inside numpy); pay
 # it at import rather than inside the first plan's time budget.
 np.random.default_rng(0)
 
-__all__ = ['Evaluator', 'GAResult', 'kernel_spec', 'run_ga', 'run_ga_reference',
-           'STAGNATION_TOLERANCE']
-
-
-@dataclass
-class GAResult:
-    """
-    The outcome of one run of :func:`run_ga`.
-
-    The defaults are those of a run before its first generation: nothing found yet.
-
-    :ivar best: best parameters found, shape ``(genes,)``.
-    :ivar best_cost: its cost.
-    :ivar best_violation: its violation (0: feasible).
-    :ivar candidates: the best distinct individuals seen, best first, shape ``(c, genes)``,
-        with their costs and violations: fallbacks when a caller's final check refuses the best.
-    :ivar best_history: best cost so far after each generation (inf while none is feasible).
-    :ivar mean_history: mean cost of the feasible individuals of each generation (nan if none).
-    :ivar feasible_history: fraction of feasible individuals in each generation.
-    :ivar generations: generations evaluated.
-    :ivar evaluations: individuals scored (population x generations).
-    :ivar unique_evaluations: distinct chromosomes evaluated (a repeat reuses its score).
-    :ivar snapshots: the best parameters so far after the generations asked for.
-    :ivar stop_reason: ``'generations'``, ``'stagnation'``, ``'time'`` or ``'cancelled'``.
-    :ivar elapsed: wall time (s).
-    :ivar compiled: whether the compiled loop ran (else the numpy reference).
-    """
-
-    best: FloatArray = field(default_factory=lambda: np.zeros(0))
-    best_cost: float = math.inf
-    best_violation: float = math.inf
-    candidates: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
-    candidate_costs: FloatArray = field(default_factory=lambda: np.zeros(0))
-    candidate_violations: FloatArray = field(default_factory=lambda: np.zeros(0))
-    best_history: list[float] = field(default_factory=list)
-    mean_history: list[float] = field(default_factory=list)
-    feasible_history: list[float] = field(default_factory=list)
-    generations: int = 0
-    evaluations: int = 0
-    unique_evaluations: int = 0
-    snapshots: dict[int, FloatArray] = field(default_factory=dict)
-    stop_reason: str = 'generations'
-    elapsed: float = 0.0
-    compiled: bool = False
-
-    @property
-    def feasible(self) -> bool:
-        """True when the best individual satisfies every constraint."""
-        return self.best_violation == 0.0
+__all__ = ['Evaluator', 'GAResult', 'run_ga', 'run_ga_reference', 'STAGNATION_TOLERANCE']
 
 
 class _HallOfFame:
@@ -123,7 +74,7 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
            should_stop: Callable[[], bool] | None = None,
            on_generation: Callable[[int, float, bool, float], None] | None = None,
            hall_of_fame: int = 8, snapshot_generations: Collection[int] = (),
-           seeds: ArrayLike | None = None) -> GAResult:
+           seeds: ArrayLike | None = None, kernel: ScoreSpec | None = None) -> GAResult:
     """
     Minimise ``evaluate`` over the box ``[lower, upper]`` with a binary-coded GA (Fig. 5).
 
@@ -141,51 +92,23 @@ def run_ga(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike, config: GACo
     :param seeds: parameters, shape ``(s, genes)``, coded to the nearest chromosomes
         (:func:`~trajga_ros.ga.coding.encode`) in place of the first ``s`` random individuals
         of the initial population (at most the whole of it): good guesses to start from.
+    :param kernel: the compiled kernels' description of the same cost
+        (:meth:`trajga_ros.planning.model.PathModel.kernel_spec`): given, the whole generation
+        loop runs compiled and scores candidates by it, not by ``evaluate`` (the callbacks are
+        then called every few generations, for each generation, and the clock is read as
+        often); None (default): :func:`run_ga_reference`. The caller decides, once.
     :return: the best individual ever seen and the run's history.
-
-    Compiled when :func:`kernel_spec` finds kernels for ``evaluate`` (the callbacks are then
-    called every few generations, for each generation, and the clock is read as often);
-    otherwise :func:`run_ga_reference`.
     """
-    spec = kernel_spec(evaluate)
-    if spec is not None and np.size(lower) > 0:
+    if kernel is not None and np.size(lower) > 0:
+        # Imported here: the compiled loop imports numba, the reference must not need it.
         from trajga_ros.ga import compiled
         return compiled.run_ga_compiled(
-            spec, lower, upper, config, rng, should_stop=should_stop,
+            kernel, lower, upper, config, rng, should_stop=should_stop,
             on_generation=on_generation, hall_of_fame=hall_of_fame,
             snapshot_generations=snapshot_generations, seeds=seeds)
     return run_ga_reference(evaluate, lower, upper, config, rng, should_stop=should_stop,
                             on_generation=on_generation, hall_of_fame=hall_of_fame,
                             snapshot_generations=snapshot_generations, seeds=seeds)
-
-
-def kernel_spec(evaluate: Evaluator) -> tuple[FloatArray, ...] | None:
-    """
-    Return the compiled kernels' arguments of an evaluator, or None when it has none.
-
-    An evaluator has them when it is the bound ``evaluate`` method of an object with a
-    ``kernel_spec()`` method returning them (None when its kernels are not available): the
-    engine stays blind to what is evaluated.
-    """
-    owner = getattr(evaluate, '__self__', None)
-    if getattr(evaluate, '__name__', None) != 'evaluate' or not hasattr(owner, 'kernel_spec'):
-        return None
-    return owner.kernel_spec()
-
-
-def initial_population(rng: np.random.Generator, config: GAConfig, lower: FloatArray,
-                       upper: FloatArray, seeds: ArrayLike | None) -> BitArray:
-    """Draw the first generation: random bits, the seeds coded into its first rows."""
-    n, length = config.population_size, lower.size * config.bits
-    if length == 0:
-        # Nothing to search (no interior point): the one candidate is evaluated once.
-        n = 1
-    population = rng.integers(0, 2, size=(n, length), dtype=np.uint8)
-    if seeds is not None and length:
-        coded = encode(np.asarray(seeds, dtype=float).reshape(-1, lower.size), config.bits,
-                       lower, upper, config.gray_code)[:n]
-        population[:len(coded)] = coded
-    return population
 
 
 def run_ga_reference(evaluate: Evaluator, lower: ArrayLike, upper: ArrayLike,

@@ -1,8 +1,8 @@
 """
 Scenario files: one planning problem and its GA settings, as YAML, validated strictly.
 
-The format is fixed by ``INTERFACES.md``; angles are in radians, lengths in metres, times in
-seconds::
+The format (documented in ``docs/paper.md``, "The scenario format") is this; angles are in
+radians, lengths in metres, times in seconds::
 
     name: paper_one_obstacle        # optional, default: the file name without .yaml
     arm:
@@ -46,10 +46,10 @@ import re
 from typing import Any
 
 from trajga_ros.core import validate
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import ELBOWS, TwoLinkArm
 from trajga_ros.ga import GAConfig, PRESETS
 from trajga_ros.planning import PlanningProblem
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import ELBOWS, TwoLinkArm
 import yaml
 
 #: Default joint velocity limit (rad/s) of the time parameterisation.

@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from trajga_ros.core.collision import interval_safety_axis_first, link_distances, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.collision import interval_safety_axis_first, link_distances, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

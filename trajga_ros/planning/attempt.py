@@ -191,7 +191,7 @@ def run_within(context: Context, model: PathModel, box: tuple[FloatArray, FloatA
         config = config.with_overrides(generations=min(generations, config.generations))
     return run_ga(model.evaluate, *box, config,
                   should_stop=context.should_stop, on_generation=on_generation,
-                  snapshot_generations=snapshots, seeds=seeds)
+                  snapshot_generations=snapshots, seeds=seeds, kernel=model.kernel_spec())
 
 
 def from_ga(model: PathModel, ga: GAResult, source: str,

@@ -3,8 +3,8 @@ The joint space searched directly: a grid of configurations whose every edge is 
 
 The box of the joint limits is cut into equal cells of at most ``resolution`` (rad) per joint;
 nodes are the cell corners, edges join 4-neighbours and are kept when
-:func:`trajga_ros.core.collision.interval_safety_axis_first` certifies the straight motion
-between them (both links, the clearance plus a margin, continuously: the planner's own
+:func:`~trajga_ros.robot.two_link.collision.interval_safety_axis_first` certifies the straight
+motion between them (both links, the clearance plus a margin, continuously: the planner's own
 certificate). Each start and target, generally not a node, is joined to the corners of its cell
 by certified straight motions; Dijkstra (:func:`scipy.sparse.csgraph.dijkstra`) from all the
 starts at once gives the cheapest certified path to any target.
@@ -35,8 +35,9 @@ from typing import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros import fast
-from trajga_ros.core.collision import interval_safety_axis_first, link_distances, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link import certify
+from trajga_ros.robot.two_link.collision import interval_safety_axis_first, link_distances, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 FloatArray = NDArray[np.float64]
 
@@ -258,7 +259,7 @@ def search(arm: TwoLinkArm, scene: Scene, weights: ArrayLike, starts: ArrayLike,
         corners = _cell_corners(axes, index, q)
         motion = np.stack([np.broadcast_to(q[:, None], (2, len(corners))), flat[corners].T],
                           axis=-1)
-        ok = fast.interval_safety_axis_first(motion, arm.link_lengths, scene, margin,
+        ok = certify.interval_safety_axis_first(motion, arm.link_lengths, scene, margin,
                                              subdivisions=3)[:, 0]
         rows += [np.full(int(ok.sum()), n1 * n2 + k), [source if k < len(starts) else sink]]
         cols += [corners[ok], [n1 * n2 + k]]

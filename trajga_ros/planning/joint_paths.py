@@ -24,9 +24,9 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros import fast
 from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
 from trajga_ros.planning.problem import PlanningProblem
+from trajga_ros.robot.two_link import certify
 
 FloatArray = NDArray[np.float64]
 
@@ -37,7 +37,7 @@ DENSE_STEP = math.radians(0.5)
 DETOUR_TURNS = ((0.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.5), (0.2, 0.8), (-0.2, -0.2),
                 (1.2, 1.2))
 #: Halvings the check may make of an interval
-#: (:func:`trajga_ros.core.collision.interval_safety_axis_first`).
+#: (:func:`trajga_ros.robot.two_link.collision.interval_safety_axis_first`).
 SUBDIVISIONS = 6
 
 
@@ -67,7 +67,7 @@ def certified(problem: PlanningProblem, q_path: ArrayLike) -> bool:
         return False
     if len(q_path) < 2:
         return True
-    safe = fast.interval_safety_axis_first(q_path.T, problem.arm.link_lengths, problem.scene,
+    safe = certify.interval_safety_axis_first(q_path.T, problem.arm.link_lengths, problem.scene,
                                            problem.execution_margin, SUBDIVISIONS)
     return bool(np.all(safe))
 
@@ -165,7 +165,7 @@ def shorten(problem: PlanningProblem, q_path: ArrayLike) -> FloatArray:
         i = kept[-1]
         later = q_path[i + 1:]
         motions = np.stack([np.broadcast_to(q_path[i], later.shape), later], axis=-1)
-        safe = fast.interval_safety_axis_first(np.moveaxis(motions, 1, 0),
+        safe = certify.interval_safety_axis_first(np.moveaxis(motions, 1, 0),
                                                problem.arm.link_lengths, problem.scene,
                                                problem.execution_margin, SUBDIVISIONS)[:, 0]
         reach = np.flatnonzero(safe)

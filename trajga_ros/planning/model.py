@@ -6,7 +6,7 @@ through start, interior points and target (:func:`trajga_ros.core.hermite.sample
 at ``m`` steps; the inverse kinematics gives the joint path, scored by ``T`` (eq. 6, 7). A
 candidate is feasible when every sample is reachable within the joint limits and every step
 passes the continuous collision check
-(:func:`trajga_ros.core.collision.interval_safety_axis_first`; long steps are halved, see
+(:func:`trajga_ros.robot.two_link.collision.interval_safety_axis_first`; long steps are halved, see
 :func:`subdivisions`). An end at (or near) the edge of the reach, the stretched or folded arm,
 is left and reached along the circle about the base (:data:`FLAT_END_SINE`): there the joint
 path of a curve with radial velocity is singular. Whole populations are scored at once, every
@@ -25,7 +25,6 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros import fast
-from trajga_ros.core.collision import interval_safety_axis_first
 from trajga_ros.core.hermite import (
     end_tangent_weights,
     path_positions,
@@ -33,7 +32,9 @@ from trajga_ros.core.hermite import (
     sampling_matrix,
 )
 from trajga_ros.core.objective import joint_motion_cost_axis_first, joint_weights
+from trajga_ros.fast.interface import ScoreSpec
 from trajga_ros.planning.problem import PlanningProblem
+from trajga_ros.robot.two_link.collision import interval_safety_axis_first
 
 FloatArray = NDArray[np.float64]
 
@@ -90,7 +91,7 @@ class PathModel:
         self.flat_ends = tuple(bool(abs(np.sin(angle)) < FLAT_END_SINE) for angle in elbows)
         #: Whether :meth:`evaluate` and :meth:`joint_paths` use the compiled kernels.
         self.compiled = fast.available()
-        self._specs: dict[tuple[float, int], tuple[FloatArray, ...]] = {}
+        self._specs: dict[tuple[float, int], ScoreSpec] = {}
 
     def knots(self, values: ArrayLike) -> FloatArray:
         """
@@ -189,7 +190,7 @@ class PathModel:
         :param margin: extra distance (m) from the obstacles.
         :param depth: how many times an interval may be halved (:func:`subdivisions`).
         :return: certified intervals, shape ``(n, steps)``
-            (:func:`~trajga_ros.core.collision.interval_safety_axis_first`).
+            (:func:`~trajga_ros.robot.two_link.collision.interval_safety_axis_first`).
         """
         if not self.compiled:
             return interval_safety_axis_first(q, self.arm.link_lengths, self.scene, margin,
@@ -200,12 +201,13 @@ class PathModel:
             obstacles, radii, float(self.scene.clearance), float(margin), int(depth),
             bool(second_look))
 
-    def kernel_spec(self) -> tuple[FloatArray, ...] | None:
+    def kernel_spec(self) -> ScoreSpec | None:
         """
         Return what the compiled GA scores candidates with: :meth:`evaluate`'s defaults.
 
         :return: :meth:`fast_spec` at ``path_tolerance`` and the problem's ``steps``; None when
-            the model is not :attr:`compiled` (:func:`trajga_ros.ga.engine.kernel_spec`).
+            the model is not :attr:`compiled` (what :func:`trajga_ros.ga.run_ga` takes as its
+            ``kernel``).
         """
         if not self.compiled:
             return None
@@ -221,7 +223,7 @@ class PathModel:
                              f'{values.shape}')
         return _kernel_array(values)
 
-    def fast_spec(self, margin: float, steps: int) -> tuple[FloatArray, ...]:
+    def fast_spec(self, margin: float, steps: int) -> ScoreSpec:
         """
         Describe this model to the compiled kernels (:mod:`trajga_ros.fast.paths`).
 
@@ -236,7 +238,7 @@ class PathModel:
             self._specs[key] = self._build_spec(*key)
         return self._specs[key]
 
-    def _build_spec(self, margin: float, steps: int) -> tuple[FloatArray, ...]:
+    def _build_spec(self, margin: float, steps: int) -> ScoreSpec:
         from trajga_ros.fast import paths as layout
         knots = self.problem.interior_points + 2
         problem, arm = self.problem, self.arm
@@ -253,9 +255,11 @@ class PathModel:
             subdivisions(steps), self.rounds_ends, -np.pi <= lower and upper <= np.pi],
             dtype=np.int64)
         obstacles = _kernel_array(np.reshape(self.scene.obstacles, (-1, 2)))
-        return (_kernel_array(sampling_matrix(knots, steps)),
-                _kernel_array(end_tangent_weights(knots, steps)), fspec, ispec, obstacles,
-                _kernel_array(np.hypot(obstacles[:, 0], obstacles[:, 1])))
+        return ScoreSpec.checked(
+            _kernel_array(sampling_matrix(knots, steps)),
+            _kernel_array(end_tangent_weights(knots, steps)), fspec, ispec, obstacles,
+            _kernel_array(np.hypot(obstacles[:, 0], obstacles[:, 1])), layout.FSPEC_SIZE,
+            layout.ISPEC_SIZE)
 
     def values_along(self, q_path: ArrayLike) -> FloatArray:
         """

@@ -18,11 +18,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 from trajga_ros.core import validate
-from trajga_ros.core.collision import in_collision, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.objective import joint_weights
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import per_joint_limits
+from trajga_ros.robot.two_link.collision import in_collision, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 FloatArray = NDArray[np.float64]
 

@@ -9,7 +9,7 @@ collision-free joint path, so that a graph with no start joined to a target is a
 :mod:`trajga_ros.planning.cspace`, half-widths ``a1``, ``a2``). Over a cell, with ``q_c`` its
 centre, no point of link 1 moves more than ``d1 = L1 a1`` from where it is at ``q_c``, and no
 point of link 2 more than ``d2 = L1 a1 + L2 (a1 + a2)``; the coordinates ``(s, f)`` of an
-obstacle ``p`` in link ``j``'s frame (:mod:`trajga_ros.core.collision`) change by at most
+obstacle ``p`` in link ``j``'s frame (:mod:`trajga_ros.robot.two_link.collision`) change by at most
 ``e1 = |p| a1`` and ``e2 = L1 a1 + (a1 + a2)(|p| + L1)``. A configuration is free when every link
 is farther than the clearance ``c`` from every obstacle.
 
@@ -53,10 +53,10 @@ from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros.core.collision import link_coordinates, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.planning import cspace
 from trajga_ros.planning.cspace import grid_axes
+from trajga_ros.robot.two_link.collision import link_coordinates, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

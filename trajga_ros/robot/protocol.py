@@ -89,7 +89,7 @@ class Robot(Protocol):
 
     def inverse(self, goal: PoseGoal, seeds: ArrayLike | None = None) -> InverseResult:
         """
-        Configurations that put the tip at ``goal`` (several where the arm is redundant).
+        Return configurations that put the tip at ``goal`` (several where the arm is redundant).
 
         :param seeds: configurations ``(s, n)`` to start from (the start of the plan, say).
         :raises NotImplementedError: when the robot has no inverse kinematics.
@@ -97,7 +97,7 @@ class Robot(Protocol):
 
     def clearance(self, q: ArrayLike, obstacles: Obstacles) -> FloatArray:
         """
-        A lower bound of each configuration's distance (m) from collision, shape ``(...)``.
+        Return a lower bound of each configuration's distance (m) from collision, ``(...)``.
 
         The least distance between the robot's collision geometry and the obstacles, and
         between pairs of its links that may collide; negative when they overlap.
@@ -105,7 +105,7 @@ class Robot(Protocol):
 
     def certify(self, q_path: ArrayLike, obstacles: Obstacles, clearance: float) -> BoolArray:
         """
-        The continuous certificate of a path read as straight segments in joint space.
+        Certify, continuously, a path read as straight segments in joint space.
 
         :param q_path: configurations ``(..., steps + 1, n)``.
         :param clearance: distance (m) every configuration on every segment must keep.

@@ -88,7 +88,7 @@ def _drive(scenario: Any, nodes: list[NodeProcess], deadline: float,
     import rclpy
     from rclpy.signals import SignalHandlerOptions
     from sensor_msgs.msg import JointState
-    from trajga_ros.core.collision import link_distances
+    from trajga_ros.robot.two_link.collision import link_distances
     from trajga_ros.ros import action_client, action_report
 
     problem = scenario.problem

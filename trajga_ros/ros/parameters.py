@@ -22,11 +22,11 @@ from typing import Any
 
 import numpy as np
 from trajga_ros.core import validate
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import ELBOWS, TwoLinkArm
 from trajga_ros.ga import GAConfig, PRESETS
 from trajga_ros.io.urdf import ArmDescription
 from trajga_ros.planning import PlanningProblem
+from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.robot.two_link.kinematics import ELBOWS, TwoLinkArm
 from trajga_ros.ros.fake_arm_parameters import FAKE_ARM_PARAMETERS, FakeArmSettings
 from trajga_ros.ros.parameter_spec import (
     as_list,

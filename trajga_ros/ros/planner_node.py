@@ -45,7 +45,7 @@ from trajga_ros import fast
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.io.serialize import summary_line
 from trajga_ros.io.urdf import ArmDescription
-from trajga_ros.planning import plan
+from trajga_ros.planning import plan, warm
 from trajga_ros.ros import conversions
 from trajga_ros.ros.arm_description import RobotDescriptionSubscriber
 from trajga_ros.ros.executor import ThreadedExecutor
@@ -133,7 +133,7 @@ class PlannerNode(Node):
                         f'{fast.DISABLE_VARIABLE}=1): planning with the numpy reference, '
                         'several times slower')
             return
-        seconds = fast.warm_up(log=log.info)
+        seconds = warm.warm_up(log=log.info)
         log.info(f'compiled kernels ready in {seconds:.2f} s')
 
     @property

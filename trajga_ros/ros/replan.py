@@ -32,9 +32,9 @@ import time
 from typing import Any
 
 import numpy as np
-from trajga_ros.core.collision import Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
+from trajga_ros.robot.two_link.collision import Scene
 from trajga_ros.ros.execution import Braking, execution_limits, ExecutionFollower
 from trajga_ros.ros.execution_monitor import Execution, Verdict
 from trajga_ros.ros.inputs import Snapshot

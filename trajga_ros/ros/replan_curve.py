@@ -14,7 +14,8 @@ a quintic segment is found exactly (its acceleration is a cubic). The samples ar
 :func:`check_remainder` certifies the part still ahead of the arm, from its current joint
 state to the end, against a scene: the configuration now (within the clearance: *touching*)
 and every interval of the polyline with
-:func:`~trajga_ros.core.collision.interval_safety_axis_first`, the clearance plus ``margin``.
+:func:`~trajga_ros.robot.two_link.collision.interval_safety_axis_first`, the clearance plus
+``margin``.
 :func:`locate` finds where on the curve the arm is. Pure numpy: unit-tested without a graph.
 """
 
@@ -24,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from trajga_ros.core.collision import in_collision, interval_safety_axis_first, Scene
 from trajga_ros.core.timing import Trajectory
+from trajga_ros.robot.two_link.collision import in_collision, interval_safety_axis_first, Scene
 from trajga_ros.ros.playback import quintic_terms
 
 FloatArray = NDArray[np.float64]

@@ -25,9 +25,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from trajga_ros.core.collision import in_collision, Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import Trajectory
+from trajga_ros.robot.two_link.collision import in_collision, Scene
 from trajga_ros.ros import conversions
 from trajga_ros.ros.execution import Braking, ExecutionFollower, Executions
 from trajga_ros.ros.execution_monitor import Execution

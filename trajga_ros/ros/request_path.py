@@ -52,8 +52,8 @@ def _warm_up() -> None:
     Import what a plan may need later, in the worker's thread before its first job.
 
     The compiled kernels are loaded by the node before it reports ready
-    (:func:`trajga_ros.fast.warm_up`); scipy's graph search (0.1-0.2 s to import) is needed
-    only by the joint-space search, which the core imports when it first runs: here it is
+    (:func:`trajga_ros.planning.warm.warm_up`); scipy's graph search (0.1-0.2 s to import) is
+    needed only by the joint-space search, which the core imports when it first runs: here it is
     paid before any request instead.
     """
     import scipy.sparse.csgraph  # noqa: F401

@@ -52,9 +52,9 @@ from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.srv import ComputeTrajectory
-from trajga_ros.core.collision import Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
+from trajga_ros.robot.two_link.collision import Scene
 from trajga_ros.ros.execution import execution_limits, ExecutionFollower, GoalRun
 from trajga_ros.ros.execution_monitor import Execution
 from trajga_ros.ros.inputs import Snapshot

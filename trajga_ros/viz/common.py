@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.io.scenario import Scenario
 from trajga_ros.io.serialize import cost_text
 from trajga_ros.planning import PlanResult
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.viz.mpl import Matplotlib
 
 FloatArray = NDArray[np.float64]

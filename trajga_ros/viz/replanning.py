@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 from trajga_ros.viz.common import PATH_COLOR, START_COLOR
 from trajga_ros.viz.mpl import require_matplotlib
 

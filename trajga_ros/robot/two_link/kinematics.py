@@ -25,13 +25,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.core import validate
 
+# Angles (rad) this close outside a joint limit count as on it: rounding in the kinematics
+# (``atan2`` gives ``-1.7e-16`` for a pose at ``theta1 = 0``) must not refuse a pose on a limit.
+from trajga_ros.fast.interface import LIMIT_TOLERANCE
+
 FloatArray = NDArray[np.float64]
 
 #: The elbow branches of the inverse kinematics (see :class:`TwoLinkArm`).
 ELBOWS = ('down', 'up')
-#: Angles (rad) this close outside a joint limit count as on it: rounding in the kinematics
-#: (``atan2`` gives ``-1.7e-16`` for a pose at ``theta1 = 0``) must not refuse a pose on a limit.
-LIMIT_TOLERANCE = 1e-9
 
 
 class PlanarArm(Protocol):

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.core import validate
-from trajga_ros.core.kinematics import absolute_angles
+from trajga_ros.robot.two_link.kinematics import absolute_angles
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
