@@ -45,7 +45,19 @@ def test_mu_may_be_0_or_1(mu, weights):
         3.0 if mu == 1.0 else 2.0)
 
 
-def test_weights_are_defined_for_two_joints():
+def test_mu_is_for_two_joints_and_n_joints_take_a_weight_each():
     assert_allclose(joint_weights(0.3), [0.3, 0.7])
-    with pytest.raises(FieldError, match='dof'):
+    with pytest.raises(FieldError, match='give 3 weights'):
         joint_weights(0.5, dof=3)
+    assert_allclose(joint_weights([1.0, 0.0, 2.0], 3), [1.0, 0.0, 2.0])
+    for bad in ([1.0, 1.0], [0.0, 0.0, 0.0], [1.0, -1.0, 1.0]):
+        with pytest.raises(FieldError, match='weights'):
+            joint_weights(bad, 3)
+
+
+def test_the_cost_of_seven_joints_is_the_weighted_motion():
+    rng = np.random.default_rng(7)
+    q = rng.uniform(-3.0, 3.0, (7, 4, 11))
+    weights = joint_weights(rng.uniform(0.0, 2.0, 7), 7)
+    expected = np.einsum('j,jb->b', weights, np.abs(np.diff(q, axis=-1)).sum(axis=-1))
+    assert_allclose(joint_motion_cost_axis_first(q, weights), expected)

@@ -216,3 +216,23 @@ def test_two_waypoints_are_a_straight_motion_at_rest_at_both_ends():
     assert_allclose(trajectory.qd[[0, -1]], 0.0)
     assert np.all(np.diff(trajectory.t) > 0)
     assert np.all(np.abs(trajectory.qdd) <= 2.0 * (1 + 1e-9))
+
+
+@COMPILED
+@pytest.mark.parametrize('dof', [1, 3, 6, 7])
+def test_any_number_of_joints_keeps_the_limits_compiled_as_the_reference(dof):
+    rng = np.random.default_rng(dof)
+    for _ in range(5):
+        # Smooth joint paths, as a planner's are: each joint a sine arc, sampled unevenly.
+        s = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0.0, 1.0, rng.integers(0, 60))]))
+        amplitude, frequency = rng.uniform(-2.0, 2.0, dof), rng.uniform(0.2, 2.0, dof)
+        path = amplitude * np.sin(frequency * np.pi * s[:, None]) + rng.uniform(-1, 1, dof)
+        vmax, amax = rng.uniform(0.2, 3.0, dof), rng.uniform(0.2, 5.0, dof)
+        compiled = time_parameterise(path, vmax, amax, compiled=True)
+        reference = time_parameterise(path, vmax, amax, compiled=False)
+        assert compiled.q.shape[1] == dof
+        for name in ('t', 'q', 'qd', 'qdd'):
+            assert_allclose(getattr(compiled, name), getattr(reference, name), rtol=1e-7,
+                            atol=1e-6)
+        assert np.all(np.abs(reference.qd) <= vmax * (1 + 1e-9))
+        assert np.all(np.abs(reference.qdd) <= amax * (1 + 1e-9))

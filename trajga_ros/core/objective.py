@@ -9,24 +9,37 @@ from trajga_ros.core import validate
 FloatArray = NDArray[np.float64]
 
 
-def joint_weights(mu: float, dof: int = 2) -> FloatArray:
+def joint_weights(mu: float | ArrayLike, dof: int = 2) -> FloatArray:
     """
-    Weights of the joints in the objective: ``(mu, 1 - mu)`` for the paper's two joints.
+    Weights of the joints in the objective ``T = sum_j w_j T_j`` (eq. 6 generalised).
 
-    :param mu: weight of joint 1, ``0 <= mu <= 1``. The paper writes ``0 < mu < 1`` (eq. 6); the
-        ends are defined too (only one joint's motion counts) and are accepted.
-    :param dof: number of joints; only 2 is defined by the paper.
+    :param mu: for the paper's two joints, the weight of joint 1, ``0 <= mu <= 1``: the weights
+        are ``(mu, 1 - mu)`` (eq. 6; the paper writes ``0 < mu < 1``, the ends are defined too:
+        only one joint's motion counts). For any number of joints, a sequence of ``dof``
+        weights ``>= 0``, not all 0, taken as they are.
+    :param dof: number of joints.
     :return: weights, shape ``(dof,)``.
+    :raises trajga_ros.core.validate.FieldError: on a weight out of range, or a single ``mu``
+        for other than two joints.
     """
-    mu = validate.number(mu, 'mu', low=0.0, high=1.0)
-    if dof != 2:
-        raise validate.FieldError('dof', 'must be 2 (the paper weighs two joints)', dof)
-    return np.array([mu, 1.0 - mu])
+    if np.ndim(mu) == 0:
+        mu = validate.number(mu, 'mu', low=0.0, high=1.0)
+        if dof != 2:
+            raise validate.FieldError(
+                'mu', f'is the paper\'s weight of joint 1 of 2; give {dof} weights, one per '
+                'joint', mu)
+        return np.array([mu, 1.0 - mu])
+    weights = validate.numbers(mu, 'weights', dof, low=0.0)
+    if not np.any(weights > 0):
+        raise validate.FieldError('weights', 'must not all be 0', mu)
+    return weights
 
 
 def joint_motion_cost_axis_first(q_path: ArrayLike, weights: ArrayLike) -> FloatArray:
     """
-    Compute ``T = mu T1 + (1 - mu) T2``, ``Tj = sum_i |theta_i^(j) - theta_(i-1)^(j)|`` (eq. 6, 7).
+    Compute ``T = sum_j w_j T_j``, ``T_j = sum_i |theta_i^(j) - theta_(i-1)^(j)|`` (eq. 6, 7).
+
+    For the paper's two joints ``w = (mu, 1 - mu)``: ``T = mu T1 + (1 - mu) T2``.
 
     The joint axis comes first, as in the planner's hot path.
 
