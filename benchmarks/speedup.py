@@ -97,6 +97,7 @@ def ga_rows(name: str, seeds: int) -> list[list[str]]:
     """Time the paper preset's GA on the case's model: numpy engine and compiled loop."""
     _, model, lower, upper, config = paper_case(name, 'paper')
     rows = {}
+
     def compiled_ga(evaluate, lower, upper, config):
         return run_ga(evaluate, lower, upper, config, kernel=model.kernel_spec())
 

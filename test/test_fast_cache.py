@@ -7,7 +7,6 @@ tests use are warmed once per machine like any other run's.
 
 import os
 
-import pytest
 from support.kernels import COMPILED
 from trajga_ros import fast
 from trajga_ros.planning import warm

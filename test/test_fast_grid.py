@@ -15,7 +15,6 @@ import numpy as np
 from numpy.testing import assert_array_equal
 import pytest
 from support.kernels import COMPILED
-from trajga_ros import fast
 from trajga_ros.planning import cspace
 from trajga_ros.robot.two_link.collision import interval_safety_axis_first, Scene
 from trajga_ros.robot.two_link.kinematics import TwoLinkArm

@@ -14,9 +14,8 @@ import dataclasses
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
-from support.plans import assert_valid_plan
 from support.kernels import COMPILED
-from trajga_ros import fast
+from support.plans import assert_valid_plan
 from trajga_ros.ga import PRESETS, run_ga
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario

@@ -26,7 +26,7 @@ def joint_weights(mu: float | ArrayLike, dof: int = 2) -> FloatArray:
         mu = validate.number(mu, 'mu', low=0.0, high=1.0)
         if dof != 2:
             raise validate.FieldError(
-                'mu', f'is the paper\'s weight of joint 1 of 2; give {dof} weights, one per '
+                'mu', f"is the paper's weight of joint 1 of 2; give {dof} weights, one per "
                 'joint', mu)
         return np.array([mu, 1.0 - mu])
     weights = validate.numbers(mu, 'weights', dof, low=0.0)

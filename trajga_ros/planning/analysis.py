@@ -5,6 +5,9 @@ Numpy only. :func:`joint_space_occupancy` samples the configuration-space region
 obstacle (the paper's Fig. 2 and 7b; eq. 1 for a point that only link 2 reaches);
 :func:`first_violation` finds where an end-effector path first fails, to show why a candidate
 is infeasible.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

@@ -33,6 +33,9 @@ no work is done that cannot pay:
 :func:`follow` is the same for a path the joint-space search found (:mod:`.fallback`). No step
 after the GA depends on the clock, so a plan cut short by its budget is what its GA's
 generations give.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

@@ -23,6 +23,9 @@ farther than that plus the clearance and margin from a link at the centre cannot
 link anywhere in the box, so the block's edges are certified against it without a call. Only
 the obstacles near a block are checked, which keeps 200 obstacles cheap; up to
 :data:`FEW_OBSTACLES`, whole slabs of the grid are checked against all of them instead.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

@@ -8,6 +8,9 @@ finds none, the optimistic model (:func:`trajga_ros.planning.proof.prove_no_path
 scene's own clearance) tries to prove that none exists. The first path or proof ends the search;
 so do the time budget and a request to stop. What is left undecided is reported as such: "none
 found within the budget", never as a proof.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

@@ -16,6 +16,9 @@ Hermite paths, two others can be reported:
 
 Both are densified so that no joint moves more than :data:`DENSE_STEP` between two points: the
 time parameterisation's spline through the points then stays close to the checked polyline.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

@@ -9,6 +9,9 @@ The memetic search's pieces (the ``default`` preset): seeds, when the grid pays,
   runs only when the GA finds nothing);
 - :func:`polish_best`: the GA's best few distinct feasible candidates polished together by a
   pattern search with adapted random directions (:func:`trajga_ros.planning.refine.polish`).
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

@@ -16,6 +16,9 @@ When :func:`trajga_ros.fast.available`, :meth:`PathModel.evaluate` and
 :meth:`PathModel.joint_paths` run the compiled kernels of :mod:`trajga_ros.fast` (the same
 arithmetic, one candidate at a time); the numpy code here is the reference they are tested
 against (``TRAJGA_NO_COMPILE=1`` selects it).
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

@@ -19,6 +19,9 @@ Beyond the paper, so that the planner neither fails nor refuses where a path exi
   (:mod:`trajga_ros.planning.fallback`): a certified path seeds the GA again, and is reported
   itself when the smooth model cannot follow it; otherwise the failure says whether no path
   exists (a proof, ``PlanResult.proven_infeasible``) or none was found within the budget.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

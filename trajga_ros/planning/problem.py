@@ -9,6 +9,9 @@ interior points and the trajectory's joint limits. The GA's own settings, with t
 are :class:`trajga_ros.ga.GAConfig`. Every value is checked by :mod:`trajga_ros.core.validate`;
 whether the ends are usable is not a matter of validation but an outcome
 (:func:`check_endpoint`).
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

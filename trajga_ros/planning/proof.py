@@ -43,6 +43,9 @@ exists** at this clearance (the planner's margins are not used: the proof is abo
 The box is the whole joint space (joint angles do not wrap at their limits); every start and
 target configuration the planner may use (:meth:`TwoLinkArm.representatives`) is a source or a
 sink. Finer cells prove more scenes, never fewer true ones.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

@@ -9,6 +9,9 @@ interior-point coordinate by ``+-step`` at once (one population), takes the best
 keeps the path feasible and lowers ``T``, and halves the step when none does. It only ever
 accepts feasible, cheaper candidates, so it cannot make a plan worse; the planner checks the
 result densely like any other candidate.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations

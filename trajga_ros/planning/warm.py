@@ -7,6 +7,9 @@ polish's, the time parameterisation's and the joint-space grid's. It lives here,
 :mod:`trajga_ros.fast`, because the argument types are those of a real
 :class:`~trajga_ros.planning.model.PathModel`; the cache itself is
 :func:`trajga_ros.fast.cache_directory`'s.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations
