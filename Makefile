@@ -74,7 +74,7 @@ kernels: $(STAMP)
 	$(BIN)/python -c 'from trajga_ros import fast; from trajga_ros.planning import warm; \
 		seconds = warm.warm_up(print); \
 		print(f"kernels: ready in {seconds:.1f} s" if fast.available() \
-		      else "kernels: numba unavailable, the numpy reference runs")'
+		      else "kernels: TRAJGA_NO_COMPILE=1, the numpy reference runs")'
 
 # Lint first: it takes a second, the tests take minutes. pytest's thread timeout method is the
 # one that works with ROS executors; no cache so a CI clone stays clean.

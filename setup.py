@@ -52,8 +52,9 @@ setup(
     # yaml, scipy and numba come from rosdep (package.xml).
     install_requires=[
         'setuptools',
-        # numba 0.68 supports numpy up to 2.5: the compiled kernels (trajga_ros.fast); without
-        # numba (or with TRAJGA_NO_COMPILE=1) the numpy reference runs.
+        # numba 0.68 supports numpy up to 2.5: the compiled kernels (trajga_ros.fast). Only
+        # TRAJGA_NO_COMPILE=1 runs the numpy reference quietly; without numba, asking for the
+        # kernels raises trajga_ros.fast.KernelsUnavailable (trajga plan says so and goes on).
         'numpy>=1.24,<2.6',
         'numba>=0.60',
         'pyyaml',

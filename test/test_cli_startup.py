@@ -10,8 +10,8 @@ from typing import Any, Callable
 
 import pytest
 from support.scenes import paper_one_obstacle_data
-from trajga_ros import fast
 from trajga_ros.cli.main import main
+from trajga_ros.planning import warm
 import yaml
 
 FAST = paper_one_obstacle_data('fast_one_obstacle', {'population_size': 24, 'generations': 20,
@@ -36,7 +36,7 @@ def test_a_cold_cache_is_announced_on_stderr_before_the_plan(
             log("compiling the planner's kernels (once per machine) ...")
         return 0.0
 
-    monkeypatch.setattr(fast, 'warm_up', cold_warm_up)
+    monkeypatch.setattr(warm, 'warm_up', cold_warm_up)
     assert main(['plan', str(scenario), '--json']) == 0
     captured = capsys.readouterr()
     assert calls == ['warm_up']
@@ -46,10 +46,10 @@ def test_a_cold_cache_is_announced_on_stderr_before_the_plan(
 
 def test_a_warm_cache_says_nothing(capsys: pytest.CaptureFixture[str],
                                    monkeypatch: pytest.MonkeyPatch, scenario: Path) -> None:
-    def warm(log: Any = None) -> float:
+    def warm_cache(log: Any = None) -> float:
         return 0.01
 
-    monkeypatch.setattr(fast, 'warm_up', warm)
+    monkeypatch.setattr(warm, 'warm_up', warm_cache)
     assert main(['plan', str(scenario)]) == 0
     assert capsys.readouterr().err == ''
 
@@ -60,7 +60,7 @@ def test_bad_input_is_reported_before_any_kernel_is_loaded(
     def must_not_run(log: Any = None) -> float:
         raise AssertionError('warm_up ran for a bad scenario')
 
-    monkeypatch.setattr(fast, 'warm_up', must_not_run)
+    monkeypatch.setattr(warm, 'warm_up', must_not_run)
     assert main(['plan', str(tmp_path / 'missing.yaml')]) == 2
     assert capsys.readouterr().err.startswith('trajga: error: ')
 

@@ -105,8 +105,8 @@ def warm_up_kernels() -> float:
         print(f'trajga: {message}', file=sys.stderr, flush=True)
 
     started = time.perf_counter()
-    if fast.choose(say) is fast.Backend.COMPILED:
-        warm.warm_up(say)
+    fast.choose(say)
+    warm.warm_up(say)  # nothing to do when the numpy reference runs
     return time.perf_counter() - started
 
 
