@@ -104,6 +104,29 @@ def test_compiled_and_numpy_compass_search_take_the_same_steps(name, seed):
         assert_allclose(compiled[1], reference[1], rtol=1e-12)
 
 
+@COMPILED
+def test_the_compiled_searches_refuse_arrays_they_were_not_compiled_for():
+    from trajga_ros.fast import polish_kernel
+    from trajga_ros.fast.interface import KernelArgumentError
+
+    model, box, starts, costs = _ga_candidates('paper_near_start', 0)
+    size = starts.shape[1]
+    lower, upper = np.zeros(size), np.ones(size)
+    steps = polish_kernel.PolishSteps(0.1, 0.01, True, 2.0, 0.5, 0.2, 0.5, 1e-3, 5)
+    with pytest.raises(KernelArgumentError, match='normals'):
+        polish_kernel.polish(starts=starts, costs=costs, lower=lower, upper=upper, clip=True,
+                             normals=np.zeros((3, len(starts), 2, size + 1)), steps=steps,
+                             spec=model.kernel_spec())
+    with pytest.raises(KernelArgumentError, match='upper'):
+        polish_kernel.compass(start=starts[0], cost=float(costs[0]), lower=lower,
+                              upper=np.ones(size, dtype=np.float32), clip=True, first=0.1,
+                              last=0.01, iterations=3, spec=model.kernel_spec())
+    with pytest.raises(TypeError, match='ScoreSpec'):
+        polish_kernel.compass(start=starts[0], cost=float(costs[0]), lower=lower,
+                              upper=upper, clip=True, first=0.1, last=0.01, iterations=3,
+                              spec=tuple(model.kernel_spec()))
+
+
 def test_a_free_straight_joint_motion_is_reported_after_one_generation():
     problem, _, _ = _case('paper_one_obstacle_neg')
     free = dataclasses.replace(problem, scene=Scene(np.zeros((0, 2)), 0.0))

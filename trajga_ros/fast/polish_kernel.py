@@ -13,9 +13,11 @@ start's direction shape is computed here (a few lines for ``2k <= 16`` coordinat
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
+from trajga_ros.fast.interface import check_array, ScoreSpec
 from trajga_ros.fast.paths import L1, L2
 from trajga_ros.fast.population import trace, unsafe
 
@@ -71,7 +73,7 @@ def _cheapest_safe(row: int, moves: int, below: float, trial_cost: np.ndarray,
 
 
 @numba.njit(cache=True)
-def polish(best: np.ndarray, cost: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+def _polish(best: np.ndarray, cost: np.ndarray, lower: np.ndarray, upper: np.ndarray,
            clip: bool, first: float, last: float, normals: np.ndarray, compass: bool,
            growth: float, shrink: float, adaptation: float, behind: float, stall: float,
            stall_iterations: int, weights: np.ndarray, end_weights: np.ndarray,
@@ -177,7 +179,7 @@ def polish(best: np.ndarray, cost: np.ndarray, lower: np.ndarray, upper: np.ndar
 
 
 @numba.njit(cache=True, nogil=True)
-def compass(best: np.ndarray, cost: float, lower: np.ndarray, upper: np.ndarray, clip: bool,
+def _compass(best: np.ndarray, cost: float, lower: np.ndarray, upper: np.ndarray, clip: bool,
             first: float, last: float, iterations: int, weights: np.ndarray,
             end_weights: np.ndarray, fspec: np.ndarray, ispec: np.ndarray,
             obstacles: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, float]:
@@ -228,3 +230,78 @@ def compass(best: np.ndarray, cost: float, lower: np.ndarray, upper: np.ndarray,
         else:
             step /= 2.0
     return best, cost
+
+
+class PolishSteps(NamedTuple):
+    """
+    The settings of the pattern search (:func:`trajga_ros.planning.refine.polish`'s constants).
+
+    :ivar first: the first step (m); ``last`` the step (m) below which a start is done.
+    :ivar compass: whether the ``4k`` compass moves are tried besides the random directions.
+    :ivar growth: the step's factor after a success; ``shrink`` after a failure.
+    :ivar adaptation: how fast the search's shape follows the successful moves.
+    :ivar behind: the weight of the momentum move.
+    :ivar stall: the relative improvement under which an iteration counts as stalled;
+        ``stall_iterations`` stalled iterations end the search.
+    """
+
+    first: float
+    last: float
+    compass: bool
+    growth: float
+    shrink: float
+    adaptation: float
+    behind: float
+    stall: float
+    stall_iterations: int
+
+
+def _box(lower: np.ndarray, upper: np.ndarray, size: int) -> None:
+    check_array('lower', lower, np.float64, 1, (size,))
+    check_array('upper', upper, np.float64, 1, (size,))
+
+
+def polish(*, starts: np.ndarray, costs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+           clip: bool, normals: np.ndarray, steps: PolishSteps, spec: ScoreSpec
+           ) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """
+    Run the pattern search of :func:`trajga_ros.planning.refine.polish`, compiled (checked).
+
+    :param starts: feasible candidates, shape ``(s, 2k)`` (m); ``costs`` their ``T`` (rad).
+    :param lower: ``Min`` of every coordinate (m), ``upper`` its ``Max``: the moves are clipped
+        into them when ``clip``.
+    :param normals: the random directions, shape ``(iterations, s, directions, 2k)``.
+    :param steps: the search's settings; ``spec`` the model it scores with.
+    :return: ``(values, costs, candidates scored, iterations run)``.
+    :raises trajga_ros.fast.interface.KernelArgumentError: on an array of another type.
+    """
+    count, size = check_array('starts', starts, np.float64, 2).shape
+    check_array('costs', costs, np.float64, 1, (count,))
+    _box(lower, upper, size)
+    check_array('normals', normals, np.float64, 4, (None, count, None, size))
+    if not isinstance(spec, ScoreSpec):
+        raise TypeError('spec must be a ScoreSpec')
+    return _polish(starts, costs, lower, upper, bool(clip), float(steps.first),
+                   float(steps.last), normals, bool(steps.compass), float(steps.growth),
+                   float(steps.shrink), float(steps.adaptation), float(steps.behind),
+                   float(steps.stall), int(steps.stall_iterations), *spec)
+
+
+def compass(*, start: np.ndarray, cost: float, lower: np.ndarray, upper: np.ndarray,
+            clip: bool, first: float, last: float, iterations: int, spec: ScoreSpec
+            ) -> tuple[np.ndarray, float]:
+    """
+    Run the compass search of :func:`trajga_ros.planning.refine.refine`, compiled (checked).
+
+    :param start: a feasible candidate, shape ``(2k,)`` (m); ``cost`` its ``T`` (rad).
+    :param lower: as :func:`polish`'s; ``first``, ``last``: the first and last step (m).
+    :param iterations: the most iterations.
+    :return: ``(values, cost)``.
+    :raises trajga_ros.fast.interface.KernelArgumentError: on an array of another type.
+    """
+    size = check_array('start', start, np.float64, 1).shape[0]
+    _box(lower, upper, size)
+    if not isinstance(spec, ScoreSpec):
+        raise TypeError('spec must be a ScoreSpec')
+    return _compass(start, float(cost), lower, upper, bool(clip), float(first), float(last),
+                    int(iterations), *spec)

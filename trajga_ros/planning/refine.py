@@ -59,9 +59,9 @@ def refine(model: PathModel, values: ArrayLike, cost: float,
         from trajga_ros.fast import polish_kernel
 
         lower, upper = _box_arrays(box, best.size)
-        found, found_cost = polish_kernel.compass(best, float(cost), lower, upper,
-                                                  box is not None, step, last, iterations,
-                                                  *spec)
+        found, found_cost = polish_kernel.compass(
+            start=best, cost=float(cost), lower=lower, upper=upper, clip=box is not None,
+            first=step, last=last, iterations=iterations, spec=spec)
         return found, float(found_cost)
     moves = np.concatenate([np.eye(best.size), -np.eye(best.size)])
     for _ in range(iterations):
@@ -148,10 +148,12 @@ def polish(model: PathModel, starts: ArrayLike, costs: ArrayLike,
         from trajga_ros.fast import polish_kernel
 
         lower, upper = _box_arrays(box, size)
-        return polish_kernel.polish(best, cost, lower, upper, box is not None,
-                                    first_step * reach, last_step * reach, normals, COMPASS,
-                                    GROWTH, SHRINK, ADAPTATION, BEHIND, STALL,
-                                    STALL_ITERATIONS, *spec)
+        return polish_kernel.polish(
+            starts=best, costs=cost, lower=lower, upper=upper, clip=box is not None,
+            normals=normals, spec=spec, steps=polish_kernel.PolishSteps(
+                first=first_step * reach, last=last_step * reach, compass=COMPASS,
+                growth=GROWTH, shrink=SHRINK, adaptation=ADAPTATION, behind=BEHIND,
+                stall=STALL, stall_iterations=STALL_ITERATIONS))
     step = np.full(count, first_step * reach)
     last = last_step * reach
     compass = np.concatenate([np.eye(size), -np.eye(size)]) if COMPASS else np.zeros((0, size))
