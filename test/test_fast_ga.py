@@ -163,7 +163,7 @@ def test_the_kernel_given_runs_compiled_and_none_the_reference():
 
 
 def test_the_loop_refuses_arrays_it_was_not_compiled_for():
-    from trajga_ros.fast.ga_loop import LoopState
+    from trajga_ros.fast.ga_state import LoopState
     from trajga_ros.fast.interface import KernelArgumentError, ScoreSpec
 
     model, *_ = _case('paper_one_obstacle_pos')

@@ -17,7 +17,8 @@ from typing import Callable, Collection
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.fast import ga_kernel as op
-from trajga_ros.fast.ga_loop import LoopState, rehash, run_generations
+from trajga_ros.fast.ga_loop import rehash, run_generations
+from trajga_ros.fast.ga_state import LoopState
 from trajga_ros.fast.interface import ScoreSpec
 from trajga_ros.ga import operators
 from trajga_ros.ga.cache import MAX_ENTRIES
