@@ -34,8 +34,9 @@ The layers, lowest first (a subpackage may import those before it, never one aft
 
 Modules directly in ``trajga_ros/`` (``trajga_ros/__init__.py``) belong to no layer and may
 import nothing of the package. A subpackage that is not in :data:`LAYERS` fails the test: place
-it. Besides the order, no two modules anywhere in the package may import each other, and the
-graph of subpackages inside a layer (``ros/node`` and ``ros/request``, say) has no cycle.
+it. Besides the order, the graph of subpackages inside a layer (``ros/node`` and
+``ros/request``, say) has no cycle, no two modules anywhere in the package import each other,
+and the modules form no cycle either.
 """
 
 from __future__ import annotations
@@ -226,6 +227,15 @@ def test_no_cycle_between_subpackages(depth):
         steps = [edges[a][b] for a, b in zip(cycle, cycle[1:])]
         pytest.fail('import cycle between subpackages ' + ' -> '.join(cycle) + ':\n'
                     + '\n'.join(steps))
+
+
+def test_no_cycle_between_modules():
+    """Not even through imports inside functions (the rule of the house, STYLE)."""
+    graph = module_graph()
+    cycle = find_cycle({module: set(targets) for module, targets in graph.items()})
+    if cycle:
+        pytest.fail('import cycle between modules ' + ' -> '.join(
+            f'{a} (line {graph[a][b]})' for a, b in zip(cycle, cycle[1:])) + f' -> {cycle[-1]}')
 
 
 def test_no_two_modules_import_each_other():
