@@ -70,8 +70,9 @@ MANY_OBSTACLES = 64
 GRID_PREFERENCE = 1.05
 #: The most nodes of the finer grid a reported grid path is searched again on.
 FINER_GRID_NODES = 128_000
-#: Above this many interior points, a GA with this many runs first and seeds the GA asked for.
-STAGED_POINTS = 3
+#: Above this many interior points, a GA with this many runs first and seeds the GA asked for
+#: (one constant with the memetic pipeline's, which is weaker there).
+STAGED_POINTS = memetic.STAGED_POINTS
 
 
 @dataclass

@@ -39,8 +39,9 @@ POLISH_FIRST_STEP = 1.0 / 64.0
 #: the coarse grid run first (:func:`smooth_model_is_weak`).
 WEAK_END_LIMIT = math.radians(1.0)
 WEAK_END_SINE = 0.25
-#: Above this many interior points the planner runs a GA of this many first (as in
-#: :data:`trajga_ros.planning.attempt.STAGED_POINTS`): the smooth model alone is weaker there.
+#: Above this many interior points the planner runs a GA of this many first
+#: (:data:`trajga_ros.planning.attempt.STAGED_POINTS` is this): the smooth model alone is weaker
+#: there.
 STAGED_POINTS = 3
 
 

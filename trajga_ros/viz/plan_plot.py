@@ -14,11 +14,11 @@ import numpy as np
 from trajga_ros.io.scenario import Scenario
 from trajga_ros.io.serialize import cost_text
 from trajga_ros.planning import PlanResult
+from trajga_ros.viz.common import DPI
 from trajga_ros.viz.mpl import require_matplotlib
 
 #: Size (inches) and resolution (dots per inch) of the image.
 SIZE = (11.0, 5.0)
-DPI = 120
 
 
 def plot_plan(scenario: Scenario, result: PlanResult, path: str | Path) -> Path:
