@@ -14,15 +14,15 @@ import dataclasses
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 import pytest
+from support.kernels import COMPILED
 from support.plans import assert_valid_plan
-from trajga_ros import fast
-from trajga_ros.core.collision import Scene
 from trajga_ros.ga import PRESETS, run_ga
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import joint_paths, memetic, plan, refine
 from trajga_ros.planning.model import PathModel
 from trajga_ros.planning.problem import end_configurations
+from trajga_ros.robot.two_link.collision import Scene
 
 
 def _case(name):
@@ -54,7 +54,7 @@ def _ga_candidates(name, seed):
     model = PathModel(problem, q_start, 'polar', q_target)
     box = _box(problem)
     config = PRESETS['default'].with_overrides(seed=seed, generations=8)
-    ga = run_ga(model.evaluate, *box, config,
+    ga = run_ga(model.evaluate, *box, config, kernel=model.kernel_spec(),
                 seeds=memetic.seed_pool(model, [np.stack([q_start, q_target])],
                                         np.array(joint_paths.detours(problem, q_start,
                                                                      q_target))))
@@ -77,7 +77,7 @@ def test_the_polish_never_makes_a_candidate_worse_or_infeasible(name, seed):
     assert polished.min() < costs.min()     # 8 generations leave room: it does improve
 
 
-@pytest.mark.skipif(not fast.available(), reason='no compiled kernels here')
+@COMPILED
 @pytest.mark.parametrize('seed', range(3))
 def test_compiled_and_numpy_polish_take_the_same_steps(seed):
     model, box, starts, costs = _ga_candidates('paper_near_start', seed)
@@ -89,7 +89,7 @@ def test_compiled_and_numpy_polish_take_the_same_steps(seed):
     assert_allclose(compiled[1], reference[1], rtol=1e-12)
 
 
-@pytest.mark.skipif(not fast.available(), reason='no compiled kernels here')
+@COMPILED
 @pytest.mark.parametrize('seed', range(3))
 @pytest.mark.parametrize('name', ['paper_four_obstacles', 'paper_near_start'])
 def test_compiled_and_numpy_compass_search_take_the_same_steps(name, seed):
@@ -102,6 +102,29 @@ def test_compiled_and_numpy_compass_search_take_the_same_steps(name, seed):
         assert compiled[1] < costs[0]                    # it did move: the steps are compared
         assert_allclose(compiled[0], reference[0], atol=1e-12)
         assert_allclose(compiled[1], reference[1], rtol=1e-12)
+
+
+@COMPILED
+def test_the_compiled_searches_refuse_arrays_they_were_not_compiled_for():
+    from trajga_ros.fast import polish_kernel
+    from trajga_ros.fast.interface import KernelArgumentError
+
+    model, box, starts, costs = _ga_candidates('paper_near_start', 0)
+    size = starts.shape[1]
+    lower, upper = np.zeros(size), np.ones(size)
+    steps = polish_kernel.PolishSteps(0.1, 0.01, True, 2.0, 0.5, 0.2, 0.5, 1e-3, 5)
+    with pytest.raises(KernelArgumentError, match='normals'):
+        polish_kernel.polish(starts=starts, costs=costs, lower=lower, upper=upper, clip=True,
+                             normals=np.zeros((3, len(starts), 2, size + 1)), steps=steps,
+                             spec=model.kernel_spec())
+    with pytest.raises(KernelArgumentError, match='upper'):
+        polish_kernel.compass(start=starts[0], cost=float(costs[0]), lower=lower,
+                              upper=np.ones(size, dtype=np.float32), clip=True, first=0.1,
+                              last=0.01, iterations=3, spec=model.kernel_spec())
+    with pytest.raises(TypeError, match='ScoreSpec'):
+        polish_kernel.compass(start=starts[0], cost=float(costs[0]), lower=lower,
+                              upper=upper, clip=True, first=0.1, last=0.01, iterations=3,
+                              spec=tuple(model.kernel_spec()))
 
 
 def test_a_free_straight_joint_motion_is_reported_after_one_generation():

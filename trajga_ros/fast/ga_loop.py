@@ -4,7 +4,9 @@ The compiled generation loop: evaluation through a cache, ranking, hall of fame,
 :func:`run_generations` runs generations ``first .. last`` of one GA run whose whole state lives
 in arrays the caller keeps (:mod:`trajga_ros.ga.compiled`), so that a run can return to Python
 every few generations (the clock, ``should_stop``, progress, snapshots) and go on where it
-stopped. The operators are :mod:`trajga_ros.fast.ga_kernel`'s.
+stopped. The operators are :mod:`trajga_ros.fast.ga_kernel`'s. The state travels as a
+:class:`~trajga_ros.fast.ga_state.LoopState` and the scoring as a
+:class:`~trajga_ros.fast.interface.ScoreSpec`, each checked when it is built.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from trajga_ros.fast.ga_kernel import (
     STAGNATED,
     UNIQUE,
 )
+from trajga_ros.fast.ga_state import LoopState
+from trajga_ros.fast.interface import ScoreSpec
 from trajga_ros.fast.population import score
 
 _MIX = np.uint64(0x9E3779B97F4A7C15)
@@ -177,7 +181,7 @@ def breed(state, population, children, order, cumulative, guide, ga_int, ga_floa
 
 
 @numba.njit(cache=True, nogil=True)
-def run_generations(first, last, population, children, entry_of, order, cost, violation,
+def _run_generations(first, last, population, children, entry_of, order, cost, violation,
                     state, keys, scores, table, fame_bits, fame_words, fame_scores, history,
                     counters, best,
                     ga_int, ga_float, lower, scale, cumulative, weights, end_weights, fspec,
@@ -255,3 +259,26 @@ def run_generations(first, last, population, children, entry_of, order, cost, vi
                 and generation - counters[LAST_IMPROVEMENT] >= ga_int[op.STAGNATION]:
             return STAGNATED
     return CHUNK_END
+
+
+def run_generations(first: int, last: int, state: LoopState, spec: ScoreSpec) -> int:
+    """
+    Run generations ``first .. last`` (1-based) of a GA run; the state's arrays are updated.
+
+    :param state: the run's arrays (checked when built).
+    :param spec: how candidates are scored (checked when built,
+        :meth:`~trajga_ros.fast.interface.ScoreSpec.checked`).
+    :return: :data:`CHUNK_END` after ``last``, :data:`LAST_GENERATION`, :data:`STAGNATED`, or
+        :data:`CACHE_FULL` before a generation the cache may not hold (grow it, call again).
+    """
+    if not isinstance(state, LoopState) or not isinstance(spec, ScoreSpec):
+        raise TypeError('run_generations takes a LoopState and a ScoreSpec')
+    if not 1 <= first <= last or last > len(state.history):
+        raise ValueError(f'generations {first} .. {last} are not within 1 .. '
+                         f'{len(state.history)} (the length of the history)')
+    return _run_generations(
+        first, last, state.population, state.children, state.entry_of, state.order, state.cost,
+        state.violation, state.random, state.keys, state.scores, state.table, state.fame_bits,
+        state.fame_words, state.fame_scores, state.history, state.counters, state.best,
+        state.settings, state.rates, state.lower, state.scale, state.cumulative, spec.weights,
+        spec.end_weights, spec.fspec, spec.ispec, spec.obstacles, spec.radii)

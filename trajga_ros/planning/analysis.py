@@ -5,6 +5,9 @@ Numpy only. :func:`joint_space_occupancy` samples the configuration-space region
 obstacle (the paper's Fig. 2 and 7b; eq. 1 for a point that only link 2 reaches);
 :func:`first_violation` finds where an end-effector path first fails, to show why a candidate
 is infeasible.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations
@@ -13,8 +16,8 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from trajga_ros.core.collision import interval_safety_axis_first, link_distances, Scene
-from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.robot.two_link.collision import interval_safety_axis_first, link_distances, Scene
+from trajga_ros.robot.two_link.kinematics import TwoLinkArm
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

@@ -33,6 +33,9 @@ no work is done that cannot pay:
 :func:`follow` is the same for a path the joint-space search found (:mod:`.fallback`). No step
 after the GA depends on the clock, so a plan cut short by its budget is what its GA's
 generations give.
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations
@@ -67,8 +70,9 @@ MANY_OBSTACLES = 64
 GRID_PREFERENCE = 1.05
 #: The most nodes of the finer grid a reported grid path is searched again on.
 FINER_GRID_NODES = 128_000
-#: Above this many interior points, a GA with this many runs first and seeds the GA asked for.
-STAGED_POINTS = 3
+#: Above this many interior points, a GA with this many runs first and seeds the GA asked for
+#: (one constant with the memetic pipeline's, which is weaker there).
+STAGED_POINTS = memetic.STAGED_POINTS
 
 
 @dataclass
@@ -191,7 +195,7 @@ def run_within(context: Context, model: PathModel, box: tuple[FloatArray, FloatA
         config = config.with_overrides(generations=min(generations, config.generations))
     return run_ga(model.evaluate, *box, config,
                   should_stop=context.should_stop, on_generation=on_generation,
-                  snapshot_generations=snapshots, seeds=seeds)
+                  snapshot_generations=snapshots, seeds=seeds, kernel=model.kernel_spec())
 
 
 def from_ga(model: PathModel, ga: GAResult, source: str,

@@ -9,6 +9,9 @@ The memetic search's pieces (the ``default`` preset): seeds, when the grid pays,
   runs only when the GA finds nothing);
 - :func:`polish_best`: the GA's best few distinct feasible candidates polished together by a
   pattern search with adapted random directions (:func:`trajga_ros.planning.refine.polish`).
+
+**Two joints.** This module is part of the paper's task-space planner for the planar two-link
+arm (:mod:`trajga_ros.robot.two_link`): it assumes two joints and that arm's geometry.
 """
 
 from __future__ import annotations
@@ -36,8 +39,9 @@ POLISH_FIRST_STEP = 1.0 / 64.0
 #: the coarse grid run first (:func:`smooth_model_is_weak`).
 WEAK_END_LIMIT = math.radians(1.0)
 WEAK_END_SINE = 0.25
-#: Above this many interior points the planner runs a GA of this many first (as in
-#: :data:`trajga_ros.planning.attempt.STAGED_POINTS`): the smooth model alone is weaker there.
+#: Above this many interior points the planner runs a GA of this many first
+#: (:data:`trajga_ros.planning.attempt.STAGED_POINTS` is this): the smooth model alone is weaker
+#: there.
 STAGED_POINTS = 3
 
 
