@@ -117,7 +117,7 @@ bench: $(STAMP) kernels
 # The long load test of the planner node (a 40-call version runs in make test).
 .PHONY: load
 load: $(STAMP) kernels
-	$(BIN)/python -m trajga_ros.ros.load
+	$(BIN)/python -m benchmarks.load
 
 # --paths . builds exactly this package: plain discovery would recurse into .venv, which holds
 # the package.xml files of the ROS wheels.

@@ -144,9 +144,9 @@ def service_latency(scenario_file: str, requests: int) -> tuple[Recorder, list[f
     from rclpy.parameter import Parameter
     from trajga_ros import fast
     from trajga_ros.io.scenario import load_scenario
-    from trajga_ros.ros import conversions
-    from trajga_ros.ros.executor import ThreadedExecutor
-    from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode
+    from trajga_ros.ros.messages import conversions
+    from trajga_ros.ros.planner.planner_node import EXECUTOR_THREADS, PlannerNode
+    from trajga_ros.ros.support.executor import ThreadedExecutor
 
     fast.warm_up(lambda line: print(line, file=sys.stderr))
     scenario = load_scenario(scenario_file)

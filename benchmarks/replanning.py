@@ -59,9 +59,9 @@ class Graph:
         from rclpy.context import Context
         from rclpy.parameter import Parameter
         from trajga_ros.io.paths import config_path
-        from trajga_ros.ros.executor import ThreadedExecutor
-        from trajga_ros.ros.fake_arm_node import FakeArmNode
-        from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode
+        from trajga_ros.ros.fake_arm.fake_arm_node import FakeArmNode
+        from trajga_ros.ros.planner.planner_node import EXECUTOR_THREADS, PlannerNode
+        from trajga_ros.ros.support.executor import ThreadedExecutor
 
         self.context = Context()
         rclpy.init(context=self.context, args=[
@@ -120,7 +120,7 @@ def trial(graph: Graph, target: tuple[float, float]) -> dict[str, Any]:
     """Run one goal with an obstacle published onto the rest of its path; return figures."""
     from trajga_interfaces.action import PlanTrajectory
     from trajga_ros.core.kinematics import TwoLinkArm
-    from trajga_ros.ros import conversions
+    from trajga_ros.ros.messages import conversions
 
     from benchmarks.independent_check import path_violations
 
@@ -178,12 +178,12 @@ def check_timing(counts: tuple[int, ...] = (1, 10, 100), repeats: int = 50) -> d
     :return: median milliseconds per check for each number of obstacles (random, near the
         arm), and of planning a stop.
     """
+    from trajga_ros.control.replan_curve import check_remainder, ControllerCurve
     from trajga_ros.core.collision import Scene
     from trajga_ros.core.kinematics import TwoLinkArm
     from trajga_ros.ga import PRESETS
     from trajga_ros.planning import plan, PlanningProblem
-    from trajga_ros.ros.replan_curve import check_remainder, ControllerCurve
-    from trajga_ros.ros.replan_stop import plan_stop
+    from trajga_ros.ros.execution.replan_stop import plan_stop
 
     arm = TwoLinkArm()
     problem = PlanningProblem(arm=arm, scene=Scene(np.array([OBSTACLE]), CLEARANCE),

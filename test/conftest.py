@@ -46,10 +46,10 @@ from trajga_interfaces.action import PlanTrajectory  # noqa: E402
 from trajga_interfaces.srv import ComputeTrajectory  # noqa: E402
 from trajga_ros.io.paths import config_path  # noqa: E402
 from trajga_ros.ros import conversions  # noqa: E402
-from trajga_ros.ros.executor import ThreadedExecutor  # noqa: E402
-from trajga_ros.ros.fake_arm_node import FakeArmNode  # noqa: E402
-from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode  # noqa: E402
-from trajga_ros.ros.processes import NodeProcess  # noqa: E402
+from trajga_ros.ros.fake_arm.fake_arm_node import FakeArmNode  # noqa: E402
+from trajga_ros.ros.planner.planner_node import EXECUTOR_THREADS, PlannerNode  # noqa: E402
+from trajga_ros.ros.support.executor import ThreadedExecutor  # noqa: E402
+from trajga_ros.ros.support.processes import NodeProcess  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from trajga_ros.ros.execution_monitor import Execution, ExecutionLimits, ExecutionMonitor
+from trajga_ros.control.execution_monitor import Execution, ExecutionLimits, ExecutionMonitor
 
 TIMES = np.linspace(0.0, 2.0, 21)
 POSITIONS = np.stack([np.linspace(0.0, 1.0, 21), np.linspace(0.5, 0.2, 21)], axis=1)

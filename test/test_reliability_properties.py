@@ -24,10 +24,10 @@ from numpy.testing import assert_array_equal
 import pytest
 from support.plans import assert_valid_plan
 from support.scenes import known_path_problem, random_problem
+from trajga_ros.control.playback import JointSample, Playback
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS, rank_order, run_ga
 from trajga_ros.planning import PathModel, plan, PlanningProblem
-from trajga_ros.ros.playback import JointSample, JointTrajectoryArrays, Playback
 
 from benchmarks.independent_check import link_segments, point_segment_distance
 
@@ -159,7 +159,7 @@ def test_a_plan_cut_short_by_its_budget_is_never_a_colliding_one(
 def executed_clearance(problem: PlanningProblem, result: Any, samples: int = 3000) -> float:
     """Smallest link-obstacle distance (m) of the trajectory played like the controller."""
     trajectory = result.trajectory
-    arrays = JointTrajectoryArrays(trajectory.t, trajectory.q, trajectory.qd, trajectory.qdd)
+    arrays = trajectory
     playback = Playback(arrays, JointSample.at_rest(trajectory.q[0]))
     # Every waypoint and the instants between them.
     times = np.union1d(np.linspace(0.0, trajectory.duration, samples), trajectory.t)

@@ -3,7 +3,7 @@ Tests of the plan_trajectory action in one process: plan only, execute, cancel, 
 
 The planner and the fake arm run in-process (the fake arm plays faster than real time where
 the test only needs the end); the client is a plain rclpy ActionClient written against
-INTERFACES.md. Every bound on time is a liveness bound.
+docs/ros.md. Every bound on time is a liveness bound.
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from support.urdfs import shipped_urdf
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
 from trajga_ros.core.kinematics import TwoLinkArm
-from trajga_ros.ros import conversions
-from trajga_ros.ros.typed_interface import FEEDBACK_PERIOD
+from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.planner.typed_interface import FEEDBACK_PERIOD
 
 pytestmark = pytest.mark.timeout(90)
 

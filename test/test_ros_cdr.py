@@ -9,7 +9,7 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.timing import time_parameterise, Trajectory
-from trajga_ros.ros import cdr, conversions
+from trajga_ros.ros.messages import cdr, cdr_check, conversions
 
 
 def random_trajectory(rng: np.random.Generator, points: int, dof: int) -> Trajectory:
@@ -23,7 +23,7 @@ def decoded(data: bytes) -> JointTrajectory:
 
 
 def test_the_middleware_reads_the_bytes_as_the_message() -> None:
-    assert cdr.serialisation_matches()
+    assert cdr_check.serialisation_matches()
 
 
 @pytest.mark.parametrize('dof', [1, 2, 3])

@@ -1,4 +1,4 @@
-"""Tests of ``trajga request`` (trajga_ros.ros.client) and ``trajga demo``: the ROS clients."""
+"""Tests of ``trajga request`` (ros.client.client) and ``trajga demo``: the ROS clients."""
 
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from rclpy.node import Node
 from std_srvs.srv import Trigger
-from trajga_ros.ros import conversions
-from trajga_ros.ros.client import exit_status, format_result, PlannerClient, result_json
+from trajga_ros.ros.client.client import exit_status, format_result, PlannerClient, result_json
+from trajga_ros.ros.messages import conversions
 
 pytestmark = pytest.mark.timeout(90)
 

@@ -1,7 +1,7 @@
 """
 Tests of ``trajga request --plan-only`` / ``--execute`` against a stand-in action server.
 
-The server here follows INTERFACES.md ("Typed interface") with scripted answers: feedback while
+The server here follows docs/ros.md ("How to ask for a plan") with scripted answers: feedback while
 "planning" and "executing", a typed result, a cancel that ends the goal CANCELED. The client
 runs as the installed ``trajga`` executable, as a user runs it.
 """
@@ -30,8 +30,8 @@ from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectoryPoint
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
-from trajga_ros.ros import conversions
-from trajga_ros.ros.action_report import exit_status
+from trajga_ros.ros.client.action_report import exit_status
+from trajga_ros.ros.messages import conversions
 
 pytestmark = pytest.mark.timeout(120)
 

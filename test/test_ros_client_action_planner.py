@@ -17,7 +17,7 @@ from conftest import config_file, RosGraph, wait_for
 import numpy as np
 import pytest
 from test_ros_client_action import _read_terminal, PAPER, TRAJGA, trajga
-from trajga_ros.ros.action_report import exit_status
+from trajga_ros.ros.client.action_report import exit_status
 
 pytestmark = pytest.mark.timeout(180)
 

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.action_report: the words of ``trajga request``'s action mode."""
+"""Tests of trajga_ros.ros.client.action_report: the words of ``trajga request``'s action mode."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from action_msgs.msg import GoalStatus
 import pytest
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
-from trajga_ros.ros.action_report import (
+from trajga_ros.ros.client.action_report import (
     ActionAnswer,
     answer_json,
     describe_feedback,

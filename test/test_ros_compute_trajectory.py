@@ -29,10 +29,10 @@ from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS
-from trajga_ros.ros import conversions
-from trajga_ros.ros.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
-from trajga_ros.ros.request import RequestRefused
-from trajga_ros.ros.typed_messages import outcome_msg, points_xy, request_config
+from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.requests.request import RequestRefused
+from trajga_ros.ros.requests.typed_messages import outcome_msg, points_xy, request_config
+from trajga_ros.ros.support.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
 
 pytestmark = pytest.mark.timeout(90)
 

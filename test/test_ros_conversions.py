@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.conversions: messages to arrays and back, without a ROS graph."""
+"""Tests of ros.messages.conversions: messages to arrays and back, without a ROS graph."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import pytest
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from trajga_ros.core.timing import time_parameterise, Trajectory
-from trajga_ros.ros import conversions
+from trajga_ros.ros.messages import conversions
 
 NAMES = ['joint1', 'joint2']
 

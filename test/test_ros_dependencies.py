@@ -18,9 +18,9 @@ from typing import Any
 
 import pytest
 from trajga_ros.ros import dependencies
-from trajga_ros.ros.fake_arm_node import FakeArmNode
-from trajga_ros.ros.node_support import program_of, spin_node
-from trajga_ros.ros.planner_node import PlannerNode
+from trajga_ros.ros.fake_arm.fake_arm_node import FakeArmNode
+from trajga_ros.ros.planner.planner_node import PlannerNode
+from trajga_ros.ros.support.node_support import program_of, spin_node
 
 pytestmark = pytest.mark.timeout(120)
 

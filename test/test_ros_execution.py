@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.execution and node_settings: following an execution, no graph."""
+"""Tests of ros.execution.execution and node_settings: following an execution, no graph."""
 
 from __future__ import annotations
 
@@ -9,17 +9,17 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from support.urdfs import other_arm_urdf
+from trajga_ros.control.execution_monitor import Execution, ExecutionLimits
+from trajga_ros.control.replan_curve import ControllerCurve, locate
 from trajga_ros.core.collision import Scene
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.io.urdf import parse_arm
-from trajga_ros.ros import conversions
-from trajga_ros.ros.execution import ExecutionFollower, Executions, GoalRun
-from trajga_ros.ros.execution_monitor import Execution, ExecutionLimits
-from trajga_ros.ros.node_settings import NodeSettings
-from trajga_ros.ros.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
-from trajga_ros.ros.replan_curve import ControllerCurve, locate
-from trajga_ros.ros.replan_stop import halt
+from trajga_ros.ros.execution.execution import ExecutionFollower, Executions, GoalRun
+from trajga_ros.ros.execution.replan_stop import halt
+from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.planner.node_settings import NodeSettings
+from trajga_ros.ros.support.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
 
 pytestmark = pytest.mark.timeout(30)
 

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.executor: each callback queued once, blocking ones in parallel."""
+"""Tests of ros.support.executor: each callback queued once, blocking ones in parallel."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.context import Context
 from rclpy.node import Node
-from trajga_ros.ros.executor import ThreadedExecutor
+from trajga_ros.ros.support.executor import ThreadedExecutor
 
 pytestmark = pytest.mark.timeout(60)
 

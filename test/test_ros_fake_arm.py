@@ -15,13 +15,13 @@ from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from std_msgs.msg import String
 from support.urdfs import other_arm_urdf, shipped_urdf
 from trajectory_msgs.msg import JointTrajectory
+from trajga_ros.control.replan_brake import braking_along, path_rate
+from trajga_ros.control.replan_curve import ControllerCurve, locate
 from trajga_ros.core.timing import time_parameterise
-from trajga_ros.ros import conversions
-from trajga_ros.ros.fake_arm_node import FakeArmNode
-from trajga_ros.ros.node_support import ConfigurationError
-from trajga_ros.ros.replan_brake import braking_along, path_rate
-from trajga_ros.ros.replan_curve import ControllerCurve, locate
-from trajga_ros.ros.replan_stop import locate_time
+from trajga_ros.ros.execution.replan_stop import locate_time
+from trajga_ros.ros.fake_arm.fake_arm_node import FakeArmNode
+from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.support.node_support import ConfigurationError
 
 pytestmark = pytest.mark.timeout(60)
 

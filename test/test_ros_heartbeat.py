@@ -20,10 +20,10 @@ import pytest
 from rclpy.node import Node
 from support.ros_results import fake_result
 from trajga_ros.core.outcome import Outcome
-from trajga_ros.ros.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
-from trajga_ros.ros.progress import Progress
-from trajga_ros.ros.publishers import HEARTBEAT_PERIOD, PlannerPublishers
-from trajga_ros.ros.request import Request
+from trajga_ros.ros.planner.publishers import HEARTBEAT_PERIOD, PlannerPublishers
+from trajga_ros.ros.requests.progress import Progress
+from trajga_ros.ros.requests.request import Request
+from trajga_ros.ros.support.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
 
 pytestmark = pytest.mark.timeout(120)
 

@@ -34,7 +34,7 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.io.paths import config_path
-from trajga_ros.ros import conversions
+from trajga_ros.ros.messages import conversions
 
 pytestmark = pytest.mark.timeout(90)
 

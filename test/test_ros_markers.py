@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.markers: the RViz picture of a plan, without a ROS graph."""
+"""Tests of trajga_ros.ros.planner.markers: the RViz picture of a plan, without a ROS graph."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.io.serialize import summary_line
 from trajga_ros.planning import plan, PlanningProblem, PlanResult
-from trajga_ros.ros import markers
+from trajga_ros.ros.planner import markers
 from visualization_msgs.msg import Marker, MarkerArray
 
 FRAME = 'arm_base'

@@ -34,8 +34,8 @@ from sensor_msgs.msg import JointState
 from support.urdfs import other_arm_urdf
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
-from trajga_ros.ros import conversions
-from trajga_ros.ros.processes import NodeProcess
+from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.support.processes import NodeProcess
 import yaml
 
 pytestmark = pytest.mark.timeout(240)

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.parameters: declarations, the shipped files, validation."""
+"""Tests of trajga_ros.ros.support.parameters: declarations, the shipped files, validation."""
 
 from __future__ import annotations
 
@@ -17,10 +17,9 @@ from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import scenario_from_dict, ScenarioError
 from trajga_ros.io.urdf import parse_arm
-from trajga_ros.ros.parameters import (
+from trajga_ros.ros.fake_arm.fake_arm_parameters import FAKE_ARM_PARAMETERS, FakeArmSettings
+from trajga_ros.ros.support.parameters import (
     defaults,
-    FAKE_ARM_PARAMETERS,
-    FakeArmSettings,
     GA_OVERRIDES,
     PLANNER_PARAMETERS,
     PlannerSettings,

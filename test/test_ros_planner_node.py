@@ -37,10 +37,11 @@ from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import plan, PlanResult
-from trajga_ros.ros import conversions, planner_node, request_path
-from trajga_ros.ros.node_support import ConfigurationError
-from trajga_ros.ros.parameters import PLANNER_PARAMETERS
-from trajga_ros.ros.planner_node import PlannerNode, PROGRESS_PERIOD, WATCHDOG_GRACE
+from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.planner import planner_node, request_path
+from trajga_ros.ros.planner.planner_node import PlannerNode, PROGRESS_PERIOD, WATCHDOG_GRACE
+from trajga_ros.ros.support.node_support import ConfigurationError
+from trajga_ros.ros.support.parameters import PLANNER_PARAMETERS
 from visualization_msgs.msg import Marker, MarkerArray
 
 pytestmark = pytest.mark.timeout(60)

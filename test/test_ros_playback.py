@@ -1,12 +1,12 @@
-"""Tests of trajga_ros.ros.playback: joint_trajectory_controller's interpolation rules."""
+"""Tests of trajga_ros.control.playback: joint_trajectory_controller's interpolation rules."""
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-from trajga_ros.core.timing import time_parameterise
-from trajga_ros.ros.playback import interpolate, JointSample, JointTrajectoryArrays, Playback
+from trajga_ros.control.playback import interpolate, JointSample, Playback
+from trajga_ros.core.timing import time_parameterise, Trajectory
 
 Q0, Q1 = np.array([0.0, 1.0]), np.array([1.0, -1.0])
 V0, V1 = np.array([0.5, 0.0]), np.array([-0.5, 1.0])
@@ -53,7 +53,7 @@ def test_outside_the_segment_is_clamped_and_linear() -> None:
 
 
 def test_playback_from_the_arrival_state_then_hold() -> None:
-    trajectory = JointTrajectoryArrays(np.array([1.0, 2.0]), np.array([Q0, Q1]),
+    trajectory = Trajectory(np.array([1.0, 2.0]), np.array([Q0, Q1]),
                                        np.array([V0, np.zeros(2)]))
     before = JointSample.at_rest(np.array([0.1, 1.1]))
     playback = Playback(trajectory, before, 0.0)
@@ -71,7 +71,7 @@ def test_playback_from_the_arrival_state_then_hold() -> None:
 
 
 def test_playback_before_a_future_start_holds() -> None:
-    trajectory = JointTrajectoryArrays(np.array([0.0, 1.0]), np.array([Q0, Q1]))
+    trajectory = Trajectory(np.array([0.0, 1.0]), np.array([Q0, Q1]))
     playback = Playback(trajectory, JointSample.at_rest(Q0), before_time=-2.0)
     sample, finished = playback.sample(-3.0)
     assert_allclose(sample.q, Q0)
@@ -81,7 +81,7 @@ def test_playback_before_a_future_start_holds() -> None:
 def test_playback_reproduces_a_planned_trajectory_at_its_points() -> None:
     q = np.stack([np.linspace(0.1, 2.5, 20), np.linspace(0.7, 0.9, 20)], axis=1)
     timed = time_parameterise(q, 1.0, 2.0)
-    trajectory = JointTrajectoryArrays(timed.t, timed.q, timed.qd, timed.qdd)
+    trajectory = timed
     playback = Playback(trajectory, JointSample.at_rest(timed.q[0]))
     for t, q_expected, qd_expected in zip(timed.t[:-1], timed.q[:-1], timed.qd[:-1]):
         sample, _ = playback.sample(t)
@@ -94,4 +94,4 @@ def test_playback_reproduces_a_planned_trajectory_at_its_points() -> None:
 
 def test_playback_needs_a_point() -> None:
     with pytest.raises(ValueError, match='at least one point'):
-        Playback(JointTrajectoryArrays(np.zeros(0), np.zeros((0, 2))), JointSample.at_rest(Q0))
+        Playback(Trajectory(np.zeros(0), np.zeros((0, 2))), JointSample.at_rest(Q0))

@@ -7,7 +7,7 @@ subscribed topic (obstacles, start_pose, target_pose, joint_states), both servic
 at start-up and through the set_parameters service, and trajectories sent to the fake arm.
 Every case gets a clear outcome and the node goes on serving. Then faults: the fake arm
 restarted mid-trajectory, the planner restarted, a client that goes away mid-call, plans past
-their max_planning_time; and the short version of the load script (``trajga_ros.ros.load``).
+their max_planning_time; and the short version of the load script (``benchmarks.load.run``).
 Every expected outcome is pinned: the GA is seeded, and where a budget cuts a search short its
 first generation already holds a collision-free path (or the scene has none at all).
 """
@@ -34,10 +34,12 @@ from support.ros_checks import independent_violations
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.timing import time_parameterise
-from trajga_ros.ros import conversions, load
-from trajga_ros.ros.fake_arm_node import FakeArmNode
-from trajga_ros.ros.node_support import ConfigurationError
-from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode
+from trajga_ros.ros.fake_arm.fake_arm_node import FakeArmNode
+from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.planner.planner_node import EXECUTOR_THREADS, PlannerNode
+from trajga_ros.ros.support.node_support import ConfigurationError
+
+from benchmarks.load import run as load
 
 pytestmark = pytest.mark.timeout(90)
 
@@ -531,7 +533,7 @@ VANISHING_CLIENT = """
 import time
 from nav_msgs.srv import GetPlan
 import rclpy
-from trajga_ros.ros import conversions
+from trajga_ros.ros.messages import conversions
 rclpy.init()
 node = rclpy.create_node('vanishing_client')
 client = node.create_client(GetPlan, 'plan')

@@ -20,7 +20,7 @@ from support.replanning import OBSTACLE, replanning_goal, start_goal, states_sin
 from support.ros_checks import independent_violations
 from support.typed_goals import ready_client
 from trajga_ros.core.kinematics import TwoLinkArm
-from trajga_ros.ros import conversions
+from trajga_ros.ros.messages import conversions
 
 pytestmark = pytest.mark.timeout(120)
 

@@ -13,20 +13,15 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from support.ros_checks import independent_violations
-from trajga_ros.core.collision import Scene
-from trajga_ros.core.kinematics import TwoLinkArm
-from trajga_ros.core.outcome import Outcome
-from trajga_ros.core.timing import time_parameterise, Trajectory
-from trajga_ros.ros.execution import Braking, ExecutionFollower, Executions, GoalRun
-from trajga_ros.ros.execution_monitor import (
+from trajga_ros.control.execution_monitor import (
     Execution,
     ExecutionLimits,
     ExecutionMonitor,
     polyline_distance,
 )
-from trajga_ros.ros.playback import JointSample, JointTrajectoryArrays, Playback
-from trajga_ros.ros.replan_brake import braking_along, braking_straight, path_rate
-from trajga_ros.ros.replan_curve import (
+from trajga_ros.control.playback import JointSample, Playback
+from trajga_ros.control.replan_brake import braking_along, braking_straight, path_rate
+from trajga_ros.control.replan_curve import (
     check_remainder,
     CHORD_MARGIN,
     ControllerCurve,
@@ -35,7 +30,12 @@ from trajga_ros.ros.replan_curve import (
     peak_acceleration,
     quintic_coefficients,
 )
-from trajga_ros.ros.replan_stop import locate_time, plan_stop, ReplanListener
+from trajga_ros.core.collision import Scene
+from trajga_ros.core.kinematics import TwoLinkArm
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.core.timing import time_parameterise, Trajectory
+from trajga_ros.ros.execution.execution import Braking, ExecutionFollower, Executions, GoalRun
+from trajga_ros.ros.execution.replan_stop import locate_time, plan_stop, ReplanListener
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -48,7 +48,7 @@ TRAJECTORY = time_parameterise(PATH, 1.0, AMAX)
 
 
 def playback(trajectory: Trajectory) -> Playback:
-    arrays = JointTrajectoryArrays(trajectory.t, trajectory.q, trajectory.qd, trajectory.qdd)
+    arrays = trajectory
     return Playback(arrays, JointSample(trajectory.q[0], trajectory.qd[0], trajectory.qdd[0]))
 
 

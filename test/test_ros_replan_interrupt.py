@@ -19,7 +19,7 @@ import pytest
 from support.replanning import OBSTACLE, replanning_goal, start_goal, states_since, TARGET
 from support.ros_checks import independent_violations
 from trajga_ros.core.kinematics import TwoLinkArm
-from trajga_ros.ros import conversions
+from trajga_ros.ros.messages import conversions
 
 pytestmark = pytest.mark.timeout(120)
 

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.arm_description: the arm read from a latched robot_description."""
+"""Tests of ros.planner.arm_description: the arm read from a latched robot_description."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from rclpy.node import Node
 from std_msgs.msg import String
 from support.urdfs import other_arm_urdf, shipped_urdf
 from trajga_ros.io.urdf import ArmDescription, parse_arm
-from trajga_ros.ros.arm_description import RobotDescriptionSubscriber
+from trajga_ros.ros.planner.arm_description import RobotDescriptionSubscriber
 
 
 class Recorder:

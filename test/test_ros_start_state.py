@@ -20,7 +20,7 @@ import pytest
 from sensor_msgs.msg import JointState
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
-from trajga_ros.ros import conversions
+from trajga_ros.ros.messages import conversions
 
 pytestmark = pytest.mark.timeout(90)
 

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.status: the log line, plan_status and /diagnostics, without a graph."""
+"""Tests of ros.planner.status: the log line, plan_status and /diagnostics, without a graph."""
 
 from __future__ import annotations
 
@@ -12,10 +12,10 @@ from support.ros_results import fake_result
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.planning import PlanResult
-from trajga_ros.ros import status
-from trajga_ros.ros.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
-from trajga_ros.ros.progress import Progress
-from trajga_ros.ros.request import Request
+from trajga_ros.ros.planner import status
+from trajga_ros.ros.requests.progress import Progress
+from trajga_ros.ros.requests.request import Request
+from trajga_ros.ros.support.parameters import defaults, PLANNER_PARAMETERS, PlannerSettings
 
 SETTINGS = PlannerSettings.from_values(defaults(PLANNER_PARAMETERS))
 

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.worker and its job: one owned thread, preemption, watchdog, no graph."""
+"""Tests of ros.requests.worker and its job: one owned thread, preemption, watchdog, no graph."""
 
 from __future__ import annotations
 
@@ -16,9 +16,9 @@ from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import PlanResult
-from trajga_ros.ros.job import CancelReason, PlanJob, PlanRequest, reconcile
-from trajga_ros.ros.progress import Progress, ProgressThrottle
-from trajga_ros.ros.worker import PlanWorker
+from trajga_ros.ros.requests.job import CancelReason, PlanJob, PlanRequest, reconcile
+from trajga_ros.ros.requests.progress import Progress, ProgressThrottle
+from trajga_ros.ros.requests.worker import PlanWorker
 
 pytestmark = pytest.mark.timeout(60)
 

@@ -6,12 +6,12 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from trajga_ros import fast
+from trajga_ros.control.playback import interpolate
 from trajga_ros.core.timing import per_joint_limits, time_parameterise
 from trajga_ros.core.validate import FieldError
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import plan
-from trajga_ros.ros.playback import interpolate
 
 VMAX = np.array([1.0, 0.5])
 AMAX = np.array([2.0, 1.0])

@@ -9,7 +9,7 @@ from typing import Any
 
 from geometry_msgs.msg import Point
 from trajga_interfaces.action import PlanTrajectory
-from trajga_ros.ros import conversions
+from trajga_ros.ros.messages import conversions
 
 from support.waiting import WAIT, wait_for
 

@@ -4,10 +4,11 @@ The ``trajga`` command line: its parser and the dispatch to the subcommands.
 - ``trajga plan`` plans a scenario offline (:mod:`trajga_ros.cli.plan`);
 - ``trajga plot`` writes the paper's figures of a scenario (:mod:`trajga_ros.cli.plot`);
 - ``trajga bench`` benchmarks the paper's cases (:mod:`trajga_ros.cli.bench`);
-- ``trajga request`` asks a running planner node for a plan (:mod:`trajga_ros.ros.client`) and
+- ``trajga request`` asks a running planner node for a plan (:mod:`trajga_ros.ros.client.client`)
+and
   ``trajga demo`` starts both nodes, plans the paper's one-obstacle case and executes it on the
-  fake arm (:mod:`trajga_ros.ros.demo`). Both import rclpy only when they run, so the offline
-  commands work without ROS.
+  fake arm (:mod:`trajga_ros.ros.client.demo`). Both import rclpy only when they run, so the
+  offline commands work without ROS.
 
 Exit statuses: :mod:`trajga_ros.io.exit_codes`. A usage error is the one line
 ``trajga: error: ...`` on stderr (status 2). When stdout is closed early (``trajga plan ... |
@@ -156,12 +157,12 @@ def _add_ros_commands(commands: Any) -> None:
 
 
 def _request_command(args: argparse.Namespace) -> int:
-    from trajga_ros.ros import client  # rclpy only for the commands that need it
+    from trajga_ros.ros.client import client  # rclpy only for the commands that need it
     return client.run(args)
 
 
 def _demo_command(args: argparse.Namespace) -> int:
-    from trajga_ros.ros import demo  # rclpy only for the commands that need it
+    from trajga_ros.ros.client import demo  # rclpy only for the commands that need it
     return demo.run(args)
 
 

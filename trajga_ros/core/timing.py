@@ -8,7 +8,7 @@ the waypoints themselves, so its positions are exactly the (collision-checked) p
 velocities and accelerations of the motion there.
 
 A controller joins two points given with accelerations by the quintic through them
-(joint_trajectory_controller; :func:`trajga_ros.ros.playback.interpolate`). Where the
+(joint_trajectory_controller; :func:`trajga_ros.control.playback.interpolate`). Where the
 time-optimal acceleration jumps (from accelerating to cruising or braking), that quintic
 overshoots the limit between the two points (by 25-37 % on the planner's paths, several times
 the limit on coarse ones); so the intervals where it would exceed the limit by more than
@@ -29,6 +29,7 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.core import validate
+from trajga_ros.core.quintic import quintic_terms
 from trajga_ros.core.topp import LimitRows, spline_derivatives
 
 FloatArray = NDArray[np.float64]
@@ -46,23 +47,30 @@ _SAMPLES = 9
 @dataclass(frozen=True)
 class Trajectory:
     """
-    A joint trajectory sampled at its waypoints.
+    A joint trajectory sampled at its waypoints, columns in the controller's joint order.
 
-    :ivar t: time from start (s), shape ``(n,)``, strictly increasing, ``t[0] = 0``.
+    A planned one starts at ``t[0] = 0`` at rest and carries velocities and accelerations; one
+    received from elsewhere (a ``JointTrajectory`` message) may start later and carry neither.
+
+    :ivar t: time from start (s), shape ``(n,)``, strictly increasing, ``t[0] >= 0``.
     :ivar q: positions (rad), shape ``(n, dof)``.
-    :ivar qd: velocities (rad/s), shape ``(n, dof)``; zero at both ends.
-    :ivar qdd: accelerations (rad/s^2), shape ``(n, dof)``.
+    :ivar qd: velocities (rad/s), shape ``(n, dof)`` (a plan's: zero at both ends), or None
+        when the points carry none.
+    :ivar qdd: accelerations (rad/s^2), shape ``(n, dof)``, or None when the points carry none.
     """
 
     t: FloatArray
     q: FloatArray
-    qd: FloatArray
-    qdd: FloatArray
+    qd: FloatArray | None = None
+    qdd: FloatArray | None = None
+
+    def __len__(self) -> int:
+        return len(self.t)
 
     @property
     def duration(self) -> float:
-        """Time (s) from the first to the last point."""
-        return float(self.t[-1])
+        """Time from start (s) of the last point; 0 for a trajectory without points."""
+        return float(self.t[-1]) if len(self.t) else 0.0
 
 
 def per_joint_limits(limits: ArrayLike, dof: int, name: str) -> FloatArray:
@@ -157,7 +165,7 @@ def quintic_peak_acceleration(trajectory: Trajectory, max_acceleration: FloatArr
     """
     Largest ``|qdd| / max_acceleration`` of each interval under the controller's interpolation.
 
-    joint_trajectory_controller (and the fake arm, :func:`trajga_ros.ros.playback.interpolate`)
+    joint_trajectory_controller (and the fake arm, :func:`trajga_ros.control.playback.interpolate`)
     joins two points with positions, velocities and accelerations by the quintic through them;
     its acceleration is ``a0 + 6 c3 s + 12 c4 s^2 + 20 c5 s^3``, sampled here at ``samples``
     times per interval.
@@ -169,10 +177,7 @@ def quintic_peak_acceleration(trajectory: Trajectory, max_acceleration: FloatArr
     s = np.linspace(0.0, 1.0, samples)[None, :, None] * h
     dq = (q[1:] - q[:-1])[:, None]
     v0, v1, a0, a1 = qd[:-1, None], qd[1:, None], qdd[:-1, None], qdd[1:, None]
-    c3 = (20.0 * dq - (8.0 * v1 + 12.0 * v0) * h - (3.0 * a0 - a1) * h ** 2) / (2.0 * h ** 3)
-    c4 = (-30.0 * dq + (14.0 * v1 + 16.0 * v0) * h + (3.0 * a0 - 2.0 * a1) * h ** 2) \
-        / (2.0 * h ** 4)
-    c5 = (12.0 * dq - 6.0 * (v1 + v0) * h - (a0 - a1) * h ** 2) / (2.0 * h ** 5)
+    c3, c4, c5 = quintic_terms(0.0, dq, v0, v1, a0, a1, h)
     acceleration = a0 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
     return np.max(np.abs(acceleration) / max_acceleration, axis=(1, 2))
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from trajga_ros.core.quintic import quintic_terms
 
 
 @numba.njit(cache=True)
@@ -49,6 +50,10 @@ def two_passes(bound: np.ndarray, slope: np.ndarray, intercept: np.ndarray,
     return x
 
 
+#: The controller's quintic (:func:`trajga_ros.core.quintic.quintic_terms`), compiled as it is.
+_quintic_terms = numba.njit(cache=True)(quintic_terms)
+
+
 @numba.njit(cache=True)
 def quintic_peaks(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
                   max_acceleration: np.ndarray, samples: int) -> np.ndarray:
@@ -65,11 +70,7 @@ def quintic_peaks(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
         for j in range(dof):
             dq = q[i + 1, j] - q[i, j]
             v0, v1, a0, a1 = qd[i, j], qd[i + 1, j], qdd[i, j], qdd[i + 1, j]
-            c3 = (20.0 * dq - (8.0 * v1 + 12.0 * v0) * h - (3.0 * a0 - a1) * h * h) \
-                / (2.0 * h ** 3)
-            c4 = (-30.0 * dq + (14.0 * v1 + 16.0 * v0) * h + (3.0 * a0 - 2.0 * a1) * h * h) \
-                / (2.0 * h ** 4)
-            c5 = (12.0 * dq - 6.0 * (v1 + v0) * h - (a0 - a1) * h * h) / (2.0 * h ** 5)
+            c3, c4, c5 = _quintic_terms(0.0, dq, v0, v1, a0, a1, h)
             for k in range(samples):
                 s = h * k / (samples - 1)
                 value = abs(a0 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) \

@@ -1,20 +1,19 @@
 """
-The ROS 2 shell around the numpy core: nodes, their parts, a client, the demo and the load.
+The ROS 2 shell around the numpy core: the planner and fake-arm nodes, the client, the demo.
 
 Everything that imports rclpy or ROS messages is here; nothing outside this package imports
-from it. The nodes: :mod:`~trajga_ros.ros.planner_node` (the thin shell that reads a
-:mod:`~trajga_ros.ros.request`, has it planned by the :mod:`~trajga_ros.ros.worker` thread, one
-:mod:`~trajga_ros.ros.job` at a time with its :mod:`~trajga_ros.ros.progress`, and sends the
-result through :mod:`~trajga_ros.ros.publishers`, worded by :mod:`~trajga_ros.ros.status` and
-drawn by :mod:`~trajga_ros.ros.markers`) and :mod:`~trajga_ros.ros.fake_arm_node` (which plays
-trajectories with :mod:`~trajga_ros.ros.playback`). What both share:
-:mod:`~trajga_ros.ros.parameters`, :mod:`~trajga_ros.ros.node_support`,
-:mod:`~trajga_ros.ros.conversions` (every message conversion) and
-:mod:`~trajga_ros.ros.executor`. Tools: :mod:`~trajga_ros.ros.client` (``trajga request``),
-:mod:`~trajga_ros.ros.demo` (``trajga demo``), :mod:`~trajga_ros.ros.load` (``make load``, with
-:mod:`~trajga_ros.ros.load_graph` and :mod:`~trajga_ros.ros.load_report`) and
-:mod:`~trajga_ros.ros.processes` (node executables as child processes);
-:mod:`~trajga_ros.ros.execution_monitor` judges from joint states whether an executed
-trajectory arrived. The modules that need no ROS graph (conversions, playback, job, progress,
-worker, status, markers, parameters, execution_monitor) are unit-tested without one.
+from it. Its subpackages, each importing only those listed before it (never a later one):
+
+- :mod:`~trajga_ros.ros.support`: QoS, parameters, the executor, child processes;
+- :mod:`~trajga_ros.ros.messages`: every message conversion (and CDR serialisation);
+- :mod:`~trajga_ros.ros.fake_arm`: the fake arm node (playback in :mod:`trajga_ros.control`);
+- :mod:`~trajga_ros.ros.client`: ``trajga request`` and ``trajga demo``;
+- :mod:`~trajga_ros.ros.requests`: a request read from the inputs, its job and worker thread;
+- :mod:`~trajga_ros.ros.execution`: following an execution, replanning, stopping;
+- :mod:`~trajga_ros.ros.planner`: the planner node's shell, request path and outputs.
+
+:mod:`~trajga_ros.ros.dependencies` (standard library only) checks the nodes' run-time
+packages and holds the console-script launchers ``planner_node`` and ``fake_arm_node``. The
+controller mathematics that needs no ROS is in :mod:`trajga_ros.control`; the load test of the
+planner node in ``benchmarks/load``.
 """

@@ -13,8 +13,8 @@ at start-up.
 Packages are looked up with :func:`importlib.util.find_spec`, without importing them, and this
 module imports nothing but the standard library, so that the check can run before the node's
 module is imported: :func:`planner_node` and :func:`fake_arm_node` check, then import and run
-the node's ``main``; :func:`trajga_ros.ros.node_support.spin_node` checks again before it builds
-the node (for a ``main`` reached another way).
+the node's ``main``; :func:`trajga_ros.ros.support.node_support.spin_node` checks again before it
+builds the node (for a ``main`` reached another way).
 """
 
 from __future__ import annotations
@@ -44,8 +44,8 @@ NODE_REQUIREMENTS: dict[str, tuple[str, ...]] = {
     'fake_arm_node': COMMON,
 }
 #: The module whose ``main`` each executable runs.
-NODE_MODULES = {'planner_node': 'trajga_ros.ros.planner_node',
-                'fake_arm_node': 'trajga_ros.ros.fake_arm_node'}
+NODE_MODULES = {'planner_node': 'trajga_ros.ros.planner.planner_node',
+                'fake_arm_node': 'trajga_ros.ros.fake_arm.fake_arm_node'}
 
 
 def missing_package(modules: Sequence[str]) -> str | None:

@@ -1,0 +1,10 @@
+"""
+The command-line side of the ROS graph: ``trajga request`` and ``trajga demo``.
+
+:mod:`~trajga_ros.ros.client.client` sends one request (service or, through
+:mod:`~trajga_ros.ros.client.action_client`, the action) built by
+:mod:`~trajga_ros.ros.client.client_inputs`, and prints it with
+:mod:`~trajga_ros.ros.client.action_report`; :mod:`~trajga_ros.ros.client.demo` runs both nodes
+as processes and has the arm execute a plan. Imports :mod:`trajga_ros.ros.messages` and
+:mod:`trajga_ros.ros.support`; nothing of the nodes.
+"""

@@ -1,0 +1,237 @@
+"""
+The planner node ``trajga_planner``: plans on request in a worker thread, publishes the plan.
+
+Interfaces (docs/ros.md): the input topics of :mod:`trajga_ros.ros.requests.inputs`
+(``start_pose``, ``target_pose``, ``obstacles``, ``joint_states``) and ``robot_description``;
+services ``plan`` (nav_msgs/GetPlan) and ``plan_latest`` (std_srvs/Trigger); the typed
+interface of :mod:`trajga_ros.ros.planner.typed_interface` (action ``plan_trajectory``, service
+``compute_trajectory``); the publishers of :mod:`trajga_ros.ros.planner.publishers`:
+``joint_trajectory``, ``planned_path``, ``plan_status`` (every request's outcome, reason and
+figures), ``planner_markers`` and ``/diagnostics`` (progress every :data:`PROGRESS_PERIOD` s
+while the GA runs, the outcome when a request ends).
+
+This module is the shell: every entry point goes through the one request path of
+:mod:`trajga_ros.ros.planner.request_path` (a typed
+:class:`~trajga_ros.ros.requests.request.Request`, refused at once when its inputs are bad, planned
+by the worker thread, sent unless plan only, answered). The settings in force are the parameters
+with the arm of ``robot_description`` on top (:mod:`trajga_ros.ros.planner.node_settings`).
+
+Threads. The GA runs in one owned worker thread that the node starts, and stops and joins in
+:meth:`PlannerNode.destroy_node`. A service callback or an action goal reads its request,
+submits it and waits on the job's event with a bound (``max_planning_time`` plus
+``ANSWER_GRACE``); a goal then follows its execution, waiting on an event too. They are in a
+reentrant callback group, so a newer request gets a thread of the multi-threaded executor
+while an older caller waits, and preempts it (the GA polls the cancel flag between generations;
+the older caller is answered PREEMPTED). The subscriptions only store messages (and feed the
+execution followed) in their own mutually exclusive group, and the watchdog timer has its own
+group, so neither queues behind a waiting caller; the parameter services stay in the node's
+default group. An exception while reading a request or planning it is answered
+INTERNAL_ERROR, and the node goes on.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.srv import GetPlan
+import numpy as np
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from std_srvs.srv import Trigger
+from trajga_ros import fast
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.io.serialize import summary_line
+from trajga_ros.io.urdf import ArmDescription
+from trajga_ros.planning import plan
+from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.planner.arm_description import RobotDescriptionSubscriber
+from trajga_ros.ros.planner.node_settings import NodeSettings
+from trajga_ros.ros.planner.request_path import RequestPath
+from trajga_ros.ros.planner.typed_interface import TypedInterface
+from trajga_ros.ros.requests.inputs import Snapshot
+from trajga_ros.ros.requests.request import read_get_plan, read_latest, Request
+from trajga_ros.ros.requests.worker import PlanFunction
+from trajga_ros.ros.support.executor import ThreadedExecutor
+from trajga_ros.ros.support.node_support import (
+    declare_parameters,
+    parameter_values,
+    spin_node,
+    watch_parameters,
+)
+from trajga_ros.ros.support.parameters import PLANNER_PARAMETERS, PlannerSettings
+
+#: Threads of the executor: each caller waiting for its plan (or a goal following its
+#: execution) holds one (a preempted caller is answered within a generation, so rarely more
+#: than two wait at once); subscriptions, the watchdog and the parameter services must still
+#: find a free one.
+EXECUTOR_THREADS = 8
+#: Period (s) of the watchdog timer.
+WATCHDOG_PERIOD = 0.1
+#: The watchdog cancels a plan this long (s) after its max_planning_time.
+WATCHDOG_GRACE = 0.5
+#: Period (s) of the progress statuses on /diagnostics and of the action's feedback while the
+#: GA runs: five a second (diagnostic_updater's default is once a second, but a plan lasts
+#: only a few).
+PROGRESS_PERIOD = 0.2
+
+
+class PlannerNode(Node):
+    """
+    Plan collision-free trajectories of the two-link arm on request (see the module docstring).
+
+    :param node_name: the node's name.
+    :param plan_function: the planner run by the worker (default
+        :func:`trajga_ros.planning.plan`; injectable for tests), called with the keywords
+        ``should_stop`` and ``on_generation``.
+    :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``...).
+    :raises ConfigurationError: when a parameter is refused; the error is logged first.
+    """
+
+    def __init__(self, node_name: str = 'trajga_planner', *,
+                 plan_function: PlanFunction = plan, **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self._path: RequestPath | None = None
+        self._typed: TypedInterface | None = None
+        self._settings = NodeSettings(
+            declare_parameters(self, PLANNER_PARAMETERS, PlannerSettings.from_values),
+            parameter_values(self, PLANNER_PARAMETERS))
+        watch_parameters(self, PLANNER_PARAMETERS, PlannerSettings.from_values,
+                         self._apply_settings)
+        self._path = path = RequestPath(self, lambda: self._settings.settings, plan_function,
+                                        PROGRESS_PERIOD)
+        # Before any subscription or service: no request waits for a compilation.
+        self._load_kernels()
+
+        # The subscriptions only store messages (a new target may submit an auto_plan; a joint
+        # state feeds the execution being followed).
+        inputs = MutuallyExclusiveCallbackGroup()
+        path.inputs.subscribe(self, self._on_target_pose, inputs, path.executions.on_joint_state,
+                              path.executions.on_obstacles)
+        # A URDF read after a parameter change is read with the new frame_id and tip_link.
+        self._robot_description = RobotDescriptionSubscriber(
+            self, base_frame=lambda: self.settings.frame_id,
+            tip_link=lambda: self.settings.tip_link, on_arm=self._on_arm,
+            callback_group=inputs)
+        services = ReentrantCallbackGroup()
+        self.create_service(GetPlan, 'plan', self._on_plan, callback_group=services)
+        self.create_service(Trigger, 'plan_latest', self._on_plan_latest,
+                            callback_group=services)
+        self._typed = TypedInterface(self, path, lambda: self._settings.values, services)
+        self.create_timer(WATCHDOG_PERIOD, self._on_watchdog,
+                          callback_group=MutuallyExclusiveCallbackGroup())
+        path.worker.start()
+        self.get_logger().info(f'ready: {self.settings.describe()}')
+
+    def _load_kernels(self) -> None:
+        """Load the compiled kernels (on a fresh machine: compile them, once) and say how."""
+        log = self.get_logger()
+        if not fast.available():
+            log.warning('compiled kernels unavailable (numba missing or '
+                        f'{fast.DISABLE_VARIABLE}=1): planning with the numpy reference, '
+                        'several times slower')
+            return
+        seconds = fast.warm_up(log=log.info)
+        log.info(f'compiled kernels ready in {seconds:.2f} s')
+
+    @property
+    def settings(self) -> PlannerSettings:
+        """The validated parameters in force (with the arm of robot_description, if any)."""
+        return self._settings.settings
+
+    @property
+    def planning(self) -> bool:
+        """True while the worker thread runs a plan."""
+        return self._path is not None and self._path.worker.running is not None
+
+    @property
+    def replan_events(self) -> list[Any]:
+        """Return the latest stops of replanning goals (``replan_stop.ReplanEvent``)."""
+        return list(self._typed.replan_events) if self._typed is not None else []
+
+    def _apply_settings(self, settings: PlannerSettings, parameters: list[Parameter]) -> None:
+        _, warning = self._settings.set_parameters(
+            settings, parameter_values(self, PLANNER_PARAMETERS))
+        changed = ', '.join(f'{p.name}={p.value!r}' for p in parameters)
+        self.get_logger().info(f'parameters changed, used from the next request: {changed}')
+        if warning:
+            self.get_logger().warning(warning)
+
+    def _on_arm(self, description: ArmDescription) -> None:
+        """Plan with the arm of robot_description from the next request on."""
+        try:
+            settings = self._settings.set_arm(description)
+        except ValueError as exc:
+            self.get_logger().warning(f'robot_description cannot be used ({exc}): keeping the '
+                                      f'arm from {self.settings.geometry_source}')
+            return
+        self.get_logger().info(f'arm from {settings.geometry_source}: {settings.describe()}')
+
+    # --- entry points -------------------------------------------------------------------------
+
+    def _on_target_pose(self, msg: PoseStamped) -> None:
+        if self.settings.auto_plan:
+            self._path.handle('auto_plan', read_latest, wait=False)
+
+    def _on_plan(self, request: GetPlan.Request, response: GetPlan.Response
+                 ) -> GetPlan.Response:
+        """Plan from ``start`` (the arm's state when its frame_id is empty) to ``goal``."""
+        def read(call: Request, inputs: Snapshot) -> None:
+            read_get_plan(call, request.goal, request.start, inputs)
+
+        call, result = self._path.handle('plan', read, stamp=request.goal.header.stamp)
+        succeeded = result.outcome is Outcome.SUCCEEDED
+        response.plan = conversions.ee_path_to_path(
+            result.ee_path if succeeded else np.zeros((0, 2)), call.settings.frame_id,
+            self.get_clock().now().to_msg(), result.joint_path.sum(axis=1) if succeeded else None)
+        return response
+
+    def _on_plan_latest(self, request: Trigger.Request, response: Trigger.Response
+                        ) -> Trigger.Response:
+        """Plan from the latest start (or the arm's state) to the latest target."""
+        call, result = self._path.handle('plan_latest', read_latest)
+        response.success = result.outcome is Outcome.SUCCEEDED
+        response.message = f'{summary_line(result)} [request {call.number}]'
+        return response
+
+    def _on_watchdog(self) -> None:
+        job = self._path.worker.enforce_deadline(WATCHDOG_GRACE)
+        if job is not None:
+            self.get_logger().warning(
+                f'request {job.number}: still planning {WATCHDOG_GRACE:g} s past '
+                f'max_planning_time {job.request.config.max_planning_time:g} s: cancelled by '
+                f'the watchdog')
+
+    # --- lifecycle ----------------------------------------------------------------------------
+
+    def stop_planning(self, timeout: float = 10.0) -> None:
+        """Cancel every plan and execution followed (answered PREEMPTED); join the worker."""
+        if self._path is not None and not self._path.stop(timeout):
+            self.get_logger().error(f'the planning thread did not end within {timeout:g} s')
+
+    def destroy_node(self) -> None:
+        """Stop and join the worker thread, then destroy the node."""
+        self.stop_planning()
+        if self._typed is not None:
+            self._typed.destroy()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """
+    Run the planner node until interrupted (the ``planner_node`` executable).
+
+    :param args: command-line arguments (default: ``sys.argv``), e.g. ``--ros-args
+        --params-file config/planner.yaml``.
+    :return: the exit status: 0, or 1 when a parameter was refused at start-up.
+    """
+    # Service callbacks wait for their plan, so they need threads of their own (see
+    # EXECUTOR_THREADS); ThreadedExecutor is rclpy's MultiThreadedExecutor without its
+    # duplicate dispatch (ros2/rclpy#1452), which delays callbacks by seconds here.
+    return spin_node(PlannerNode, args, lambda: ThreadedExecutor(EXECUTOR_THREADS))
+
+
+if __name__ == '__main__':
+    sys.exit(main())
