@@ -28,7 +28,10 @@ STAMP := $(VENV)/.trajga-installed
 EXTRAS := ros,test,plot
 
 # Every process that joins a ROS graph stays on this machine and in a DDS domain of its own, so
-# concurrent runs (two checkouts, CI next to a developer) never see each other's nodes.
+# concurrent runs (two checkouts, CI next to a developer) never see each other's nodes. This is
+# the one place that sets it for the make targets (CI's .ci/run included); a process started
+# otherwise sets it itself through trajga_ros.ros.support.processes.isolate_ros_graph (the demo,
+# the load and latency benchmarks, test/ros/conftest.py), which keeps a domain already set.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 # A caller's ROS_DOMAIN_ID wins (CI picks one); otherwise one per make run, from the PID. Fast
 # DDS on Linux accepts domains 0..101 (and 215..232); 10..99 stays clear of the default 0.
@@ -76,9 +79,25 @@ kernels: $(STAMP)
 		      else "kernels: numba unavailable, the numpy reference runs")'
 
 # Lint first: it takes a second, the tests take minutes. pytest's thread timeout method is the
-# one that works with ROS executors; no cache so a CI clone stays clean.
+# one that works with ROS executors; no cache so a CI clone stays clean. Two runs: first every
+# test outside test/ros with rclpy and the messages made unimportable (test/support/no_ros.py: a
+# test that needs ROS there fails loudly), then the ROS tests (marker `ros`, test/ros). Exit
+# status 5 (no test collected) fails the run, unless TESTS narrows the selection (e.g.
+# `make test TESTS='-k playback'`) and the other half ran tests.
+PYTEST := $(BIN)/pytest -p no:cacheprovider --timeout=300 --timeout-method=thread
+TESTS ?=
 test: lint kernels
-	$(BIN)/pytest -p no:cacheprovider --timeout=300 --timeout-method=thread
+	@set +e; \
+	echo 'test: 1/2 the tests without ROS (rclpy blocked)'; \
+	PYTHONPATH=test $(PYTEST) -p support.no_ros -m 'not ros' $(TESTS); plain=$$?; \
+	echo 'test: 2/2 the ROS tests (ROS_DOMAIN_ID=$(ROS_DOMAIN_ID))'; \
+	$(PYTEST) -m ros $(TESTS); ros=$$?; \
+	echo "test: exit status $$plain without ROS, $$ros with ROS"; \
+	if [ $$plain -eq 5 ] && [ $$ros -eq 5 ]; then echo 'test: no test selected'; exit 5; fi; \
+	for status in $$plain $$ros; do \
+		if [ $$status -eq 5 ] && [ -n "$(strip $(TESTS))" ]; then continue; fi; \
+		if [ $$status -ne 0 ]; then exit $$status; fi; \
+	done
 
 # planner_node and fake_arm_node as processes (--params-file config/*.yaml), the paper's
 # one-obstacle case planned and executed; the nodes are stopped with SIGINT at the end. The
@@ -114,7 +133,7 @@ bench: $(STAMP) kernels
 	$(BIN)/python -m benchmarks.replanning --trials 20 --json benchmarks/results/replanning.json \
 		--plot docs/figures/replanning.png
 
-# The long load test of the planner node (a 40-call version runs in make test).
+# The long load test of the planner node, benchmarks/load (a 40-call version runs in make test).
 .PHONY: load
 load: $(STAMP) kernels
 	$(BIN)/python -m benchmarks.load

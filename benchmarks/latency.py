@@ -27,7 +27,6 @@ The node's graph stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOS
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 import statistics
 import subprocess
@@ -37,6 +36,7 @@ import time
 from typing import Any
 
 from trajga_ros.io.paths import config_path
+from trajga_ros.ros.support.processes import isolate_ros_graph
 
 #: The figures' targets (s), issue 11.
 STARTUP_TARGET = 1.5
@@ -134,8 +134,7 @@ def service_latency(scenario_file: str, requests: int) -> tuple[Recorder, list[f
 
     :return: the recorder, the client's round trips (s) and the number of failed requests.
     """
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 90 + 10))
+    isolate_ros_graph()
     from geometry_msgs.msg import PoseArray
     from nav_msgs.srv import GetPlan
     import rclpy

@@ -2,8 +2,9 @@
 ``python -m benchmarks.replanning``: reaction and replan times of replanning while the arm moves.
 
 In one process (as the ROS tests): the planner node, the fake arm in real time (100 Hz joint
-states) and a client, on the graph of ``ROS_DOMAIN_ID`` (set it, and
-``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``). Each trial sends a ``plan_trajectory`` goal with
+states) and a client, on this machine in a DDS domain of its own
+(:func:`trajga_ros.ros.support.processes.isolate_ros_graph`: a ``ROS_DOMAIN_ID`` set by the caller
+is kept). Each trial sends a ``plan_trajectory`` goal with
 ``execute`` and ``replan`` between the paper's start and target (alternately), among the
 paper's obstacle; once the arm has gone a quarter of the way (joint 1), an obstacle is
 published where the tip will be at two thirds of the plan. Measured per trial:
@@ -27,7 +28,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
-import os
 import statistics
 import sys
 import threading
@@ -35,8 +35,7 @@ import time
 from typing import Any
 
 import numpy as np
-
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+from trajga_ros.ros.support.processes import isolate_ros_graph
 
 START, TARGET, OBSTACLE = (1.7, 0.8), (-1.8, 0.2), (-0.2, 1.5)
 CLEARANCE = 0.02
@@ -230,9 +229,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--json', default='', help='write the figures to this file')
     parser.add_argument('--plot', default='', help="write the first trial's figure (PNG)")
     args = parser.parse_args(argv)
-    if not os.environ.get('ROS_DOMAIN_ID'):
-        print('set ROS_DOMAIN_ID (and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)', file=sys.stderr)
-        return 2
+    isolate_ros_graph()
     checks = check_timing()
     print('check of the rest of the path (median ms): ' + ', '.join(
         f'{k} {v:.2f}' for k, v in checks.items()), flush=True)

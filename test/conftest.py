@@ -1,283 +1,52 @@
 """
-Fixtures of the ROS tests: rclpy contexts, executor threads, node processes, a client node.
+What every test shares: the ``ros`` marker, and test/ros collected only where ROS can run.
 
-Each test gets a fresh context, an executor spun in a thread and joined in teardown, node
-processes stopped in teardown even when it fails, and a test client node.
-
-Every process that joins a ROS graph stays on this machine and in a DDS domain of this test
-run's own: the environment is set here, at import, before anything initialises rclpy, and the
-node processes the tests start inherit it. A domain chosen by the caller (make, CI) is kept.
+No ROS here: this file imports neither rclpy nor a message package nor any module of
+:mod:`trajga_ros.ros`, so that ``pytest -m "not ros"`` runs where rclpy cannot be imported (and
+with it blocked: ``pytest -p support.no_ros -m "not ros"``, the first half of ``make test``).
+The ROS tests live under ``test/ros``, whose conftest holds their fixtures and gives each of them
+the ``ros`` marker. Where rclpy cannot be imported, ``test/ros`` is not collected when the
+marker expression leaves the ``ros`` tests out; when it would select them, the run stops with
+a usage error that says why, rather than passing without them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-import os
+import importlib.util
 from pathlib import Path
-import sys
-import threading
-import time
-from typing import Any
 
-os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-if not os.environ.get('ROS_DOMAIN_ID', '').strip():
-    # Fast DDS on Linux accepts domains 0..101; 10..99 stays clear of the default 0.
-    os.environ['ROS_DOMAIN_ID'] = str(os.getpid() % 90 + 10)
+from _pytest.mark.expression import Expression
+import pytest
 
-# The ROS environment comes first (E402): it is read when a context is initialised.
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
-from geometry_msgs.msg import PoseArray, PoseStamped  # noqa: E402
-from nav_msgs.msg import Path as PathMsg  # noqa: E402
-from nav_msgs.srv import GetPlan  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import rclpy  # noqa: E402
-from rclpy.action import ActionClient  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from std_srvs.srv import Trigger  # noqa: E402
-from support.typed_goals import GoalRecord, typed_request  # noqa: E402, F401
-from support.waiting import WAIT, wait_for  # noqa: E402, F401
-from trajectory_msgs.msg import JointTrajectory  # noqa: E402
-from trajga_interfaces.action import PlanTrajectory  # noqa: E402
-from trajga_interfaces.srv import ComputeTrajectory  # noqa: E402
-from trajga_ros.io.paths import config_path  # noqa: E402
-from trajga_ros.ros import conversions  # noqa: E402
-from trajga_ros.ros.fake_arm.fake_arm_node import FakeArmNode  # noqa: E402
-from trajga_ros.ros.planner.planner_node import EXECUTOR_THREADS, PlannerNode  # noqa: E402
-from trajga_ros.ros.support.executor import ThreadedExecutor  # noqa: E402
-from trajga_ros.ros.support.processes import NodeProcess  # noqa: E402
-from visualization_msgs.msg import MarkerArray  # noqa: E402
-
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ROS_TESTS = Path(__file__).parent / 'ros'
 
 
-def pytest_report_header() -> str:
-    return (f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]} '
-            f'ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]}')
-
-
-def check_trajectory_is_acceptable(msg: JointTrajectory, q_start: Any) -> None:
-    """Check what joint_trajectory_controller and MoveIt check of a trajectory."""
-    assert list(msg.joint_names) == ['joint1', 'joint2']
-    assert msg.header.frame_id == 'base_link'
-    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (0, 0)
-    times = np.array([conversions.seconds_from_duration(p.time_from_start) for p in msg.points])
-    assert times[0] == 0.0 and np.all(np.diff(times) > 0)
-    for point in msg.points:
-        assert len(point.positions) == len(point.velocities) == len(point.accelerations) == 2
-        assert np.all(np.isfinite(point.positions))
-    assert list(msg.points[-1].velocities) == [0.0, 0.0]
-    assert np.max(np.abs(np.array(msg.points[0].positions) - q_start)) <= 0.01
-
-
-def config_file(name: str) -> str:
-    return str(config_path(name))
-
-
-@pytest.fixture
-def ros_context() -> Iterator[Context]:
-    """Initialise a fresh context whose nodes read both parameter files."""
-    context = Context()
-    rclpy.init(context=context, args=['--ros-args',
-                                      '--params-file', config_file('planner.yaml'),
-                                      '--params-file', config_file('fake_arm.yaml')])
-    yield context
-    rclpy.try_shutdown(context=context)
-
-
-class RosGraph:
-    """Nodes of one context in a multi-threaded executor spun in a thread."""
-
-    def __init__(self, context: Context) -> None:
-        self.context = context
-        # The planner's executor, with as many threads: its service callbacks wait for plans.
-        self.executor = ThreadedExecutor(EXECUTOR_THREADS, context=context)
-        self.nodes: list[Any] = []
-        self.thread = threading.Thread(target=self.executor.spin, name='test_executor',
-                                       daemon=True)
-        self.thread.start()
-
-    def add(self, node: Any) -> Any:
-        self.nodes.append(node)
-        self.executor.add_node(node)
-        return node
-
-    def planner(self, **overrides: Any) -> PlannerNode:
-        return self.add(PlannerNode(context=self.context,
-                                    parameter_overrides=parameters(**overrides)))
-
-    def fake_arm(self, **overrides: Any) -> FakeArmNode:
-        return self.add(FakeArmNode(context=self.context,
-                                    parameter_overrides=parameters(**overrides)))
-
-    def client(self, name: str = 'test_client') -> 'TestClient':
-        return self.add(TestClient(name, context=self.context))
-
-    def close(self) -> None:
-        for node in self.nodes:
-            if hasattr(node, 'stop_planning'):
-                node.stop_planning()  # wakes service callbacks waiting for a plan
-        self.executor.shutdown()
-        self.thread.join(WAIT)
-        assert not self.thread.is_alive(), 'the executor thread did not end'
-        for node in reversed(self.nodes):
-            node.destroy_node()
-
-
-def parameters(**values: Any) -> list[Parameter]:
-    return [Parameter(name, value=value) for name, value in values.items()]
-
-
-@pytest.fixture
-def ros_graph(ros_context: Context) -> Iterator[RosGraph]:
-    graph = RosGraph(ros_context)
+def ros_importable() -> bool:
+    """Tell whether rclpy can be imported here (False when missing or blocked), unimported."""
     try:
-        yield graph
-    finally:
-        graph.close()
+        return importlib.util.find_spec('rclpy') is not None
+    except (ImportError, ValueError):
+        return False
 
 
-class TestClient(Node):
-    """A test node: publishes the planner's inputs, calls its services, records outputs."""
-
-    __test__ = False  # a helper, not a test class
-
-    def __init__(self, name: str, context: Any) -> None:
-        super().__init__(name, context=context)
-        self.lock = threading.Lock()
-        self.joint_states: list[tuple[float, JointState]] = []
-        self.trajectories: list[JointTrajectory] = []
-        self.statuses: list[DiagnosticStatus] = []
-        self.paths: list[PathMsg] = []
-        self.markers: list[MarkerArray] = []
-        self.diagnostics: list[DiagnosticStatus] = []  # of every DiagnosticArray, in order
-        self.obstacles_publisher = self.create_publisher(PoseArray, 'obstacles', 10)
-        self.start_publisher = self.create_publisher(PoseStamped, 'start_pose', 10)
-        self.target_publisher = self.create_publisher(PoseStamped, 'target_pose', 10)
-        self.trajectory_publisher = self.create_publisher(JointTrajectory, 'joint_trajectory',
-                                                          10)
-        self.create_subscription(JointState, 'joint_states', self._record_state, 100)
-        self.create_subscription(JointTrajectory, 'joint_trajectory',
-                                 self._record(self.trajectories), 10)
-        self.create_subscription(DiagnosticStatus, 'plan_status', self._record(self.statuses),
-                                 LATCHED)
-        self.create_subscription(PathMsg, 'planned_path', self._record(self.paths), LATCHED)
-        self.create_subscription(MarkerArray, 'planner_markers', self._record(self.markers),
-                                 LATCHED)
-        self.create_subscription(DiagnosticArray, '/diagnostics', self._record_diagnostics, 100)
-        self.plan_client = self.create_client(GetPlan, 'plan')
-        self.latest_client = self.create_client(Trigger, 'plan_latest')
-        self.compute_client = self.create_client(ComputeTrajectory, 'compute_trajectory')
-        self.plan_action = ActionClient(self, PlanTrajectory, 'plan_trajectory')
-
-    def _record(self, into: list[Any]) -> Callable[[Any], None]:
-        def record(msg: Any) -> None:
-            with self.lock:
-                into.append(msg)
-        return record
-
-    def _record_diagnostics(self, msg: DiagnosticArray) -> None:
-        with self.lock:
-            self.diagnostics.extend(msg.status)
-
-    def _record_state(self, msg: JointState) -> None:
-        with self.lock:
-            self.joint_states.append((time.monotonic(), msg))
-
-    def publish(self, publisher: Any, msg: Any, subscribers: int = 1) -> None:
-        """Publish once the subscribers are matched, then give them time to take it."""
-        assert wait_for(lambda: publisher.get_subscription_count() >= subscribers), \
-            f'no subscriber on {publisher.topic_name}'
-        publisher.publish(msg)
-        time.sleep(0.2)
-
-    def set_obstacles(self, points: Any, frame_id: str = 'base_link') -> None:
-        self.publish(self.obstacles_publisher,
-                     conversions.points_to_pose_array(points, frame_id))
-
-    def call_async(self, client: Any, request: Any) -> Any:
-        assert client.wait_for_service(timeout_sec=WAIT), f'no service {client.srv_name}'
-        return client.call_async(request)
-
-    def call(self, client: Any, request: Any, timeout: float = 30.0) -> Any:
-        """Call a service and wait for the answer (the executor spins in its thread)."""
-        return self.result(self.call_async(client, request), timeout)
-
-    @staticmethod
-    def result(future: Any, timeout: float = 30.0) -> Any:
-        assert wait_for(future.done, timeout), 'no answer from the service'
-        return future.result()
-
-    def plan_request(self, goal: Any, start: Any = None,
-                     frame_id: str = 'base_link') -> GetPlan.Request:
-        """Build a GetPlan request; ``start=None`` plans from the arm's state (empty frame)."""
-        request = GetPlan.Request()
-        # A unique stamp, to find this request's plan_status.
-        request.goal = conversions.pose_stamped(goal, frame_id, self.get_clock().now().to_msg())
-        if start is not None:
-            request.start = conversions.pose_stamped(start, frame_id)
-        return request
-
-    def plan(self, goal: Any, start: Any = None, frame_id: str = 'base_link',
-             timeout: float = 30.0) -> tuple[PathMsg, dict[str, str]]:
-        """Call ``plan``; return the path and the request's plan_status values."""
-        request = self.plan_request(goal, start, frame_id)
-        response = self.call(self.plan_client, request, timeout)
-        return response.plan, self.status_for(request)
-
-    def status_for(self, request: GetPlan.Request, timeout: float = WAIT) -> dict[str, str]:
-        """Return the plan_status values of a GetPlan request, matched by its goal stamp."""
-        stamp = request.goal.header.stamp
-        key = f'{stamp.sec}.{stamp.nanosec:09d}'
-
-        def find() -> dict[str, str] | None:
-            with self.lock:
-                for status in reversed(self.statuses):
-                    values = {kv.key: kv.value for kv in status.values}
-                    if values.get('request_stamp') == key:
-                        return values
-            return None
-        values = wait_for(find, timeout)
-        assert values, f'no plan_status for the request stamped {key}'
-        return values
-
-    def latest_state(self) -> JointState | None:
-        with self.lock:
-            return self.joint_states[-1][1] if self.joint_states else None
-
-    # --- the typed interface ------------------------------------------------------------------
-
-    def send_goal(self, goal: PlanTrajectory.Goal) -> 'GoalRecord':
-        """Send a goal of plan_trajectory, wait for its acceptance, record its feedback."""
-        assert self.plan_action.wait_for_server(timeout_sec=WAIT), 'no plan_trajectory server'
-        return GoalRecord(self, goal)
-
-    def compute(self, request: ComputeTrajectory.Request,
-                timeout: float = 30.0) -> ComputeTrajectory.Response:
-        """Call compute_trajectory and wait for the answer."""
-        return self.call(self.compute_client, request, timeout)
+def selects_ros(config: pytest.Config) -> bool:
+    """Tell whether the ``-m`` expression selects a test that has the ``ros`` marker only."""
+    markexpr = config.getoption('markexpr', '') or ''
+    if not markexpr.strip():
+        return True
+    return Expression.compile(markexpr).evaluate(lambda name, **_: name == 'ros')
 
 
-@pytest.fixture
-def node_processes(tmp_path: Path) -> Iterator[Callable[..., NodeProcess]]:
-    """Start node executables: each is stopped in teardown, also when the test fails."""
-    started: list[NodeProcess] = []
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line('markers', 'ros: needs rclpy and the interfaces (under test/ros)')
+    if not ros_importable() and selects_ros(config):
+        raise pytest.UsageError(
+            'rclpy cannot be imported, so the ROS tests (test/ros) cannot run: run the others '
+            'with pytest -m "not ros", or use the venv that make venv builds')
 
-    def start(executable: str, *args: str) -> NodeProcess:
-        # The installed console script, as a user runs it (no `python -m` fallback here).
-        script = Path(sys.executable).parent / executable
-        assert script.is_file(), f'{script} is not installed (pip install -e .)'
-        process = NodeProcess(executable, list(args), tmp_path / 'nodes')
-        started.append(process)
-        return process
 
-    try:
-        yield start
-    finally:
-        for process in reversed(started):
-            process.stop()
+def pytest_ignore_collect(collection_path: Path, config: pytest.Config) -> bool | None:
+    """Leave test/ros uncollected where rclpy cannot be imported (its conftest needs it)."""
+    if collection_path == ROS_TESTS and not ros_importable():
+        return True
+    return None

@@ -13,11 +13,12 @@ import math
 import time
 from typing import Any
 
-from conftest import RosGraph, typed_request
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from sensor_msgs.msg import JointState
+from support.ros_graph import RosGraph
+from support.typed_goals import typed_request
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.ros.messages import conversions

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 import time
 
-from conftest import LATCHED, RosGraph, TestClient, wait_for
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
@@ -13,7 +12,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from std_msgs.msg import String
+from support.ros_graph import LATCHED, RosGraph, TestClient
 from support.urdfs import other_arm_urdf, shipped_urdf
+from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.control.replan_brake import braking_along, path_rate
 from trajga_ros.control.replan_curve import ControllerCurve, locate

@@ -12,15 +12,16 @@ import math
 import time
 
 from action_msgs.msg import GoalStatus
-from conftest import check_trajectory_is_acceptable, RosGraph, typed_request, wait_for
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 from rclpy.action import ActionClient
 from rclpy.node import Node
 from support.ros_checks import independent_violations
-from support.typed_goals import ready_client
+from support.ros_graph import check_trajectory_is_acceptable, RosGraph
+from support.typed_goals import ready_client, typed_request
 from support.urdfs import shipped_urdf
+from support.waiting import wait_for
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
 from trajga_ros.core.kinematics import TwoLinkArm

@@ -17,20 +17,15 @@ import sys
 import time
 from typing import Any, Callable
 
-from conftest import (
-    check_trajectory_is_acceptable,
-    config_file,
-    RosGraph,
-    TestClient,
-    typed_request,
-    wait_for,
-)
 import numpy as np
 import pytest
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from std_srvs.srv import Trigger
+from support.ros_graph import check_trajectory_is_acceptable, config_file, RosGraph, TestClient
+from support.typed_goals import typed_request
+from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.io.paths import config_path

@@ -21,12 +21,13 @@ import threading
 import time
 from typing import Any
 
-from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
 from rclpy.action import ActionServer, CancelResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
+from support.ros_graph import RosGraph
+from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectoryPoint
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome

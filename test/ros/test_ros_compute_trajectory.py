@@ -14,7 +14,6 @@ import time
 from typing import Any
 
 from action_msgs.msg import GoalStatus
-from conftest import check_trajectory_is_acceptable, RosGraph, TestClient, typed_request
 from geometry_msgs.msg import Point
 import numpy as np
 from numpy.testing import assert_allclose
@@ -22,7 +21,8 @@ import pytest
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
-from support.typed_goals import ready_client
+from support.ros_graph import check_trajectory_is_acceptable, RosGraph, TestClient
+from support.typed_goals import ready_client, typed_request
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
 from trajga_interfaces.srv import ComputeTrajectory

@@ -6,11 +6,11 @@ from collections.abc import Iterator
 import threading
 import time
 
-from conftest import wait_for
 import pytest
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.context import Context
 from rclpy.node import Node
+from support.waiting import wait_for
 from trajga_ros.ros.support.executor import ThreadedExecutor
 
 pytestmark = pytest.mark.timeout(60)

@@ -13,9 +13,10 @@ import subprocess
 import time
 from typing import Any
 
-from conftest import config_file, RosGraph, wait_for
 import numpy as np
 import pytest
+from support.ros_graph import config_file, RosGraph
+from support.waiting import wait_for
 from test_ros_client_action import _read_terminal, PAPER, TRAJGA, trajga
 from trajga_ros.ros.client.action_report import exit_status
 

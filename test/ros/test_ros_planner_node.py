@@ -8,15 +8,6 @@ import threading
 import time
 from typing import Any
 
-from conftest import (
-    check_trajectory_is_acceptable,
-    LATCHED,
-    parameters,
-    RosGraph,
-    TestClient,
-    typed_request,
-    wait_for,
-)
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray, PoseStamped
 import numpy as np
@@ -31,8 +22,17 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+from support.ros_graph import (
+    check_trajectory_is_acceptable,
+    LATCHED,
+    parameters,
+    RosGraph,
+    TestClient,
+)
 from support.ros_results import fake_result
+from support.typed_goals import typed_request
 from support.urdfs import other_arm_urdf
+from support.waiting import wait_for
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome

@@ -19,7 +19,6 @@ from pathlib import Path
 import time
 from typing import Any, Callable
 
-from conftest import config_file, LATCHED, RosGraph, TestClient, wait_for
 from geometry_msgs.msg import PoseArray
 from nav_msgs.srv import GetPlan
 import numpy as np
@@ -31,6 +30,8 @@ from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from support.ros_checks import independent_violations
+from support.ros_graph import config_file, LATCHED, RosGraph, TestClient
+from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.timing import time_parameterise

@@ -17,11 +17,12 @@ from __future__ import annotations
 import time
 
 from action_msgs.msg import GoalStatus
-from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
 from support.replanning import OBSTACLE, replanning_goal, start_goal, TARGET
 from support.ros_checks import independent_violations
+from support.ros_graph import RosGraph
+from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 

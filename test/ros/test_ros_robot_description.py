@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import threading
 
-from conftest import LATCHED, RosGraph, wait_for
 import pytest
 from rclpy.node import Node
 from std_msgs.msg import String
+from support.ros_graph import LATCHED, RosGraph
 from support.urdfs import other_arm_urdf, shipped_urdf
+from support.waiting import wait_for
 from trajga_ros.io.urdf import ArmDescription, parse_arm
 from trajga_ros.ros.planner.arm_description import RobotDescriptionSubscriber
 

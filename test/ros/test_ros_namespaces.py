@@ -18,7 +18,6 @@ import threading
 import time
 from typing import Any
 
-from conftest import config_file, LATCHED, RosGraph, wait_for
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseArray
 from nav_msgs.srv import GetPlan
@@ -31,7 +30,9 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter, parameter_dict_from_yaml_file, parameter_value_to_python
 from sensor_msgs.msg import JointState
+from support.ros_graph import config_file, LATCHED, RosGraph
 from support.urdfs import other_arm_urdf
+from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.ros.messages import conversions

@@ -13,12 +13,13 @@ import threading
 import time
 from typing import Any
 
-from conftest import RosGraph, wait_for
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 import pytest
 from rclpy.node import Node
+from support.ros_graph import RosGraph
 from support.ros_results import fake_result
+from support.waiting import wait_for
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ros.planner.publishers import HEARTBEAT_PERIOD, PlannerPublishers
 from trajga_ros.ros.requests.progress import Progress

@@ -15,12 +15,13 @@ from __future__ import annotations
 import time
 
 from action_msgs.msg import GoalStatus
-from conftest import RosGraph, wait_for
 import numpy as np
 import pytest
 from support.replanning import OBSTACLE, replanning_goal, start_goal, states_since, TARGET
 from support.ros_checks import independent_violations
+from support.ros_graph import RosGraph
 from support.typed_goals import ready_client
+from support.waiting import wait_for
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.ros.messages import conversions
 

@@ -9,12 +9,12 @@ import subprocess
 import sys
 from typing import Any
 
-from conftest import RosGraph
 from nav_msgs.srv import GetPlan
 import numpy as np
 import pytest
 from rclpy.node import Node
 from std_srvs.srv import Trigger
+from support.ros_graph import RosGraph
 from trajga_ros.ros.client.client import exit_status, format_result, PlannerClient, result_json
 from trajga_ros.ros.messages import conversions
 
