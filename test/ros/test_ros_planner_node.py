@@ -39,7 +39,8 @@ from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import plan, PlanResult
 from trajga_ros.ros.messages import conversions
 from trajga_ros.ros.planner import planner_node, request_path
-from trajga_ros.ros.planner.planner_node import PlannerNode, PROGRESS_PERIOD, WATCHDOG_GRACE
+from trajga_ros.ros.planner.planner_node import PlannerNode, WATCHDOG_GRACE
+from trajga_ros.ros.requests.progress import PROGRESS_PERIOD
 from trajga_ros.ros.support.node_support import ConfigurationError
 from trajga_ros.ros.support.parameters import PLANNER_PARAMETERS
 from visualization_msgs.msg import Marker, MarkerArray

@@ -52,6 +52,7 @@ from trajga_ros.ros.planner.node_settings import NodeSettings
 from trajga_ros.ros.planner.request_path import RequestPath
 from trajga_ros.ros.planner.typed_interface import TypedInterface
 from trajga_ros.ros.requests.inputs import Snapshot
+from trajga_ros.ros.requests.progress import PROGRESS_PERIOD
 from trajga_ros.ros.requests.request import read_get_plan, read_latest, Request
 from trajga_ros.ros.requests.worker import PlanFunction
 from trajga_ros.ros.support.executor import ThreadedExecutor
@@ -72,10 +73,6 @@ EXECUTOR_THREADS = 8
 WATCHDOG_PERIOD = 0.1
 #: The watchdog cancels a plan this long (s) after its max_planning_time.
 WATCHDOG_GRACE = 0.5
-#: Period (s) of the progress statuses on /diagnostics and of the action's feedback while the
-#: GA runs: five a second (diagnostic_updater's default is once a second, but a plan lasts
-#: only a few).
-PROGRESS_PERIOD = 0.2
 
 
 class PlannerNode(Node):

@@ -34,15 +34,12 @@ from trajga_ros.ros.planner.publishers import PlannerPublishers
 from trajga_ros.ros.requests.inputs import LatestInputs, Snapshot
 from trajga_ros.ros.requests.job import internal_error, PlanJob
 from trajga_ros.ros.requests.progress import Progress
-from trajga_ros.ros.requests.request import Request, RequestRefused, start_offset
+from trajga_ros.ros.requests.request import Request, RequestRefused, start_offset, START_TOLERANCE
 from trajga_ros.ros.requests.worker import PlanFunction, PlanWorker
 from trajga_ros.ros.support.parameters import PlannerSettings
 
 #: A caller waits this long (s) beyond max_planning_time, then is answered TIMED_OUT.
 ANSWER_GRACE = 10.0
-#: A trajectory starting farther (rad) from the arm's current state gets a warning (MoveIt's
-#: default allowed start tolerance).
-START_WARNING_TOLERANCE = 0.01
 
 #: Reads a request's inputs (start, target, obstacles) from the latest messages.
 InputReader = Callable[[Request, Snapshot], None]
@@ -190,7 +187,7 @@ class RequestPath:
         offset = start_offset(self.inputs.snapshot().joint_state, settings,
                               result.joint_path[0])
         if call.start_source != 'joint_states' and offset is not None \
-                and offset > START_WARNING_TOLERANCE:
+                and offset > START_TOLERANCE:
             self._log.warning(f'request {call.number}: the trajectory starts {offset:.3f} rad '
                               f"from the arm's current state; a controller may refuse it")
         signs = settings.joint_signs

@@ -64,7 +64,7 @@ from trajga_ros.ros.planner.request_path import RequestPath
 from trajga_ros.ros.requests.inputs import Snapshot
 from trajga_ros.ros.requests.job import internal_error
 from trajga_ros.ros.requests.progress import Progress, PROGRESS_PERIOD
-from trajga_ros.ros.requests.request import Request
+from trajga_ros.ros.requests.request import Request, START_TOLERANCE
 from trajga_ros.ros.requests.typed_messages import (
     execution_feedback,
     fill_result,
@@ -76,8 +76,6 @@ from trajga_ros.ros.requests.typed_messages import (
 
 #: Seconds between two feedback messages while executing (as the GA's progress: 5 Hz).
 FEEDBACK_PERIOD = PROGRESS_PERIOD
-#: A trajectory starting farther (rad) from the arm's state is named in a CONTROL_FAILED reason.
-START_OFFSET_NOTE = 0.01
 #: Seconds between two looks for the controller's subscription before a plan is sent.
 CONTROLLER_POLL = 0.05
 #: Stops of replanning goals kept for :attr:`TypedInterface.replan_events`.
@@ -308,7 +306,7 @@ class TypedInterface:
             reason = f'{why} at {100 * verdict.progress:.0f}% of the execution{note}'
         else:
             outcome, reason = Outcome.CONTROL_FAILED, verdict.reason
-            if follower.start_offset > START_OFFSET_NOTE:
+            if follower.start_offset > START_TOLERANCE:
                 reason += (f"; the trajectory started {follower.start_offset:.3f} rad from the "
                            f"arm's state, which a controller may refuse")
             if not heard:

@@ -12,7 +12,9 @@ from dataclasses import dataclass
 import math
 import time
 
-#: Default period (s) of the progress reports: five a second.
+#: Period (s) of the progress reports: the statuses on /diagnostics and the action's feedback
+#: while the GA runs, and the feedback while the arm executes: five a second
+#: (diagnostic_updater's default is once a second, but a plan lasts only a few).
 PROGRESS_PERIOD = 0.2
 
 

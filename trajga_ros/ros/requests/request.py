@@ -237,6 +237,12 @@ def read_latest(request: Request, inputs: Snapshot) -> None:
     read_obstacles(request, inputs.obstacles)
 
 
+#: A trajectory that starts farther (rad, largest over the joints) from the arm's state may be
+#: refused by a controller (MoveIt's default ``allowed_start_tolerance``): the planner warns, and
+#: names the offset in a CONTROL_FAILED reason.
+START_TOLERANCE = 0.01
+
+
 def start_offset(msg: JointState | None, settings: PlannerSettings,
                  q_start: FloatArray) -> float | None:
     """
