@@ -195,7 +195,7 @@ def test_without_a_start_the_goal_uses_the_current_state(ros_graph: RosGraph) ->
 
 def test_a_scenario_gives_goal_obstacles(ros_graph: RosGraph) -> None:
     server = stub(ros_graph)
-    scenario = str(Path(__file__).parents[1] / 'config' / 'scenarios'
+    scenario = str(Path(__file__).parents[2] / 'config' / 'scenarios'
                    / 'paper_one_obstacle_neg.yaml')
     done = trajga('--plan-only', '--scenario', scenario, '--from-current')
     assert done.returncode == 0, done.stdout + done.stderr

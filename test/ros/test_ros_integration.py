@@ -28,6 +28,7 @@ from support.typed_goals import typed_request
 from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_interfaces.srv import ComputeTrajectory
+from trajga_ros.control.playback import JointSample, Playback
 from trajga_ros.io.paths import config_path
 from trajga_ros.ros.messages import conversions
 
@@ -73,8 +74,14 @@ def follow_to(client: TestClient, q_target: np.ndarray, since: int,
 
 
 def check_motion(states: list[Any], obstacles: list[tuple[float, float]]) -> None:
-    """Check every joint state: collision-free with the clearance, within the velocity limit."""
-    assert len(states) > 10
+    """
+    Check every joint state: collision-free with the clearance, within the velocity limit.
+
+    However many states a busy machine lets through (the first, at the start, and the last, at
+    the target, are always there), each must hold; the motion between them is checked by
+    :func:`check_commanded_motion`.
+    """
+    assert len(states) >= 2
     positions = np.array([s.position for s in states])
     assert np.max(np.abs(positions - positions[0])) > 1.0  # it did move
     distances = [clearance_of(q, obstacles) for q in positions]
@@ -87,6 +94,25 @@ def check_motion(states: list[Any], obstacles: list[tuple[float, float]]) -> Non
     # The positions' own rate of change, in trajectory time (time_scale plays it faster).
     rates = np.abs(np.diff(positions, axis=0)) / (np.diff(stamps)[:, None] * TIME_SCALE)
     assert np.all(rates <= MAX_VELOCITY * 1.05), rates.max(axis=0)
+
+
+def check_commanded_motion(msg: JointTrajectory, q_before: np.ndarray,
+                           obstacles: list[tuple[float, float]]) -> None:
+    """Check the trajectory sent, as the controller plays it (every ms): clear of the obstacles."""
+    trajectory = conversions.trajectory_from_msg(msg, ['joint1', 'joint2'])
+    playback = Playback(trajectory, JointSample.at_rest(q_before))
+    times = np.arange(0.0, trajectory.duration + 1e-3, 1e-3)
+    distances = [clearance_of(playback.sample(t)[0].q, obstacles) for t in times]
+    assert min(distances) > CLEARANCE - 1e-3, min(distances)
+    np.testing.assert_allclose(playback.sample(trajectory.duration)[0].q, Q_TARGET, atol=1e-9)
+
+
+def next_state(client: TestClient) -> Any:
+    """Return the first joint state received after now (bounded by the wait)."""
+    with client.lock:
+        count = len(client.joint_states)
+    assert wait_for(lambda: len(client.joint_states) > count), 'no joint state came'
+    return client.latest_state()
 
 
 def wait_until_the_planner_hears_the_arm(client: TestClient, timeout: float = 20.0) -> None:
@@ -115,6 +141,7 @@ def plan_and_execute(client: TestClient) -> tuple[dict[str, str], list[Any]]:
     np.testing.assert_allclose(points[-1], TARGET, atol=1e-9)
     assert wait_for(lambda: client.trajectories)
     check_trajectory_is_acceptable(client.trajectories[-1], q_now)
+    check_commanded_motion(client.trajectories[-1], q_now, [OBSTACLE])
     states = follow_to(client, Q_TARGET, since)
     check_motion(states, [OBSTACLE])
     return status, states
@@ -130,8 +157,7 @@ def test_in_one_process_the_arm_reaches_the_target_around_the_obstacle(
     status, states = plan_and_execute(client)
     assert float(status['cost_deg']) < 125.0  # the paper's optimum is 108.4 deg
     assert arm.accepted_count == 1 and arm.rejected_count == 0
-    time.sleep(0.2)
-    np.testing.assert_allclose(client.latest_state().position, Q_TARGET, atol=1e-9)  # holds
+    np.testing.assert_allclose(next_state(client).position, Q_TARGET, atol=1e-9)  # holds
 
 
 def test_as_processes_the_arm_reaches_the_target_around_the_obstacle(
@@ -176,25 +202,22 @@ def test_a_second_request_preempts_a_long_plan(ros_graph: RosGraph) -> None:
     publish_the_papers_case(client)
     first = client.call_async(client.latest_client, Trigger.Request())
     assert wait_for(lambda: planner.planning)
-    time.sleep(0.3)
     assert planner.set_parameters([Parameter('generations', value=40)])[0].successful
     second_request = client.plan_request(TARGET, start=START)
-    sent = time.monotonic()
     second = client.call_async(client.plan_client, second_request)
-    first_response = client.result(first, 5.0)
-    assert time.monotonic() - sent < 5.0  # within a generation; generous for a loaded machine
+    first_response = client.result(first, 20.0)  # a liveness bound: within a generation
     assert not first_response.success
     assert first_response.message.startswith('PREEMPTED: preempted by a newer request'), \
         first_response.message
     second_path = client.result(second, 20.0).plan
     status = client.status_for(second_request)
     assert status['outcome'] == 'SUCCEEDED' and len(second_path.poses) > 10
-    time.sleep(0.2)
+    assert wait_for(lambda: client.trajectories)
     assert len(client.trajectories) == 1  # only the second plan was published
 
 
 def test_the_node_stays_responsive_during_a_long_plan(ros_graph: RosGraph) -> None:
-    # Liveness bounds only: an answer that waited for the plan would take 3.5 s or more.
+    # An answer that waited for the plan would come after it: each comes while it still runs.
     planner = ros_graph.planner(max_planning_time=4.0, **ENDLESS)
     client = ros_graph.client()
     parameters = AsyncParameterClient(client, 'trajga_planner')
@@ -203,22 +226,19 @@ def test_the_node_stays_responsive_during_a_long_plan(ros_graph: RosGraph) -> No
     started = time.monotonic()
     long_plan = client.call_async(client.latest_client, Trigger.Request())
     assert wait_for(lambda: planner.planning)
-    time.sleep(0.2)
-    # A parameter read answers at once.
-    asked = time.monotonic()
+    # A parameter read answers while the plan runs.
     values = client.result(parameters.get_parameters(['max_planning_time']), 5.0).values
-    assert time.monotonic() - asked < 2.0
+    assert not long_plan.done()
     assert values[0].double_value == 4.0
-    # A refused request is answered at once and leaves the running plan alone.
-    asked = time.monotonic()
+    # A refused request is answered while the plan runs, and leaves it alone.
     bad_request = client.plan_request((math.nan, 0.2), start=START)
     assert not client.call(client.plan_client, bad_request, 5.0).plan.poses
-    assert time.monotonic() - asked < 2.0
+    assert not long_plan.done()
     assert client.status_for(bad_request)['outcome'] == 'INVALID_INPUT'
     assert planner.planning
-    # The long plan ends at its budget; it had a collision-free path and says so.
-    response = client.result(long_plan, 15.0)
-    assert 3.9 < time.monotonic() - started < 15.0
+    # The long plan ends at its budget (never before it); it had a collision-free path.
+    response = client.result(long_plan, 30.0)
+    assert time.monotonic() - started > 3.9
     assert response.success, response.message
     assert 'stopped early (time budget reached)' in response.message
 
@@ -250,8 +270,7 @@ def test_bad_requests_fail_with_a_reason_and_the_nodes_go_on(ros_graph: RosGraph
     response = client.call(client.latest_client, Trigger.Request())
     assert not response.success
     assert response.message.startswith('INVALID_INPUT: target_pose has a non-finite value')
-    time.sleep(0.2)
-    assert not client.trajectories  # no failure was published
+    assert not client.trajectories  # no failure was published (sent before the answers)
     # A malformed trajectory reaches the arm: refused, the arm keeps its state.
     bad = JointTrajectory(joint_names=['joint1', 'wrist'])
     client.publish(client.trajectory_publisher, bad, subscribers=2)
@@ -270,7 +289,7 @@ def test_a_colcon_style_install_finds_the_config_through_the_ament_index(
         tmp_path: Path) -> None:
     """Install like colcon (setup.py install) into a prefix; ament_index finds config/ there."""
     source, prefix = tmp_path / 'src', tmp_path / 'install'
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     source.mkdir()
     for name in ('setup.py', 'setup.cfg', 'package.xml'):
         shutil.copy(root / name, source / name)
@@ -304,4 +323,4 @@ def test_the_pip_venv_falls_back_to_the_checkout(ros_context: Context) -> None:
     """An editable pip install has no share/ files: config_path finds the checkout's."""
     for name in ('planner.yaml', 'fake_arm.yaml'):
         assert config_path(name).is_file()
-    assert config_path('planner.yaml').parent.parent == Path(__file__).resolve().parents[1]
+    assert config_path('planner.yaml').parent.parent == Path(__file__).resolve().parents[2]

@@ -21,6 +21,7 @@ from nav_msgs.srv import GetPlan
 import numpy as np
 from rclpy.action import ActionClient
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -39,6 +40,9 @@ from visualization_msgs.msg import MarkerArray
 from support.typed_goals import GoalRecord
 from support.waiting import WAIT, wait_for
 
+#: The planner's input topics, by the field of its latest inputs that keeps their last message.
+PLANNER_INPUTS = {'obstacles': 'obstacles', 'start_pose': 'start_pose',
+                  'target_pose': 'target_pose', 'joint_states': 'joint_state'}
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -87,7 +91,7 @@ class RosGraph:
                                     parameter_overrides=parameters(**overrides)))
 
     def client(self, name: str = 'test_client') -> 'TestClient':
-        return self.add(TestClient(name, context=self.context))
+        return self.add(TestClient(name, context=self.context, graph_nodes=lambda: self.nodes))
 
     def close(self) -> None:
         for node in self.nodes:
@@ -109,8 +113,11 @@ class TestClient(Node):
 
     __test__ = False  # a helper, not a test class
 
-    def __init__(self, name: str, context: Any) -> None:
+    def __init__(self, name: str, context: Any,
+                 graph_nodes: Callable[[], list[Any]] = list) -> None:
         super().__init__(name, context=context)
+        #: The nodes of the graph this client is in (the planners whose inputs it waits for).
+        self.graph_nodes = graph_nodes
         self.lock = threading.Lock()
         self.joint_states: list[tuple[float, JointState]] = []
         self.trajectories: list[JointTrajectory] = []
@@ -152,11 +159,37 @@ class TestClient(Node):
             self.joint_states.append((time.monotonic(), msg))
 
     def publish(self, publisher: Any, msg: Any, subscribers: int = 1) -> None:
-        """Publish once the subscribers are matched, then give them time to take it."""
+        """
+        Publish once the subscribers are matched, and wait until they have the message.
+
+        A planner of this graph that subscribes the topic (one of its inputs) has it when its
+        latest inputs hold it; any other subscriber, when it acknowledged the message (reliable
+        QoS: it is in the subscriber's queue). Bounded by :data:`WAIT` each.
+        """
+        topic = publisher.topic_name
         assert wait_for(lambda: publisher.get_subscription_count() >= subscribers), \
-            f'no subscriber on {publisher.topic_name}'
+            f'no subscriber on {topic}'
         publisher.publish(msg)
-        time.sleep(0.2)
+        planners = self._planners_of(topic)
+        if planners:
+            field = PLANNER_INPUTS[topic.rpartition('/')[2]]
+            assert wait_for(lambda: all(getattr(planner._path.inputs.snapshot(), field) == msg
+                                        for planner in planners)), \
+                f'the planner did not store the message on {topic}'
+        else:
+            assert publisher.wait_for_all_acked(Duration(seconds=WAIT)), \
+                f'the message on {topic} was not acknowledged'
+
+    def _planners_of(self, topic: str) -> list[Any]:
+        """Return the planners of this graph whose latest inputs keep ``topic``'s messages."""
+        namespace, _, name = topic.rpartition('/')
+        if name not in PLANNER_INPUTS:
+            return []
+        nodes = self.graph_nodes()
+        if name == 'joint_states' and any(isinstance(node, FakeArmNode) for node in nodes):
+            return []  # the arm's own states overwrite the latest one
+        return [node for node in nodes if isinstance(node, PlannerNode)
+                and node.get_namespace().rstrip('/') == namespace]
 
     def set_obstacles(self, points: Any, frame_id: str = 'base_link') -> None:
         self.publish(self.obstacles_publisher,
