@@ -59,18 +59,23 @@ def test_the_arm_plays_a_trajectory_and_holds_the_last_point(ros_graph: RosGraph
     started = time.monotonic()
     send(client, msg)
     assert wait_for(lambda: np.max(np.abs(positions(client) - target)) < 1e-9)
-    elapsed = time.monotonic() - started - 0.2  # publish() waits 0.2 s after sending
+    elapsed = time.monotonic() - started
     # Played ten times faster: not before half the scaled duration (load only slows things
-    # down, so this bound is safe), and well before real time (a generous bound, not a timing).
-    assert duration / 10.0 * 0.5 < elapsed + 0.2 and elapsed < duration
+    # down, so this bound is safe); on the arm's own clock, the states it stamped while moving
+    # span a tenth of the duration (a busy machine samples fewer of them, not later).
+    assert duration / 10.0 * 0.5 < elapsed
     with client.lock:
         states = [msg for _, msg in client.joint_states]
+    q = np.array([s.position for s in states])
+    stamps = np.array([conversions.nanoseconds_from_time(s.header.stamp) for s in states]) * 1e-9
+    left = int(np.argmax(np.max(np.abs(q - Q0), axis=1) > 0.0))
+    arrived = int(np.argmax(np.max(np.abs(q - target), axis=1) < 1e-9))
+    assert stamps[arrived] - stamps[left] <= duration / 10.0 + 0.05
     speeds = np.array([np.abs(s.velocity).max() for s in states])
     assert speeds.max() <= 1.0 * 1.02  # trajectory-time velocities, within the plan's limit
     assert speeds.max() > 0.5
     assert list(states[-1].name) == NAMES
-    time.sleep(0.2)
-    final = client.latest_state()
+    final = client.next_states()[-1]
     assert_allclose(final.position, target, atol=1e-12)
     assert_allclose(final.velocity, [0.0, 0.0])
     assert arm.accepted_count == 1 and arm.rejected_count == 0 and not arm.playing
@@ -161,12 +166,13 @@ def test_an_empty_trajectory_stops_the_arm_where_it_is(ros_graph: RosGraph) -> N
     client = ros_graph.client()
     assert wait_for(client.latest_state)
     send(client, command(Q0, np.array([1.5, 1.5])))
+    assert wait_for(lambda: np.max(np.abs(positions(client) - Q0)) > 0.05)  # on its way
     send(client, JointTrajectory(joint_names=NAMES))
     assert not arm.playing
     stopped = positions(client)
     assert np.max(np.abs(stopped - Q0)) > 0.01
-    time.sleep(0.2)
-    assert_allclose(positions(client), stopped, atol=1e-3)  # at most one sample in flight
+    later = client.next_states(5)[-1]
+    assert_allclose(later.position, stopped, atol=1e-3)  # at most one sample in flight
     assert_allclose(client.latest_state().velocity, [0.0, 0.0])
 
 
@@ -202,7 +208,10 @@ def test_the_arm_publishes_its_urdf_latched_and_takes_its_joint_names(
     received: list[String] = []
     late.create_subscription(String, 'robot_description', received.append, LATCHED)
     assert wait_for(lambda: received), 'robot_description is not latched'
-    time.sleep(0.2)
+    # A second late joiner's copy arrives after any second copy to the first would have.
+    later: list[String] = []
+    late.create_subscription(String, 'robot_description', later.append, LATCHED)
+    assert wait_for(lambda: later), 'robot_description is not latched'
     assert [msg.data for msg in received] == [urdf]  # once
     [info] = late.get_publishers_info_by_topic('/robot_description')
     assert info.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
@@ -264,8 +273,8 @@ def test_a_trajectory_stamped_in_the_past_is_taken_up_mid_motion_where_it_is_now
     q_heard = np.array(heard.position)
     index, _ = locate(curve, q_heard)
     tau = locate_time(curve, q_heard, index)
-    time.sleep(0.1)  # the arm moves ~0.1 rad on: beyond start_tolerance from the first point
-    assert np.max(np.abs(arm.state.q - q_heard)) > arm._settings.start_tolerance
+    # The arm moves on, beyond start_tolerance from the first point of the stop.
+    assert wait_for(lambda: np.max(np.abs(arm.state.q - q_heard)) > arm._settings.start_tolerance)
     age = (client.get_clock().now().nanoseconds
            - conversions.nanoseconds_from_time(heard.header.stamp)) * 1e-9
     stop = braking_along(curve, tau, [2.0, 2.0], path_rate(curve.sample(tau)[1], heard.velocity),

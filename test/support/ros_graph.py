@@ -163,33 +163,33 @@ class TestClient(Node):
         Publish once the subscribers are matched, and wait until they have the message.
 
         A planner of this graph that subscribes the topic (one of its inputs) has it when its
-        latest inputs hold it; any other subscriber, when it acknowledged the message (reliable
-        QoS: it is in the subscriber's queue). Bounded by :data:`WAIT` each.
+        latest inputs hold it; a fake arm of this graph, a trajectory when it accepted or
+        refused it; any other subscriber when it acknowledged the message (reliable QoS: it is
+        in the subscriber's queue). Bounded by :data:`WAIT` each.
         """
         topic = publisher.topic_name
         assert wait_for(lambda: publisher.get_subscription_count() >= subscribers), \
             f'no subscriber on {topic}'
+        namespace, _, name = topic.rpartition('/')
+        nodes = [node for node in self.graph_nodes()
+                 if node.get_namespace().rstrip('/') == namespace]
+        planners = [node for node in nodes if isinstance(node, PlannerNode)]
+        arms = [node for node in nodes if isinstance(node, FakeArmNode)]
+        handled = {arm: arm.accepted_count + arm.rejected_count for arm in arms}
         publisher.publish(msg)
-        planners = self._planners_of(topic)
-        if planners:
-            field = PLANNER_INPUTS[topic.rpartition('/')[2]]
+        if name == 'joint_trajectory' and arms:
+            assert wait_for(lambda: all(arm.accepted_count + arm.rejected_count > count
+                                        for arm, count in handled.items())), \
+                f'the fake arm did not take the trajectory on {topic}'
+        elif name in PLANNER_INPUTS and planners and not (name == 'joint_states' and arms):
+            # (with an arm in the graph, its own states overwrite the latest one)
+            field = PLANNER_INPUTS[name]
             assert wait_for(lambda: all(getattr(planner._path.inputs.snapshot(), field) == msg
                                         for planner in planners)), \
                 f'the planner did not store the message on {topic}'
         else:
             assert publisher.wait_for_all_acked(Duration(seconds=WAIT)), \
                 f'the message on {topic} was not acknowledged'
-
-    def _planners_of(self, topic: str) -> list[Any]:
-        """Return the planners of this graph whose latest inputs keep ``topic``'s messages."""
-        namespace, _, name = topic.rpartition('/')
-        if name not in PLANNER_INPUTS:
-            return []
-        nodes = self.graph_nodes()
-        if name == 'joint_states' and any(isinstance(node, FakeArmNode) for node in nodes):
-            return []  # the arm's own states overwrite the latest one
-        return [node for node in nodes if isinstance(node, PlannerNode)
-                and node.get_namespace().rstrip('/') == namespace]
 
     def set_obstacles(self, points: Any, frame_id: str = 'base_link') -> None:
         self.publish(self.obstacles_publisher,
@@ -240,6 +240,20 @@ class TestClient(Node):
         values = wait_for(find, timeout)
         assert values, f'no plan_status for the request stamped {key}'
         return values
+
+    def next_states(self, count: int = 1, timeout: float = WAIT) -> list[JointState]:
+        """
+        Wait for ``count`` joint states received after now; return them.
+
+        Also the bound of a check that nothing happens: whatever a node sent before these
+        states were published has had the time to arrive (the graph went on meanwhile).
+        """
+        with self.lock:
+            since = len(self.joint_states)
+        assert wait_for(lambda: len(self.joint_states) >= since + count, timeout), \
+            f'fewer than {count} joint states in {timeout} s'
+        with self.lock:
+            return [msg for _, msg in self.joint_states[since:since + count]]
 
     def latest_state(self) -> JointState | None:
         with self.lock:
