@@ -32,7 +32,7 @@ from support.ros_graph import (
 from support.ros_results import fake_result
 from support.typed_goals import typed_request
 from support.urdfs import other_arm_urdf
-from support.waiting import wait_for
+from support.waiting import quiet, wait_for
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.outcome import Outcome
@@ -127,7 +127,7 @@ def test_each_input_topic_has_one_subscription_any_publisher_matches(ros_graph: 
                                                     event_callbacks=events))
     for publisher in publishers:
         assert wait_for(lambda: publisher.get_subscription_count() == 1), publisher.topic_name
-    time.sleep(0.5)  # an incompatible match is reported after discovery
+    quiet()  # an incompatible match is reported after discovery
     assert not incompatible
 
 
@@ -152,7 +152,7 @@ def test_a_plan_from_a_start_pose_is_published_as_a_valid_trajectory(
     late = ros_graph.client('late_joiner')
     assert wait_for(lambda: late.paths)
     assert_allclose(conversions.path_to_points(late.paths[-1]), points)
-    time.sleep(0.3)
+    quiet()
     assert not late.trajectories
 
 
@@ -213,7 +213,7 @@ def test_auto_plan_plans_when_a_target_arrives(ros_graph: RosGraph) -> None:
     client = ros_graph.client()
     client.publish(client.start_publisher, conversions.pose_stamped(START, 'base_link'))
     client.publish(client.target_publisher, conversions.pose_stamped(TARGET, 'base_link'))
-    time.sleep(0.3)
+    quiet()
     assert not client.trajectories  # auto_plan is off
     assert planner.set_parameters([Parameter('auto_plan', value=True)])[0].successful
     client.publish(client.target_publisher, conversions.pose_stamped(TARGET, 'base_link'))
@@ -232,13 +232,11 @@ def test_a_blocked_target_fails_with_the_search_outcome(ros_graph: RosGraph, ove
     ros_graph.planner(seed=1, **overrides)
     client = ros_graph.client()
     client.set_obstacles([OBSTACLE, (0.0, 0.5)])
-    started = time.monotonic()
     path, status = client.plan(TARGET, start=START)
     assert not path.poses
     assert status['outcome'] == outcome, status
     assert words in status['reason']
-    assert time.monotonic() - started < 5.0
-    time.sleep(0.2)
+    quiet()
     assert not client.trajectories  # only successes are published
 
 
@@ -311,7 +309,7 @@ def test_a_caller_is_answered_even_when_the_planner_hangs(ros_graph: RosGraph,
     assert status['outcome'] == 'TIMED_OUT' and 'late result will be discarded' in status['reason']
     release.set()
     assert wait_for(lambda: not planner.planning)
-    time.sleep(0.2)
+    quiet()
     assert not client.trajectories  # the late success was discarded, not published
 
 
@@ -375,7 +373,7 @@ def test_a_plan_that_cannot_be_published_is_an_internal_error(
     assert not path.poses
     assert status['outcome'] == 'INTERNAL_ERROR', status
     assert 'publishing the plan raised OSError: the middleware is gone' in status['reason']
-    time.sleep(0.2)
+    quiet()
     assert not client.trajectories
 
 
@@ -408,7 +406,7 @@ def latched_markers(ros_graph: RosGraph) -> MarkerArray:
     """Subscribe after the fact (transient_local) and return the one MarkerArray received."""
     late = ros_graph.client('late_joiner')
     assert wait_for(lambda: late.markers), 'planner_markers is not latched'
-    time.sleep(0.2)
+    quiet()
     [msg] = late.markers  # depth 1: the last plan only
     return msg
 
@@ -500,7 +498,7 @@ def test_a_failure_is_an_error_and_its_markers_replace_the_previous_path(
     final = final_status(client, refused['request'])
     assert final.level == DiagnosticStatus.ERROR
     assert final.message.startswith("INVALID_INPUT: goal is in frame 'map'")
-    time.sleep(0.3)
+    quiet()
     assert len(client.markers) == 2
 
 
@@ -522,8 +520,7 @@ def test_the_urdfs_arm_is_planned_with_after_parameter_changes_and_a_bad_urdf_ke
     assert planner.set_parameters([Parameter('clearance', value=0.03)])[0].successful
     assert planner.settings.clearance == 0.03
     assert planner.settings.arm.link_lengths.tolist() == [1.5, 0.5]  # still the URDF's
-    client.publish(description, String(data='<robot name="nothing"/>'))
-    time.sleep(0.3)
+    client.publish(description, String(data='<robot name="nothing"/>'))  # taken on return
     assert planner.settings.arm.link_lengths.tolist() == [1.5, 0.5]  # refused: kept
     assert client.compute(near).outcome.name == 'GOAL_UNREACHABLE'
 

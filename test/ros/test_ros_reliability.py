@@ -31,7 +31,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from support.ros_checks import independent_violations
 from support.ros_graph import config_file, LATCHED, RosGraph, TestClient
-from support.waiting import wait_for
+from support.waiting import quiet, wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.core.timing import time_parameterise
@@ -449,15 +449,14 @@ def test_the_fake_arm_restarted_mid_trajectory(ros_graph: RosGraph,
     assert wait_for(lambda: np.max(np.abs(np.array(client.latest_state().position) - Q0)) > 0.2)
     first.process.kill()  # a crash, mid-trajectory
     first.process.wait(10.0)
-    time.sleep(0.3)  # states it sent before it died may still be on their way
+    quiet()  # states it sent before it died may still be on their way
     with client.lock:
         client.joint_states.clear()
     second = node_processes('fake_arm_node', *ARM_ARGS, '-p', 'time_scale:=10.0')
     assert wait_for(client.latest_state, 20.0), second.output()
-    time.sleep(0.5)
+    client.next_states(10)
     # It starts at its initial positions and stays there: nothing replays the old command.
     restarted = positions_since(client, 0)
-    assert len(restarted) > 10
     assert_allclose(restarted, np.broadcast_to(Q0, restarted.shape), atol=0.0)
     assert len(client.trajectories) == 1
     # The planner plans from the new state, and the new arm executes it around the obstacle.
@@ -488,7 +487,7 @@ def test_a_restarted_planner_replays_no_command_and_latches_its_last_path(
     second = node_processes('planner_node', *PLANNER_ARGS)
     assert wait_for(lambda: client.obstacles_publisher.get_subscription_count() >= 1, 20.0)
     late = ros_graph.client('late_joiner')
-    time.sleep(0.5)
+    quiet()
     # Nothing is replayed to the arm, nor to anyone who joins late: joint_trajectory is
     # volatile. The first planner's latched path went with it: the second has none yet.
     assert (arm.accepted_count, arm.rejected_count) == (1, 0)
@@ -501,7 +500,7 @@ def test_a_restarted_planner_replays_no_command_and_latches_its_last_path(
     # A subscriber that joins now gets the last path (transient_local, depth 1), only it.
     later = ros_graph.client('later_joiner')
     assert wait_for(lambda: later.paths)
-    time.sleep(0.3)
+    quiet()
     [msg] = later.paths
     assert_allclose(conversions.path_to_points(msg), conversions.path_to_points(path))
     assert not later.trajectories
@@ -518,7 +517,7 @@ def test_a_latched_obstacle_list_reaches_a_running_planner_but_is_not_replayed_t
     publisher.publish(pose_array([OBSTACLE, (0.0, 0.5)]))  # a blocked scene, before the planner
     ros_graph.planner(seed=2)
     assert wait_for(lambda: publisher.get_subscription_count() >= 1)
-    time.sleep(0.5)
+    quiet()  # a latched scene would have been replayed by then
     _, status = client.plan(TARGET, start=START)
     assert status['outcome'] == 'SUCCEEDED' and status['obstacles'] == '0', status
     client.publish(publisher, pose_array([OBSTACLE]))
@@ -594,9 +593,7 @@ def test_a_plan_past_its_budget_is_the_best_so_far_or_timed_out_never_colliding(
     for seed, obstacles, outcome in ((1, [OBSTACLE], 'SUCCEEDED'), (2, [OBSTACLE], 'SUCCEEDED'),
                                      (3, crowd, 'SUCCEEDED'), (4, blocked, 'TIMED_OUT')):
         assert planner.set_parameters([Parameter('seed', value=seed)])[0].successful
-        client.set_obstacles(obstacles)
-        if len(obstacles) > 1000:
-            time.sleep(0.5)
+        client.set_obstacles(obstacles)  # stored by the planner when it returns
         with client.lock:
             client.trajectories.clear()
         path, status = client.plan(TARGET, start=START)
@@ -608,7 +605,7 @@ def test_a_plan_past_its_budget_is_the_best_so_far_or_timed_out_never_colliding(
             assert_allclose(conversions.path_to_points(path)[-1], TARGET, atol=1e-9)
         else:
             assert not path.poses and 'max_planning_time 0.2 s' in status['reason']
-            time.sleep(0.2)
+            quiet()
             assert not client.trajectories
 
 

@@ -163,9 +163,10 @@ class TestClient(Node):
         Publish once the subscribers are matched, and wait until they have the message.
 
         A planner of this graph that subscribes the topic (one of its inputs) has it when its
-        latest inputs hold it; a fake arm of this graph, a trajectory when it accepted or
-        refused it; any other subscriber when it acknowledged the message (reliable QoS: it is
-        in the subscriber's queue). Bounded by :data:`WAIT` each.
+        latest inputs hold it (``robot_description``: when it read it); a fake arm of this graph
+        has a trajectory when it accepted or refused it; any other subscriber has the message
+        when it acknowledged it (reliable QoS: it is in the subscriber's queue). Bounded by
+        :data:`WAIT` each.
         """
         topic = publisher.topic_name
         assert wait_for(lambda: publisher.get_subscription_count() >= subscribers), \
@@ -176,16 +177,24 @@ class TestClient(Node):
         planners = [node for node in nodes if isinstance(node, PlannerNode)]
         arms = [node for node in nodes if isinstance(node, FakeArmNode)]
         handled = {arm: arm.accepted_count + arm.rejected_count for arm in arms}
+        described = {planner: planner._robot_description.received for planner in planners}
         publisher.publish(msg)
         if name == 'joint_trajectory' and arms:
             assert wait_for(lambda: all(arm.accepted_count + arm.rejected_count > count
                                         for arm, count in handled.items())), \
                 f'the fake arm did not take the trajectory on {topic}'
+        elif name == 'robot_description' and planners:
+            assert wait_for(lambda: all(planner._robot_description.received > count
+                                        for planner, count in described.items())), \
+                f'the planner did not take the message on {topic}'
         elif name in PLANNER_INPUTS and planners and not (name == 'joint_states' and arms):
             # (with an arm in the graph, its own states overwrite the latest one)
-            field = PLANNER_INPUTS[name]
-            assert wait_for(lambda: all(getattr(planner._path.inputs.snapshot(), field) == msg
-                                        for planner in planners)), \
+            # By repr, which is exact for floats and takes NaN for NaN (the bad inputs have some).
+            field, sent = PLANNER_INPUTS[name], repr(msg)
+
+            def stored(planner: PlannerNode) -> bool:
+                return repr(getattr(planner._path.inputs.snapshot(), field)) == sent
+            assert wait_for(lambda: all(stored(planner) for planner in planners)), \
                 f'the planner did not store the message on {topic}'
         else:
             assert publisher.wait_for_all_acked(Duration(seconds=WAIT)), \
