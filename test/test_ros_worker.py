@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 from support.ros_results import fake_result
+from support.waiting import wait_for
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
@@ -129,12 +130,7 @@ def test_the_watchdog_turns_an_overrunning_search_into_timed_out(make_worker: An
     job = worker.submit(request(QUICK.with_overrides(max_planning_time=0.2)))
     assert wait_running(worker, job)
     assert worker.enforce_deadline(grace=0.1) is None  # not yet
-    cancelled = None
-    deadline = time.monotonic() + 5.0
-    while cancelled is None and time.monotonic() < deadline:
-        cancelled = worker.enforce_deadline(grace=0.1)
-        time.sleep(0.01)
-    assert cancelled is job
+    assert wait_for(lambda: worker.enforce_deadline(grace=0.1), 5.0) is job
     assert time.monotonic() - job.started_at >= 0.3
     result = job.wait(5.0)
     assert result.outcome is Outcome.TIMED_OUT
@@ -146,8 +142,7 @@ def test_a_feasible_path_stopped_by_the_watchdog_is_a_success_that_says_so(
     worker = make_worker(plan_function=polling_plan(Outcome.SUCCEEDED))
     job = worker.submit(request(QUICK.with_overrides(max_planning_time=0.05)))
     assert wait_running(worker, job)
-    time.sleep(0.1)
-    assert worker.enforce_deadline() is job
+    assert wait_for(worker.enforce_deadline, 5.0) is job  # once past its budget
     result = job.wait(5.0)
     assert result.outcome is Outcome.SUCCEEDED
     assert 'watchdog' in result.note and 'best collision-free path found so far' in result.note

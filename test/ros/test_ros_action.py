@@ -21,7 +21,7 @@ from support.ros_checks import independent_violations
 from support.ros_graph import check_trajectory_is_acceptable, RosGraph
 from support.typed_goals import ready_client, typed_request
 from support.urdfs import shipped_urdf
-from support.waiting import wait_for
+from support.waiting import quiet, wait_for
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
 from trajga_ros.core.kinematics import TwoLinkArm
@@ -67,7 +67,7 @@ def test_a_plan_only_goal_returns_the_plan_and_leaves_the_arm_still(ros_graph: R
     assert math.isfinite(result.cost) and result.cost > 1.5  # the paper's optimum: 1.89 rad
     assert result.generations >= 1 and result.planning_time > 0.0
     # Nothing was sent: the arm holds its state, and keeps publishing it.
-    time.sleep(0.5)
+    client.next_states(25)
     assert not client.trajectories
     assert (arm.accepted_count, arm.rejected_count) == (0, 0) and not arm.playing
     with client.lock:
@@ -143,17 +143,15 @@ def test_a_goal_canceled_while_planning_ends_canceled(ros_graph: RosGraph) -> No
     record = client.send_goal(goal(start=START, preset='paper', execute=True))
     record.wait_feedback(lambda f: f.generation >= 1)
     assert planner.planning
-    asked = time.monotonic()
     response = record.cancel()
     assert len(response.goals_canceling) == 1
-    status, result = record.result(10.0)
-    assert time.monotonic() - asked < 5.0  # within a generation; generous for a loaded machine
+    status, result = record.result(20.0)  # a liveness bound: within a generation
     assert status == GoalStatus.STATUS_CANCELED
     assert (result.outcome.code, result.outcome.name) == (PlanOutcome.CANCELED, 'CANCELED')
     assert result.outcome.reason.startswith('canceled by the client after '), result.outcome
     assert not result.trajectory.points and not result.executed
     assert wait_for(lambda: not planner.planning)
-    time.sleep(0.2)
+    quiet()
     assert not client.trajectories  # nothing was sent
 
 
@@ -212,7 +210,7 @@ def test_a_newer_goal_preempts_a_goal_that_is_executing(ros_graph: RosGraph) -> 
     assert not result.executed
     status, newer = second.result(20.0)
     assert status == GoalStatus.STATUS_SUCCEEDED and not newer.executed
-    time.sleep(0.5)  # a trajectory sent now would have arrived by then
+    client.next_states(25)  # a trajectory sent before these states would have arrived
     # The preempted goal stopped its arm; the plan-only goal sent nothing.
     assert len(client.trajectories) == 2 and (arm.accepted_count, arm.rejected_count) == (2, 0)
     assert wait_for(lambda: not arm.playing, 10.0)

@@ -14,8 +14,6 @@ liveness bound.
 
 from __future__ import annotations
 
-import time
-
 from action_msgs.msg import GoalStatus
 import numpy as np
 import pytest
@@ -139,7 +137,7 @@ def test_a_cancel_while_executing_stops_the_arm_along_its_path(ros_graph: RosGra
     check_the_stop(plan, stop, arm, client, planner.settings.goal_tolerance)
     _, states, _ = arm_states(client)
     assert independent_violations(states, [OBSTACLE], CLEARANCE) == (0, 0)
-    time.sleep(0.5)  # a trajectory sent now would have arrived by then
+    client.next_states(25)  # a trajectory sent before these states would have arrived
     assert len(client.trajectories) == 2
     assert (arm.accepted_count, arm.rejected_count) == (2, 0) and not arm.playing
     # The node serves on: a next goal from where the arm stopped arrives.

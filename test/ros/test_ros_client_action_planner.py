@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import signal
 import subprocess
-import time
 from typing import Any
 
 import numpy as np
@@ -49,7 +48,7 @@ def test_plan_only_leaves_the_arm_still(ros_graph: RosGraph) -> None:
     assert np.allclose(result['trajectory'][0]['positions'], before, atol=0.01)
     assert result['path'][0] == pytest.approx([1.7, 0.8], abs=1e-3)
     assert result['path'][-1] == pytest.approx([-1.8, 0.2], abs=1e-3)
-    time.sleep(1.0)
+    client.next_states(25)  # a trajectory sent before these states would have arrived
     assert not client.trajectories, 'plan only sent a trajectory'
     assert np.array_equal(arm_positions(client), before)
 

@@ -23,6 +23,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from support.ros_graph import check_trajectory_is_acceptable, RosGraph, TestClient
 from support.typed_goals import ready_client, typed_request
+from support.waiting import wait_for
 from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.msg import PlanOutcome
 from trajga_interfaces.srv import ComputeTrajectory
@@ -69,7 +70,7 @@ def test_compute_trajectory_returns_the_plan_without_sending_it(ros_graph: RosGr
                     atol=1e-6)
     assert math.isfinite(response.cost) and response.generations >= 1
     assert response.planning_time > 0.0 and response.request_id >= 1
-    time.sleep(0.5)
+    client.next_states(25)  # a trajectory sent before these states would have arrived
     assert not client.trajectories and not client.paths  # nothing sent, nothing latched
     assert arm.accepted_count == 0 and not arm.playing
     # Equal seeds, equal plans: the same request again gives the same trajectory.
@@ -148,10 +149,7 @@ def test_a_request_has_its_own_preset_and_budget(ros_graph: RosGraph) -> None:
 def publish_joint_state(client: TestClient, q: Any) -> Any:
     """Publish a joint state a few times (the planner subscribes best effort)."""
     publisher = client.create_publisher(JointState, 'joint_states', 10)
-    client.publish(publisher, conversions.joint_state(NAMES, q))
-    for _ in range(2):
-        publisher.publish(conversions.joint_state(NAMES, q))
-        time.sleep(0.05)
+    client.publish(publisher, conversions.joint_state(NAMES, q))  # stored when it returns
     return publisher
 
 
@@ -160,7 +158,7 @@ def test_a_stale_joint_state_is_refused_on_every_entry_point(ros_graph: RosGraph
     client = ros_graph.client()
     publisher = publish_joint_state(client, Q0)
     client.publish(client.target_publisher, conversions.pose_stamped(TARGET, 'base_link'))
-    time.sleep(0.5)  # older than max_joint_state_age
+    assert wait_for(lambda: planner._path.inputs.snapshot().joint_state_age > 0.3)  # stale
 
     def stale(reason: str) -> bool:
         return 'longer than max_joint_state_age 0.3 s' in reason and ' s ago' in reason
@@ -178,11 +176,9 @@ def test_a_stale_joint_state_is_refused_on_every_entry_point(ros_graph: RosGraph
     assert status == GoalStatus.STATUS_ABORTED
     assert result.outcome.name == 'START_STATE_STALE' and stale(result.outcome.reason)
     # A fresh state is planned from; a given start never looks at joint_states.
-    for _ in range(2):
-        publisher.publish(conversions.joint_state(NAMES, Q0))
-        time.sleep(0.02)
+    client.publish(publisher, conversions.joint_state(NAMES, Q0))
     check_outcome(client.compute(compute()), 'SUCCEEDED')
-    time.sleep(0.5)
+    assert wait_for(lambda: planner._path.inputs.snapshot().joint_state_age > 0.3)  # stale
     check_outcome(client.compute(compute(start=START)), 'SUCCEEDED')
     # 0 turns the check off.
     assert planner.set_parameters([Parameter('max_joint_state_age', value=0.0)])[0].successful

@@ -9,6 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from support.urdfs import other_arm_urdf
+from support.waiting import wait_for
 from trajga_ros.control.execution_monitor import Execution, ExecutionLimits
 from trajga_ros.control.replan_curve import ControllerCurve, locate
 from trajga_ros.core.collision import Scene
@@ -143,9 +144,7 @@ def test_a_newer_goal_waits_until_the_moving_goal_has_settled() -> None:
 
 
 def wait_stopped(sent: ExecutionFollower) -> bool:
-    deadline = time.monotonic() + 5.0
-    while sent.stopped is None and time.monotonic() < deadline:
-        time.sleep(0.01)
+    wait_for(lambda: sent.stopped is not None, 5.0)
     return sent.stopped == (Outcome.PREEMPTED, 'newer')
 
 

@@ -27,12 +27,13 @@ import pytest
 from rcl_interfaces.srv import GetParameters
 import rclpy
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter, parameter_dict_from_yaml_file, parameter_value_to_python
 from sensor_msgs.msg import JointState
 from support.ros_graph import config_file, LATCHED, RosGraph
 from support.urdfs import other_arm_urdf
-from support.waiting import wait_for
+from support.waiting import WAIT, wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.kinematics import TwoLinkArm
 from trajga_ros.ros.messages import conversions
@@ -237,7 +238,8 @@ def test_two_namespaced_arms_run_side_by_side_with_their_own_parameters(
     # Plans are served on each arm's own names, from each arm's own state and topics.
     assert wait_for(lambda: watcher.obstacles.get_subscription_count() >= 1)
     watcher.obstacles.publish(conversions.points_to_pose_array([OBSTACLE], 'base_link'))
-    time.sleep(0.2)  # for the planner to take it
+    # In the planners' queues (reliable): taken before the plan call, which needs a round trip.
+    assert watcher.obstacles.wait_for_all_acked(Duration(seconds=WAIT))
     paper_arm, arm2_model = TwoLinkArm(), TwoLinkArm(np.array(ARM2_LENGTHS))
     for ns, model, joints in (('arm1', paper_arm, ('joint1', 'joint2')),
                               ('arm2', arm2_model, ARM2_JOINTS)):

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-import time
 from typing import Any, Callable
 
 from geometry_msgs.msg import PoseArray
@@ -70,11 +69,8 @@ def latest(client: TestClient) -> tuple[str, str]:
 
 
 def publish_joint_state(client: TestClient, publisher: Any, msg: JointState) -> None:
-    """Publish a joint state a few times: the planner subscribes it best effort."""
+    """Publish a joint state until the planner has it (it subscribes best effort)."""
     client.publish(publisher, msg)
-    for _ in range(2):
-        publisher.publish(msg)
-        time.sleep(0.05)
 
 
 def below_axis_obstacles(count: int, seed: int = 6) -> np.ndarray:

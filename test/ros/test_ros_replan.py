@@ -100,7 +100,7 @@ def test_an_obstacle_that_blocks_every_path_stops_the_arm_no_valid_path(
     # of the stop's end, at rest: the stop's last millimetres may still play).
     assert wait_for(lambda: not arm.playing, 5.0)
     rest = arm.state.q.copy()
-    time.sleep(0.5)
+    client.next_states(25)
     assert not arm.playing and np.max(np.abs(arm.state.q - rest)) == 0.0
     assert independent_violations(states_since(client, published), [OBSTACLE, WALL],
                                   CLEARANCE) == (0, 0)

@@ -62,7 +62,7 @@ def at_rest_with_nothing_more_sent(planner: object, arm: object, client: object)
     stop = client.trajectories[1]
     assert stop.header.stamp.sec > 0 and list(stop.points[-1].velocities) == [0.0, 0.0]
     assert np.max(np.abs(arm.state.q - stop.points[-1].positions)) <= 1e-9
-    time.sleep(0.5)  # a trajectory sent now would have arrived by then
+    client.next_states(25)  # a trajectory sent before these states would have arrived
     assert len(client.trajectories) == 2 and arm.accepted_count == 2
     assert arm.rejected_count == 0 and not arm.playing
 

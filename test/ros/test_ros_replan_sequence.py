@@ -115,7 +115,7 @@ def test_a_second_block_with_max_replans_used_up_stops_the_arm_no_valid_path(
     assert wait_for(lambda: not arm.playing, 5.0)
     assert np.max(np.abs(arm.state.q - planner.replan_events[-1].stop)) <= \
         planner.settings.goal_tolerance
-    time.sleep(0.5)
+    client.next_states(25)  # a trajectory sent before these states would have arrived
     assert len(client.trajectories) == 4 and arm.rejected_count == 0  # plan, stop, replan, stop
     assert independent_violations(states_since(client, published), obstacles,
                                   CLEARANCE) == (0, 0)

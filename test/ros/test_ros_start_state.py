@@ -10,7 +10,6 @@ the elbow branch", a false refusal). Only joint 2 decides the elbow branch.
 from __future__ import annotations
 
 import math
-import time
 from typing import Any
 
 import numpy as np
@@ -36,10 +35,7 @@ def compute_from_state(ros_graph: RosGraph, q: Any) -> Any:
     """Publish the joint state ``q`` (rad) and ask compute_trajectory to plan from it."""
     client = ros_graph.client()
     publisher = client.create_publisher(JointState, 'joint_states', 10)
-    client.publish(publisher, conversions.joint_state(NAMES, q))
-    for _ in range(3):
-        publisher.publish(conversions.joint_state(NAMES, q))
-        time.sleep(0.05)
+    client.publish(publisher, conversions.joint_state(NAMES, q))  # stored when it returns
     return client.compute(typed_request(ComputeTrajectory.Request, TARGET))
 
 

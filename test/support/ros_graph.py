@@ -194,7 +194,14 @@ class TestClient(Node):
 
             def stored(planner: PlannerNode) -> bool:
                 return repr(getattr(planner._path.inputs.snapshot(), field)) == sent
-            assert wait_for(lambda: all(stored(planner) for planner in planners)), \
+
+            def delivered() -> bool:
+                if all(stored(planner) for planner in planners):
+                    return True
+                if name == 'joint_states':  # best effort: sent again until it is there
+                    publisher.publish(msg)
+                return False
+            assert wait_for(delivered, period=0.05), \
                 f'the planner did not store the message on {topic}'
         else:
             assert publisher.wait_for_all_acked(Duration(seconds=WAIT)), \
