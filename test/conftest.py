@@ -37,9 +37,19 @@ def selects_ros(config: pytest.Config) -> bool:
     return Expression.compile(markexpr).evaluate(lambda name, **_: name == 'ros')
 
 
+def collects_ros(config: pytest.Config) -> bool:
+    """Tell whether the paths asked for (default: testpaths) contain tests under test/ros."""
+    ros = ROS_TESTS.resolve()
+    for arg in config.args or [str(config.rootpath / 'test')]:
+        path = (config.invocation_params.dir / arg.split('::')[0]).resolve()
+        if path == ros or ros in path.parents or path in ros.parents:
+            return True
+    return False
+
+
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line('markers', 'ros: needs rclpy and the interfaces (under test/ros)')
-    if not ros_importable() and selects_ros(config):
+    if not ros_importable() and selects_ros(config) and collects_ros(config):
         raise pytest.UsageError(
             'rclpy cannot be imported, so the ROS tests (test/ros) cannot run: run the others '
             'with pytest -m "not ros", or use the venv that make venv builds')

@@ -20,7 +20,7 @@ process is stopped (SIGINT, then SIGKILL) at the end whatever happens; it is als
 kernel should this process die first (``PR_SET_PDEATHSIG``). All traffic stays on this machine:
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a ``ROS_DOMAIN_ID`` of its own, unless the
 caller set one. Exit status 0 when every check passed, 1 otherwise. :func:`run_load` is what the
-short version in ``test/test_ros_reliability.py`` runs; the client side of the graph is
+short version in ``test/ros/test_ros_reliability.py`` runs; the client side of the graph is
 :mod:`benchmarks.load.graph`, the measurements :mod:`benchmarks.load.report`.
 """
 
