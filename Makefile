@@ -89,7 +89,7 @@ TESTS ?=
 test: lint kernels
 	@set +e; \
 	echo 'test: 1/2 the tests without ROS (rclpy blocked)'; \
-	PYTHONPATH=test $(PYTEST) -p support.no_ros -m 'not ros' $(TESTS); plain=$$?; \
+	PYTHONPATH=test$${PYTHONPATH:+:$$PYTHONPATH} $(PYTEST) -p support.no_ros -m 'not ros' $(TESTS); plain=$$?; \
 	echo 'test: 2/2 the ROS tests (ROS_DOMAIN_ID=$(ROS_DOMAIN_ID))'; \
 	$(PYTEST) -m ros $(TESTS); ros=$$?; \
 	echo "test: exit status $$plain without ROS, $$ros with ROS"; \
