@@ -169,11 +169,13 @@ def test_an_empty_trajectory_stops_the_arm_where_it_is(ros_graph: RosGraph) -> N
     assert wait_for(lambda: np.max(np.abs(positions(client) - Q0)) > 0.05)  # on its way
     send(client, JointTrajectory(joint_names=NAMES))
     assert not arm.playing
-    stopped = positions(client)
+    stopped = arm.state.q.copy()
     assert np.max(np.abs(stopped - Q0)) > 0.01
-    later = client.next_states(5)[-1]
-    assert_allclose(later.position, stopped, atol=1e-3)  # at most one sample in flight
-    assert_allclose(client.latest_state().velocity, [0.0, 0.0])
+    # Once the states published before the stop are through, every state is the stop's.
+    assert wait_for(lambda: np.max(np.abs(positions(client) - stopped)) < 1e-12)
+    for state in client.next_states(5):
+        assert_allclose(state.position, stopped, atol=1e-12)
+        assert_allclose(state.velocity, [0.0, 0.0])
 
 
 def test_parameters_are_validated(ros_graph: RosGraph) -> None:
