@@ -207,8 +207,8 @@ def run(args: argparse.Namespace, inputs: dict[str, Any]) -> int:
     :param inputs: ``target``, ``start`` (None: the arm's state) and ``obstacles`` (None: none),
         from :func:`trajga_ros.ros.client.client_inputs.request_inputs`.
     :return: the exit status of the outcome
-    (:func:`trajga_ros.ros.client.action_report.exit_status`);
-        2 when the server cannot be reached.
+        (:func:`trajga_ros.ros.client.action_report.exit_status`); 2 when the server cannot be
+        reached.
     """
     goal = build_goal(inputs['target'], inputs['start'], inputs['obstacles'],
                       frame_id=args.frame_id, execute=args.execute,
