@@ -82,8 +82,9 @@ kernels: $(STAMP)
 # one that works with ROS executors; no cache so a CI clone stays clean. Two runs: first every
 # test outside test/ros with rclpy and the messages made unimportable (test/support/no_ros.py: a
 # test that needs ROS there fails loudly), then the ROS tests (marker `ros`, test/ros). Exit
-# status 5 (no test collected) fails the run, unless TESTS narrows the selection (e.g.
-# `make test TESTS='-k playback'`) and the other half ran tests.
+# status 5 (no test collected) fails the run, unless TESTS narrows the selection (pytest options
+# such as `make test TESTS='-k playback'`; a path under test/ros cannot be collected in the first
+# half, whose rclpy is blocked) and the other half ran tests.
 PYTEST := $(BIN)/pytest -p no:cacheprovider --timeout=300 --timeout-method=thread
 TESTS ?=
 test: lint kernels
