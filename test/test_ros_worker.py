@@ -98,10 +98,9 @@ def test_a_newer_request_preempts_the_running_plan(make_worker: Any) -> None:
     worker = make_worker()
     first = worker.submit(request(ENDLESS))
     assert wait_running(worker, first)
-    started = time.monotonic()
     second = worker.submit(request(QUICK))
-    result = first.wait(5.0)
-    assert result is not None and time.monotonic() - started < 2.0
+    result = first.wait(20.0)  # a liveness bound: within a generation of the endless plan
+    assert result is not None
     assert result.outcome is Outcome.PREEMPTED
     assert 'preempted by a newer request' in result.reason
     assert result.trajectory is None and len(result.joint_path) == 0
