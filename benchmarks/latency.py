@@ -27,7 +27,6 @@ The node's graph stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOS
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 import statistics
 import subprocess
@@ -37,6 +36,7 @@ import time
 from typing import Any
 
 from trajga_ros.io.paths import config_path
+from trajga_ros.ros.support.processes import isolate_ros_graph
 
 #: The figures' targets (s), issue 11.
 STARTUP_TARGET = 1.5
@@ -134,8 +134,7 @@ def service_latency(scenario_file: str, requests: int) -> tuple[Recorder, list[f
 
     :return: the recorder, the client's round trips (s) and the number of failed requests.
     """
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 90 + 10))
+    isolate_ros_graph()
     from geometry_msgs.msg import PoseArray
     from nav_msgs.srv import GetPlan
     import rclpy
@@ -144,9 +143,9 @@ def service_latency(scenario_file: str, requests: int) -> tuple[Recorder, list[f
     from rclpy.parameter import Parameter
     from trajga_ros.io.scenario import load_scenario
     from trajga_ros.planning import warm
-    from trajga_ros.ros import conversions
-    from trajga_ros.ros.executor import ThreadedExecutor
-    from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode
+    from trajga_ros.ros.messages import conversions
+    from trajga_ros.ros.planner.planner_node import EXECUTOR_THREADS, PlannerNode
+    from trajga_ros.ros.support.executor import ThreadedExecutor
 
     warm.warm_up(lambda line: print(line, file=sys.stderr))
     scenario = load_scenario(scenario_file)

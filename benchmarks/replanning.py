@@ -2,8 +2,9 @@
 ``python -m benchmarks.replanning``: reaction and replan times of replanning while the arm moves.
 
 In one process (as the ROS tests): the planner node, the fake arm in real time (100 Hz joint
-states) and a client, on the graph of ``ROS_DOMAIN_ID`` (set it, and
-``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``). Each trial sends a ``plan_trajectory`` goal with
+states) and a client, on this machine in a DDS domain of its own
+(:func:`trajga_ros.ros.support.processes.isolate_ros_graph`: a ``ROS_DOMAIN_ID`` set by the caller
+is kept). Each trial sends a ``plan_trajectory`` goal with
 ``execute`` and ``replan`` between the paper's start and target (alternately), among the
 paper's obstacle; once the arm has gone a quarter of the way (joint 1), an obstacle is
 published where the tip will be at two thirds of the plan. Measured per trial:
@@ -27,7 +28,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
-import os
 import statistics
 import sys
 import threading
@@ -35,8 +35,7 @@ import time
 from typing import Any
 
 import numpy as np
-
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+from trajga_ros.ros.support.processes import isolate_ros_graph
 
 START, TARGET, OBSTACLE = (1.7, 0.8), (-1.8, 0.2), (-0.2, 1.5)
 CLEARANCE = 0.02
@@ -59,9 +58,9 @@ class Graph:
         from rclpy.context import Context
         from rclpy.parameter import Parameter
         from trajga_ros.io.paths import config_path
-        from trajga_ros.ros.executor import ThreadedExecutor
-        from trajga_ros.ros.fake_arm_node import FakeArmNode
-        from trajga_ros.ros.planner_node import EXECUTOR_THREADS, PlannerNode
+        from trajga_ros.ros.fake_arm.fake_arm_node import FakeArmNode
+        from trajga_ros.ros.planner.planner_node import EXECUTOR_THREADS, PlannerNode
+        from trajga_ros.ros.support.executor import ThreadedExecutor
 
         self.context = Context()
         rclpy.init(context=self.context, args=[
@@ -120,7 +119,7 @@ def trial(graph: Graph, target: tuple[float, float]) -> dict[str, Any]:
     """Run one goal with an obstacle published onto the rest of its path; return figures."""
     from trajga_interfaces.action import PlanTrajectory
     from trajga_ros.robot.two_link.kinematics import TwoLinkArm
-    from trajga_ros.ros import conversions
+    from trajga_ros.ros.messages import conversions
 
     from benchmarks.independent_check import path_violations
 
@@ -178,12 +177,12 @@ def check_timing(counts: tuple[int, ...] = (1, 10, 100), repeats: int = 50) -> d
     :return: median milliseconds per check for each number of obstacles (random, near the
         arm), and of planning a stop.
     """
+    from trajga_ros.control.replan_curve import check_remainder, ControllerCurve
     from trajga_ros.ga import PRESETS
     from trajga_ros.planning import plan, PlanningProblem
     from trajga_ros.robot.two_link.collision import Scene
     from trajga_ros.robot.two_link.kinematics import TwoLinkArm
-    from trajga_ros.ros.replan_curve import check_remainder, ControllerCurve
-    from trajga_ros.ros.replan_stop import plan_stop
+    from trajga_ros.ros.execution.replan_stop import plan_stop
 
     arm = TwoLinkArm()
     problem = PlanningProblem(arm=arm, scene=Scene(np.array([OBSTACLE]), CLEARANCE),
@@ -230,9 +229,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--json', default='', help='write the figures to this file')
     parser.add_argument('--plot', default='', help="write the first trial's figure (PNG)")
     args = parser.parse_args(argv)
-    if not os.environ.get('ROS_DOMAIN_ID'):
-        print('set ROS_DOMAIN_ID (and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)', file=sys.stderr)
-        return 2
+    isolate_ros_graph()
     checks = check_timing()
     print('check of the rest of the path (median ms): ' + ', '.join(
         f'{k} {v:.2f}' for k, v in checks.items()), flush=True)

@@ -33,8 +33,8 @@ def parameter_declarations() -> dict[str, tuple[Any, ...]]:
 
     The one place that knows where the declarations live; a move of the modules is fixed here.
     """
-    from trajga_ros.ros.fake_arm_parameters import FAKE_ARM_PARAMETERS
-    from trajga_ros.ros.parameters import PLANNER_PARAMETERS
+    from trajga_ros.ros.fake_arm.fake_arm_parameters import FAKE_ARM_PARAMETERS
+    from trajga_ros.ros.support.parameters import PLANNER_PARAMETERS
     return {'trajga_planner': PLANNER_PARAMETERS, 'fake_arm': FAKE_ARM_PARAMETERS}
 
 

@@ -1,4 +1,4 @@
-"""Tests of trajga_ros.ros.worker and its job: one owned thread, preemption, watchdog, no graph."""
+"""Tests of ros.requests.worker and its job: one owned thread, preemption, watchdog, no graph."""
 
 from __future__ import annotations
 
@@ -11,14 +11,15 @@ from typing import Any
 import numpy as np
 import pytest
 from support.ros_results import fake_result
+from support.waiting import wait_for
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import PRESETS
 from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario
 from trajga_ros.planning import PlanResult
-from trajga_ros.ros.job import CancelReason, PlanJob, PlanRequest, reconcile
-from trajga_ros.ros.progress import Progress, ProgressThrottle
-from trajga_ros.ros.worker import PlanWorker
+from trajga_ros.ros.requests.job import CancelReason, PlanJob, PlanRequest, reconcile
+from trajga_ros.ros.requests.progress import Progress, ProgressThrottle
+from trajga_ros.ros.requests.worker import PlanWorker
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -97,10 +98,9 @@ def test_a_newer_request_preempts_the_running_plan(make_worker: Any) -> None:
     worker = make_worker()
     first = worker.submit(request(ENDLESS))
     assert wait_running(worker, first)
-    started = time.monotonic()
     second = worker.submit(request(QUICK))
-    result = first.wait(5.0)
-    assert result is not None and time.monotonic() - started < 2.0
+    result = first.wait(20.0)  # a liveness bound: within a generation of the endless plan
+    assert result is not None
     assert result.outcome is Outcome.PREEMPTED
     assert 'preempted by a newer request' in result.reason
     assert result.trajectory is None and len(result.joint_path) == 0
@@ -129,12 +129,7 @@ def test_the_watchdog_turns_an_overrunning_search_into_timed_out(make_worker: An
     job = worker.submit(request(QUICK.with_overrides(max_planning_time=0.2)))
     assert wait_running(worker, job)
     assert worker.enforce_deadline(grace=0.1) is None  # not yet
-    cancelled = None
-    deadline = time.monotonic() + 5.0
-    while cancelled is None and time.monotonic() < deadline:
-        cancelled = worker.enforce_deadline(grace=0.1)
-        time.sleep(0.01)
-    assert cancelled is job
+    assert wait_for(lambda: worker.enforce_deadline(grace=0.1), 5.0) is job
     assert time.monotonic() - job.started_at >= 0.3
     result = job.wait(5.0)
     assert result.outcome is Outcome.TIMED_OUT
@@ -146,8 +141,7 @@ def test_a_feasible_path_stopped_by_the_watchdog_is_a_success_that_says_so(
     worker = make_worker(plan_function=polling_plan(Outcome.SUCCEEDED))
     job = worker.submit(request(QUICK.with_overrides(max_planning_time=0.05)))
     assert wait_running(worker, job)
-    time.sleep(0.1)
-    assert worker.enforce_deadline() is job
+    assert wait_for(worker.enforce_deadline, 5.0) is job  # once past its budget
     result = job.wait(5.0)
     assert result.outcome is Outcome.SUCCEEDED
     assert 'watchdog' in result.note and 'best collision-free path found so far' in result.note

@@ -54,7 +54,7 @@ DISABLE_VARIABLE = 'TRAJGA_NO_COMPILE'
 KERNEL_MODULES = ('paths', 'certify', 'population', 'ga_kernel', 'ga_loop', 'timing_kernels',
                   'polish_kernel', 'grid_kernel')
 #: Modules whose source the kernels read (constants): hashed with them, never compiled.
-SHARED_SOURCES = ('interface',)
+SHARED_SOURCES = ('interface', 'quintic')
 
 _here = os.path.dirname(os.path.abspath(__file__))
 
