@@ -425,7 +425,10 @@ def test_more_bad_trajectories_are_refused_and_extremes_are_played(ros_graph: Ro
 
 ARM_ARGS = ('--ros-args', '--params-file', config_file('fake_arm.yaml'), '-p',
             'publish_rate:=100.0')
-PLANNER_ARGS = ('--ros-args', '--params-file', config_file('planner.yaml'), '-p', 'seed:=2')
+#: The restart test is about what a new planner replays and latches, not about stale states: a
+#: planner process that comes up on a busy machine may go seconds between the arm's states.
+PLANNER_ARGS = ('--ros-args', '--params-file', config_file('planner.yaml'), '-p', 'seed:=2',
+                '-p', 'max_joint_state_age:=0.0')
 
 
 def positions_since(client: TestClient, since: int) -> np.ndarray:
@@ -467,12 +470,25 @@ def test_the_fake_arm_restarted_mid_trajectory(ros_graph: RosGraph,
     assert 'playing a trajectory' in second.output()
 
 
+def wait_until_the_planner_hears_the_arm(arm: Any, client: TestClient) -> None:
+    """
+    Wait until a planner process started just now receives the arm's ``joint_states``.
+
+    Its subscription has matched the arm's publisher (the client is the other subscriber), and
+    the arm has published a few states since, which the client received: a request sent then
+    finds a fresh state, however slowly the new process came up.
+    """
+    assert wait_for(lambda: arm._publisher.get_subscription_count() >= 2, 20.0), \
+        "the planner never subscribed the arm's joint_states"
+    client.next_states(5)
+
+
 def test_a_restarted_planner_replays_no_command_and_latches_its_last_path(
         ros_graph: RosGraph, node_processes: Callable[..., Any]) -> None:
     arm = ros_graph.fake_arm(time_scale=10.0, publish_rate=100.0)
     client = ros_graph.client()
     first = node_processes('planner_node', *PLANNER_ARGS)
-    assert wait_for(client.latest_state)
+    wait_until_the_planner_hears_the_arm(arm, client)
     client.set_obstacles([OBSTACLE])
     _, status = client.plan(TARGET)
     assert status['outcome'] == 'SUCCEEDED', status
@@ -482,6 +498,7 @@ def test_a_restarted_planner_replays_no_command_and_latches_its_last_path(
 
     second = node_processes('planner_node', *PLANNER_ARGS)
     assert wait_for(lambda: client.obstacles_publisher.get_subscription_count() >= 1, 20.0)
+    wait_until_the_planner_hears_the_arm(arm, client)
     late = ros_graph.client('late_joiner')
     quiet()
     # Nothing is replayed to the arm, nor to anyone who joins late: joint_trajectory is

@@ -16,6 +16,7 @@ from typing import Any, Protocol, TypeVar
 
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
@@ -144,6 +145,11 @@ def spin_node(make_node: Callable[[], Node], args: list[str] | None = None,
         status = 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        # Ctrl-C shuts the context down from the signal handler; when that lands while the
+        # executor builds its wait set, rclpy raises this instead: a clean stop all the same.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
