@@ -18,7 +18,10 @@ computed again, a few rounds at most. This costs 0.02-2 % of the duration on the
 
 Everything after the checks runs compiled (:func:`trajga_ros.fast.timing_kernels.parameterise`,
 0.1 ms for 161 waypoints) when the kernels are :func:`trajga_ros.fast.available`; the numpy and
-Python code here and in :mod:`~trajga_ros.core.topp` is the reference (1-2 ms).
+Python code here and in :mod:`~trajga_ros.core.topp` is the reference (1-2 ms). On a rough
+polyline (a sharp corner before the last waypoint) the two passes are run for a few dozen floors
+on the last-but-one waypoint's speed (:func:`~trajga_ros.core.topp.rest_to_rest`): 1.6 ms
+compiled, 55 ms for the reference, on a 7-joint random walk of 100 waypoints.
 """
 
 from __future__ import annotations

@@ -11,22 +11,32 @@ imposed at both ends of every interval (TOPP-RA's "interpolation" discretisation
 IEEE T-RO 34(3), eq. 14). The fastest rest-to-rest progress is their two-pass solution: a
 backward pass computes the largest ``x`` from which the end can still be reached at rest (the
 controllable sets, their eq. 20), a forward pass takes the largest ``u`` that keeps ``x`` inside
-them (their Theorem 1: this greedy choice is time-optimal). With two constraint rows per joint
-and interval end the sets are intervals ``[0, K]`` whose upper end is the minimum of a few affine
-functions of the next one (:class:`LimitRows`), so both passes are a scalar loop over the
-waypoints instead of a linear program per step; ``toppra``, which solves the same problem with
-linear programs, is the tests' oracle.
+them (their Theorem 1: this greedy choice is time-optimal; but see below). With two constraint
+rows per joint and interval end the sets are intervals ``[0, K]`` whose upper end is the minimum
+of a few affine functions of the next one (:class:`LimitRows`), so both passes are a scalar loop
+over the waypoints instead of a linear program per step; ``toppra``, which solves the same
+problem with linear programs, is the tests' oracle.
+
+The greedy choice is optimal only where the largest state reachable in one step grows with the
+state it starts from. At a sharp corner of a coarse path (``|2 ds q''| > |q'|`` at an end of
+an interval) a row's gain ``1 + 2 ds g`` can be negative: the faster the arm
+enters the interval, the slower it must leave it, and entering at the largest ``x`` can force
+``x = 0`` at the next waypoint. Inside the path that is a stop at the corner; at the last-but-one
+waypoint it is a dead end, since the last interval, at rest at both of its ends with a constant
+``u``, never ends (``dt = 2 ds / (sd[i] + sd[i+1])`` with both zero; toppra's solution has the
+same flaw). :func:`rest_to_rest` therefore puts a floor under ``x`` there when that interval has
+a negative gain, the floor that gives the shortest duration (a one-dimensional search).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
+from trajga_ros.fast.interface import FLOOR_GRID, FLOOR_STEPS, TOPP_TINY
 
 FloatArray = NDArray[np.float64]
-
-# A constraint row whose u coefficient is below this bounds x alone.
-_TINY = 1e-12
 
 
 def spline_derivatives(q: FloatArray, ds: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -107,24 +117,25 @@ class LimitRows:
         a = np.concatenate([dq[:-1], dq[1:] + 2.0 * h * ddq[1:]], axis=1)  # (n - 1, 2 dof)
         b = np.concatenate([ddq[:-1], ddq[1:]], axis=1)
         limit = np.concatenate([amax, amax])
-        moving = np.abs(a) > _TINY
+        moving = np.abs(a) > TOPP_TINY
         safe_a = np.where(moving, a, 1.0)
         w = np.where(moving, limit / np.abs(safe_a), np.inf)
         g = np.where(moving, -b / safe_a, 0.0)
         with np.errstate(divide='ignore', invalid='ignore'):
             speed = np.abs(dq[:-1])
-            self.velocity_bound = np.min(np.where(speed > _TINY, vmax / speed, np.inf) ** 2,
+            self.velocity_bound = np.min(np.where(speed > TOPP_TINY, vmax / speed, np.inf) ** 2,
                                          axis=1)
             bound = np.min(np.where(moving, np.inf, limit / np.abs(b)), axis=1)
             spread = np.abs(g[:, :, None] - g[:, None, :])
-            pair = np.where(spread > _TINY, (w[:, :, None] + w[:, None, :]) / spread, np.inf)
+            pair = np.where(spread > TOPP_TINY, (w[:, :, None] + w[:, None, :]) / spread, np.inf)
             bound = np.minimum(bound, pair.min(axis=(1, 2)))
             slow = -g - 1.0 / (2.0 * h)  # x + 2 ds u >= 0 against each upper row
-            self.accel_bound = np.minimum(bound, np.where(slow > _TINY, w / slow,
+            self.accel_bound = np.minimum(bound, np.where(slow > TOPP_TINY, w / slow,
                                                           np.inf).min(axis=1))
+        self.ds = ds
         self.gain = 1.0 + 2.0 * h * g
         self.offset = 2.0 * h * w
-        ahead = self.gain > _TINY
+        ahead = self.gain > TOPP_TINY
         safe_gain = np.where(ahead, self.gain, 1.0)
         self.slope = np.where(ahead, 1.0 / safe_gain, 0.0)
         self.intercept = np.where(ahead, self.offset / safe_gain, np.inf)
@@ -138,17 +149,81 @@ class LimitRows:
         """
         bound = np.minimum(self.velocity_bound, scale * self.accel_bound)
         intercept, offset = scale[:, None] * self.intercept, scale[:, None] * self.offset
-        return two_passes(bound.tolist(), self.slope.tolist(), intercept.tolist(),
-                          self.gain.tolist(), offset.tolist())
+        return rest_to_rest(bound.tolist(), self.slope.tolist(), intercept.tolist(),
+                            self.gain.tolist(), offset.tolist(), self.ds.tolist())
+
+
+def rest_to_rest(bound: list, slope: list, intercept: list, gain: list, offset: list,
+                 ds: list) -> FloatArray:
+    """
+    Run :func:`two_passes`; with a negative gain before the last interval, also with floors.
+
+    The floor ``L`` on ``x[-2]`` ranges over ``[0, min(K[-2], offset[-2])]`` (every state
+    reachable at the last-but-one waypoint then reaches ``L``), searched for the shortest
+    :func:`duration` on a grid (:data:`~trajga_ros.fast.interface.FLOOR_GRID` points), then by
+    golden sections (:data:`~trajga_ros.fast.interface.FLOOR_STEPS`) around its best point; the
+    best profile evaluated, ``L = 0`` (the plain passes) included, is returned.
+
+    :param ds: knot spacing (rad), one per interval; the other lists as :func:`two_passes`'.
+    :return: ``x`` ((rad/s)^2) at the knots.
+    """
+    m = len(bound)
+    x = two_passes(bound, slope, intercept, gain, offset, 0.0)
+    if m < 3 or min(gain[m - 2]) >= 0.0:
+        return x
+    top = min(bound[m - 1], min(intercept[m - 1]), min(offset[m - 2]))
+    best = [duration(x, ds), x]
+
+    def time_with(floor: float) -> float:
+        profile = two_passes(bound, slope, intercept, gain, offset, floor)
+        time = duration(profile, ds)
+        if time < best[0]:
+            best[:] = [time, profile]
+        return time
+
+    # The duration need not be unimodal in the floor: first a grid, then golden sections in
+    # the two cells around the grid's best point.
+    step = top / FLOOR_GRID
+    times = [time_with(step * k) for k in range(1, FLOOR_GRID + 1)]
+    centre = 1 + times.index(min(times))
+    low, high = step * (centre - 1), step * min(centre + 1, FLOOR_GRID)
+    ratio = 0.5 * (math.sqrt(5.0) - 1.0)
+    a, b = high - ratio * (high - low), low + ratio * (high - low)
+    time_a, time_b = time_with(a), time_with(b)
+    for _ in range(FLOOR_STEPS):
+        if time_a <= time_b:  # a minimum lies in [low, b]
+            high, b, time_b = b, a, time_a
+            a = high - ratio * (high - low)
+            time_a = time_with(a)
+        else:
+            low, a, time_a = a, b, time_b
+            b = low + ratio * (high - low)
+            time_b = time_with(b)
+    return best[1]
+
+
+def duration(x: FloatArray, ds: list) -> float:
+    """
+    Time (s) along the knots at squared path speeds ``x``: ``sum 2 ds / (sd[i] + sd[i+1])``.
+
+    ``u`` is constant on each interval; an interval at rest at both ends counts ``2 ds / 1e-12``.
+    """
+    sd = np.sqrt(x).tolist()
+    total = 0.0
+    for i, step in enumerate(ds):  # in order, as the compiled twin sums
+        total += 2.0 * step / max(sd[i] + sd[i + 1], 1e-12)
+    return total
 
 
 def two_passes(bound: list, slope: list, intercept: list, gain: list,
-               offset: list) -> FloatArray:
+               offset: list, floor: float = 0.0) -> FloatArray:
     """
     Run the backward pass (controllable sets ``[0, K]``), then the greedy forward pass.
 
     ``K[i] = min(bound[i], min_j(slope[i][j] K[i+1] + intercept[i][j]))`` from ``K[-1] = 0``;
-    ``x[i+1] = min(K[i+1], min_j(gain[i][j] x[i] + offset[i][j]))`` from ``x[0] = 0``.
+    ``x[i+1] = min(K[i+1], min_j(gain[i][j] x[i] + offset[i][j]))`` from ``x[0] = 0``. A
+    ``floor`` > 0 (at most ``K[-2]`` and every ``offset[-2][j]``) keeps ``x[-2] >= floor``:
+    ``K[-3]`` is also at most ``(offset[-2][j] - floor) / -gain[-2][j]`` for each negative gain.
     """
     n = len(bound) + 1
     reach = [0.0] * n
@@ -159,6 +234,10 @@ def two_passes(bound: list, slope: list, intercept: list, gain: list,
             candidate = s * after + c
             if candidate < best:
                 best = candidate
+        if floor > 0.0 and i == n - 3:
+            for k, c in zip(gain[i], offset[i]):
+                if k < 0.0 and (c - floor) / -k < best:
+                    best = (c - floor) / -k
         reach[i] = best
     x = [0.0] * n
     for i in range(n - 1):

@@ -19,6 +19,18 @@ from numpy.typing import NDArray
 #: onto it: the numpy reference (:mod:`trajga_ros.robot.two_link.kinematics`) and the kernels
 #: (:mod:`trajga_ros.fast.paths`) use this one value.
 LIMIT_TOLERANCE = 1e-9
+#: In the time parameterisation (:mod:`trajga_ros.core.topp`, its compiled twin
+#: :mod:`trajga_ros.fast.timing_kernels`), a coefficient at most this large counts as zero: a
+#: joint speed ``|q'|``, a constraint row's ``u`` coefficient (the row then bounds ``x`` alone),
+#: the spread of two rows' slopes, a row's gain.
+TOPP_TINY = 1e-12
+#: Floors tried on a regular grid before the golden sections (the duration may have several
+#: local minima in the floor).
+FLOOR_GRID = 16
+#: Golden-section steps of the search for the floor on the squared path speed at the
+#: last-but-one waypoint (:func:`trajga_ros.core.topp.rest_to_rest`): the bracket shrinks to
+#: ``0.618^40 = 4e-9`` of its width.
+FLOOR_STEPS = 40
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

@@ -4,27 +4,32 @@ The time parameterisation, compiled: spline, limit rows, two passes, quintic che
 :func:`parameterise` computes what :func:`trajga_ros.core.timing.time_parameterise` does after
 the waypoints are checked and de-duplicated, with the same equations in the same order
 (:func:`trajga_ros.core.topp.spline_derivatives`, :class:`~trajga_ros.core.topp.LimitRows`,
-:func:`~trajga_ros.core.topp.two_passes`, :func:`~trajga_ros.core.timing.quintic_peak_acceleration`
-and the rounds that slow down where the controller's quintic overshoots); that numpy code stays
-the reference and the tests compare both. Used when the kernels are
-:func:`trajga_ros.fast.available`. Units: rad, s.
+:func:`~trajga_ros.core.topp.rest_to_rest`,
+:func:`~trajga_ros.core.timing.quintic_peak_acceleration` and the rounds that slow down where
+the controller's quintic overshoots); that numpy code stays the reference and the tests compare
+both. Used when the kernels are :func:`trajga_ros.fast.available`. Units: rad, s.
 """
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
+from trajga_ros.fast.interface import FLOOR_GRID, FLOOR_STEPS, TOPP_TINY
 
 
 @numba.njit(cache=True)
 def two_passes(bound: np.ndarray, slope: np.ndarray, intercept: np.ndarray,
-               gain: np.ndarray, offset: np.ndarray) -> np.ndarray:
+               gain: np.ndarray, offset: np.ndarray, floor: float) -> np.ndarray:
     """
     Run the backward pass (controllable sets ``[0, K]``), then the greedy forward pass.
 
     :param bound: per interval, the bound on ``x`` alone, shape ``(m,)``; ``slope``,
         ``intercept``: the rows ``x <= slope K[i+1] + intercept``, ``gain``, ``offset``: the
         rows ``x[i+1] <= gain x[i] + offset``, each ``(m, rows)``.
+    :param floor: the least ``x[-2]`` ((rad/s)^2), 0 for none (as
+        :func:`trajga_ros.core.topp.two_passes`).
     :return: ``x`` at the ``m + 1`` knots.
     """
     m = bound.shape[0]
@@ -36,6 +41,11 @@ def two_passes(bound: np.ndarray, slope: np.ndarray, intercept: np.ndarray,
             candidate = slope[i, j] * after + intercept[i, j]
             if candidate < best:
                 best = candidate
+        if floor > 0.0 and i == m - 2:
+            for j in range(gain.shape[1]):
+                k = gain[i, j]
+                if k < 0.0 and (offset[i, j] - floor) / -k < best:
+                    best = (offset[i, j] - floor) / -k
         reach[i] = best
     x = np.zeros(m + 1)
     for i in range(m):
@@ -47,6 +57,67 @@ def two_passes(bound: np.ndarray, slope: np.ndarray, intercept: np.ndarray,
                 best = candidate
         x[i + 1] = best if best > 0.0 else 0.0
     return x
+
+
+@numba.njit(cache=True)
+def duration(x: np.ndarray, ds: np.ndarray) -> float:
+    """Return ``sum 2 ds / (sd[i] + sd[i+1])`` (s), as :func:`trajga_ros.core.topp.duration`."""
+    total = 0.0
+    for i in range(ds.shape[0]):
+        total += 2.0 * ds[i] / max(np.sqrt(x[i]) + np.sqrt(x[i + 1]), 1e-12)
+    return total
+
+
+@numba.njit(cache=True)
+def rest_to_rest(bound: np.ndarray, slope: np.ndarray, intercept: np.ndarray,
+                 gain: np.ndarray, offset: np.ndarray, ds: np.ndarray) -> np.ndarray:
+    """
+    Return the fastest ``x`` of :func:`two_passes` over floors on ``x[-2]``, as the reference.
+
+    The same grid and golden sections as :func:`trajga_ros.core.topp.rest_to_rest`.
+    """
+    m = bound.shape[0]
+    x = two_passes(bound, slope, intercept, gain, offset, 0.0)
+    if m < 3 or gain[m - 2].min() >= 0.0:
+        return x
+    top = min(bound[m - 1], intercept[m - 1].min(), offset[m - 2].min())
+    best, best_time = x, duration(x, ds)
+    step = top / FLOOR_GRID
+    centre, centre_time = 1, np.inf
+    for k in range(1, FLOOR_GRID + 1):
+        x = two_passes(bound, slope, intercept, gain, offset, step * k)
+        time = duration(x, ds)
+        if time < best_time:
+            best, best_time = x, time
+        if time < centre_time:
+            centre, centre_time = k, time
+    low, high = step * (centre - 1), step * min(centre + 1, FLOOR_GRID)
+    ratio = 0.5 * (math.sqrt(5.0) - 1.0)
+    a, b = high - ratio * (high - low), low + ratio * (high - low)
+    x = two_passes(bound, slope, intercept, gain, offset, a)
+    time_a = duration(x, ds)
+    if time_a < best_time:
+        best, best_time = x, time_a
+    x = two_passes(bound, slope, intercept, gain, offset, b)
+    time_b = duration(x, ds)
+    if time_b < best_time:
+        best, best_time = x, time_b
+    for _ in range(FLOOR_STEPS):
+        if time_a <= time_b:
+            high, b, time_b = b, a, time_a
+            a = high - ratio * (high - low)
+            x = two_passes(bound, slope, intercept, gain, offset, a)
+            time_a = duration(x, ds)
+            time = time_a
+        else:
+            low, a, time_a = a, b, time_b
+            b = low + ratio * (high - low)
+            x = two_passes(bound, slope, intercept, gain, offset, b)
+            time_b = duration(x, ds)
+            time = time_b
+        if time < best_time:
+            best, best_time = x, time
+    return best
 
 
 @numba.njit(cache=True)
@@ -78,9 +149,6 @@ def quintic_peaks(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
                     worst = value
         peaks[i] = worst
     return peaks
-
-
-_TINY = 1e-12
 
 
 @numba.njit(cache=True)
@@ -138,7 +206,7 @@ def limit_rows(dq: np.ndarray, ddq: np.ndarray, ds: np.ndarray, vmax: np.ndarray
         h = ds[i]
         for j in range(dof):
             speed = abs(dq[i, j])
-            if speed > _TINY:
+            if speed > TOPP_TINY:
                 velocity[i] = min(velocity[i], (vmax[j] / speed) ** 2)
         for r in range(rows):
             j = r % dof
@@ -146,7 +214,7 @@ def limit_rows(dq: np.ndarray, ddq: np.ndarray, ds: np.ndarray, vmax: np.ndarray
                 a, b = dq[i, j], ddq[i, j]
             else:
                 a, b = dq[i + 1, j] + 2.0 * h * ddq[i + 1, j], ddq[i + 1, j]
-            if abs(a) > _TINY:
+            if abs(a) > TOPP_TINY:
                 w[r] = amax[j] / abs(a)
                 g[r] = -b / a
             else:
@@ -157,14 +225,14 @@ def limit_rows(dq: np.ndarray, ddq: np.ndarray, ds: np.ndarray, vmax: np.ndarray
         for r in range(rows):
             for k in range(rows):
                 spread = abs(g[r] - g[k])
-                if spread > _TINY:
+                if spread > TOPP_TINY:
                     accel[i] = min(accel[i], (w[r] + w[k]) / spread)
             slow = -g[r] - 1.0 / (2.0 * h)
-            if slow > _TINY:
+            if slow > TOPP_TINY:
                 accel[i] = min(accel[i], w[r] / slow)
             gain[i, r] = 1.0 + 2.0 * h * g[r]
             offset[i, r] = 2.0 * h * w[r]
-            if gain[i, r] > _TINY:
+            if gain[i, r] > TOPP_TINY:
                 slope[i, r] = 1.0 / gain[i, r]
                 intercept[i, r] = offset[i, r] / gain[i, r]
             else:
@@ -198,7 +266,7 @@ def parameterise(q: np.ndarray, vmax: np.ndarray, amax: np.ndarray, tolerance: f
     for _ in range(rounds):
         bound = np.minimum(velocity, scale * accel)
         column = scale.reshape(-1, 1)
-        x = two_passes(bound, slope, column * intercept, gain, column * offset)
+        x = rest_to_rest(bound, slope, column * intercept, gain, column * offset, ds)
         for i in range(n - 1):
             u[i] = (x[i + 1] - x[i]) / (2.0 * ds[i])
             t[i + 1] = t[i] + 2.0 * ds[i] / max(np.sqrt(x[i]) + np.sqrt(x[i + 1]), 1e-12)
