@@ -1,0 +1,160 @@
+"""
+The fallback search: RRT-Connect in joint space, every edge certified, then shortcut.
+
+Two trees grow from the start and the goal (Kuffner & LaValle 2000): each round draws a
+configuration uniformly within the limits, extends one tree toward it by at most ``step`` and
+greedily connects the other tree toward the new node, then the trees swap roles. Distances use
+the weights of ``T`` (a joint that does not count still counts a little,
+:data:`WEIGHT_FLOOR`), and nearest nodes are found by one vectorised distance per query. An
+edge is a polyline of pieces at most :data:`PIECE` long (rad) that ``robot.certify`` proves
+free with the clearance in one call; a greedy connection keeps the certified prefix of its
+pieces. The path found is shortened by random shortcuts (two points of the path joined by a
+certified straight line), in :func:`shortcut`.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+from trajga_ros.robot import Obstacles, Robot
+
+FloatArray = NDArray[np.float64]
+
+#: Longest straight piece (rad, L-infinity) of an edge given to the certificate.
+PIECE = 0.1
+#: Smallest weight of a joint in the search's distance, relative to the largest.
+WEIGHT_FLOOR = 0.1
+
+
+class EdgeChecker:
+    """Certifies straight joint-space lines as chains of short pieces (``robot.certify``)."""
+
+    def __init__(self, robot: Robot, obstacles: Obstacles, clearance: float) -> None:
+        self.robot, self.obstacles, self.clearance = robot, obstacles, clearance
+        self.calls = 0
+
+    def pieces(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """Split the line ``a -> b`` into ``(count + 1, n)`` points, pieces <= :data:`PIECE`."""
+        count = max(1, int(np.ceil(np.max(np.abs(b - a)) / PIECE)))
+        return a + np.linspace(0.0, 1.0, count + 1)[:, None] * (b - a)
+
+    def prefix(self, a: FloatArray, b: FloatArray) -> tuple[FloatArray, bool]:
+        """Return the certified part of ``a -> b`` from ``a`` and whether it is whole."""
+        points = self.pieces(a, b)
+        self.calls += 1
+        ok = np.asarray(self.robot.certify(points, self.obstacles, self.clearance), dtype=bool)
+        bad = np.flatnonzero(~ok)
+        last = len(ok) if len(bad) == 0 else int(bad[0])
+        return points[:last + 1], len(bad) == 0
+
+    def free(self, a: FloatArray, b: FloatArray) -> bool:
+        """Tell whether the whole line ``a -> b`` is certified."""
+        return self.prefix(a, b)[1]
+
+
+class _Tree:
+    def __init__(self, root: FloatArray, capacity: int) -> None:
+        self.nodes = np.empty((capacity, len(root)))
+        self.parent = np.empty(capacity, dtype=np.int64)
+        self.nodes[0], self.parent[0], self.size = root, -1, 1
+
+    def nearest(self, q: FloatArray, metric: FloatArray) -> int:
+        d = (self.nodes[:self.size] - q) * metric
+        return int(np.argmin(np.einsum('ij,ij->i', d, d)))
+
+    def add(self, q: FloatArray, parent: int) -> int:
+        self.nodes[self.size], self.parent[self.size] = q, parent
+        self.size += 1
+        return self.size - 1
+
+    def branch(self, index: int) -> FloatArray:
+        path = []
+        while index >= 0:
+            path.append(self.nodes[index])
+            index = int(self.parent[index])
+        return np.array(path)
+
+
+def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limits: FloatArray,
+                weights: FloatArray, rng: np.random.Generator, deadline: float,
+                should_stop: Callable[[], bool] | None = None, step: float = 0.5,
+                max_nodes: int = 20000) -> tuple[FloatArray | None, str]:
+    """
+    Find a certified polyline from ``start`` to ``goal`` (module docstring), or None.
+
+    :param limits: ``(n, 2)`` finite sampling box (rad or m).
+    :param weights: ``(n,)`` weights of ``T``.
+    :param step: longest extension (rad, in the weighted distance).
+    :return: the waypoints ``(N, n)`` and ``''``, or None and why it stopped (``'time'``,
+        ``'cancelled'``, ``'nodes'``).
+    """
+    metric = np.maximum(weights, WEIGHT_FLOOR * np.max(weights))
+    trees = [_Tree(start, max_nodes + 64), _Tree(goal, max_nodes + 64)]
+    start_tree = trees[0]
+    if checker.free(start, goal):
+        return np.array([start, goal]), ''
+    while trees[0].size + trees[1].size < max_nodes:
+        if time.perf_counter() > deadline:
+            return None, 'time'
+        if should_stop is not None and should_stop():
+            return None, 'cancelled'
+        grow, other = trees
+        target = limits[:, 0] + rng.random(len(start)) * (limits[:, 1] - limits[:, 0])
+        near = grow.nearest(target, metric)
+        delta = target - grow.nodes[near]
+        length = np.linalg.norm(delta * metric)
+        new = grow.nodes[near] + delta * min(1.0, step / max(length, 1e-12))
+        points, whole = checker.prefix(grow.nodes[near], new)
+        if len(points) < 2:
+            trees.reverse()
+            continue
+        index = grow.add(points[-1], near)
+        # Greedy connection of the other tree toward the new node.
+        near_other = other.nearest(points[-1], metric)
+        chain, reached = checker.prefix(other.nodes[near_other], points[-1])
+        if reached:
+            # Root of grow .. new node, then near_other .. root of other: start to goal
+            # when grow is the start's tree, goal to start otherwise.
+            path = np.concatenate([grow.branch(index)[::-1], other.branch(near_other)])
+            return (path if grow is start_tree else path[::-1]), ''
+        if len(chain) > 1:
+            other.add(chain[-1], near_other)
+        trees.reverse()
+    return None, 'nodes'
+
+
+def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
+             deadline: float, attempts: int = 60) -> FloatArray:
+    """
+    Shorten a certified polyline by random shortcuts, each a certified straight line.
+
+    :return: the shortened waypoints (the ends kept); every segment certified.
+    """
+    path = np.asarray(path, dtype=float)
+    # Greedy pass: from each kept point, the farthest waypoint it sees directly.
+    kept, i = [path[0]], 0
+    while i < len(path) - 1 and time.perf_counter() < deadline:
+        j = len(path) - 1
+        while j > i + 1 and not checker.free(path[i], path[j]):
+            j = (i + 1 + j) // 2 if j - i > 4 else j - 1
+        kept.append(path[j])
+        i = j
+    if i < len(path) - 1:
+        kept.extend(path[i + 1:])
+    path = np.array(kept)
+    for _ in range(attempts):
+        if len(path) < 3 or time.perf_counter() > deadline:
+            break
+        # Two points on the polyline (anywhere along two segments) joined directly.
+        a, b = np.sort(rng.choice(len(path) - 1, size=2, replace=len(path) == 2))
+        if b <= a:
+            continue
+        sa, sb = rng.random(2)
+        pa = path[a] + sa * (path[a + 1] - path[a])
+        pb = path[b] + sb * (path[b + 1] - path[b])
+        if checker.free(pa, pb):
+            path = np.concatenate([path[:a + 1], [pa, pb], path[b + 1:]])
+    return path

@@ -1,0 +1,278 @@
+"""
+The paper's planner for any serial chain: a GA over a joint-space Hermite path's interior points.
+
+It minimises the weighted joint rotation ``T``; every reported path is certified.
+
+For each goal configuration (one, or several from inverse kinematics, least straight-line ``T``
+first, while that bound can still beat the best plan):
+
+1. the straight joint-space line, the least ``T`` of any path, is reported when the robot
+   certifies it;
+2. otherwise the GA (:func:`trajga_ros.ga.run_ga`, the project's engine, over the genes of
+   :class:`~trajga_ros.planning.joint_space.model.HermiteJointModel`) starts from the best of
+   the seeds of :mod:`~trajga_ros.planning.joint_space.seeds` (not run when a seed already has
+   the straight line's ``T``), within a share :data:`GA_SHARE` of the budget; its best
+   certified candidate is polished by the compass search;
+3. when no goal gave a path, RRT-Connect (:mod:`~trajga_ros.planning.joint_space.connect`)
+   searches the joint space with the rest of the budget; its shortcut polyline's waypoints
+   become the interior points of a Hermite path (up to :data:`MAX_SEEDED_POINTS`), which the GA
+   and the polish refine (``'seeded_ga'``); when that smooth path cannot be certified, the
+   polyline itself is reported (``'rrt_connect'``).
+
+Every reported ``joint_path`` is densely sampled and certified by ``robot.certify`` read as
+straight segments in joint space, with the clearance plus an execution margin (for the
+controller's interpolation between the points; at most half of the ends' spare clearance).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import time
+from typing import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+from trajga_ros.core.outcome import Outcome
+from trajga_ros.core.timing import time_parameterise
+from trajga_ros.ga import GAConfig, GAResult, PRESETS, rank_order, run_ga
+from trajga_ros.planning.joint_space.connect import EdgeChecker, rrt_connect, shortcut
+from trajga_ros.planning.joint_space.ends import check_ends
+from trajga_ros.planning.joint_space.model import densify, HermiteJointModel
+from trajga_ros.planning.joint_space.problem import JointSpaceProblem
+from trajga_ros.planning.joint_space.seeds import initial_seeds, polish
+from trajga_ros.planning.result import PlanResult
+
+FloatArray = NDArray[np.float64]
+
+#: The GA settings for chains: a small memetic GA, 1 s budget.
+JOINT_SPACE_CONFIG = GAConfig(
+    population_size=16, bits=12, crossover_rate=0.9, mutation_rate=0.01, generations=40,
+    selection='tournament', tournament_size=2, crossover='uniform', elitism=2, gray_code=True,
+    stagnation_generations=6, max_planning_time=1.0, memetic=True)
+#: Share of the remaining budget the GA of the first goal gets before the fallback search.
+GA_SHARE = 0.4
+#: Most interior points of a Hermite path seeded from the fallback's polyline.
+MAX_SEEDED_POINTS = 8
+#: What produced a chain's reported path (``PlanResult.path_source``).
+JOINT_SPACE_SOURCES = ('trivial', 'straight_joint_motion', 'ga', 'seeded_ga', 'rrt_connect')
+
+_NOTES = {
+    'straight_joint_motion': 'the straight joint motion is collision-free: no path has a '
+                             'lower T',
+    'seeded_ga': 'the GA found this path once seeded with a certified RRT-Connect path',
+    'rrt_connect': 'this is a certified RRT-Connect path, shortcut (not a Hermite curve): the '
+                   'smooth model could not follow it',
+}
+
+
+@dataclass
+class _Found:
+    path: FloatArray
+    cost: float
+    source: str
+    interior: FloatArray
+    ga: GAResult | None = None
+
+
+class _Run:
+    """The state one :func:`plan` call shares between its steps."""
+
+    def __init__(self, problem: JointSpaceProblem, config: GAConfig, rng: np.random.Generator,
+                 deadline: float, should_stop: Callable[[], bool] | None,
+                 on_generation: Callable[[int, float, bool, float], None] | None) -> None:
+        self.problem, self.config, self.rng = problem, config, rng
+        self.deadline, self.should_stop, self.on_generation = deadline, should_stop, on_generation
+        self.ga: GAResult | None = None
+        self.cancelled = False
+
+    def stop(self) -> bool:
+        if self.should_stop is not None and self.should_stop():
+            self.cancelled = True
+        return self.cancelled
+
+    def certified(self, model: HermiteJointModel, path: FloatArray) -> bool:
+        return bool(np.all(model.certify(path[None, :, :])))
+
+    def finish(self, model: HermiteJointModel, values: FloatArray, source: str,
+               ga: GAResult | None) -> _Found | None:
+        """Return the dense Hermite path of ``values`` if certified, else its polyline."""
+        for path in (model.dense(values),
+                     densify(model.sample(values[None, :])[0], self.problem.dense_factor)):
+            if self.certified(model, path):
+                return _Found(path, float(self.problem.cost(path)), source,
+                              model.interior(values), ga)
+        return None
+
+    def evolve(self, model: HermiteJointModel, seeds: FloatArray, budget: float,
+               source: str) -> _Found | None:
+        """GA from the best seeds within ``budget`` (s), then the polish of the best."""
+        cost, violation = model.score(seeds)
+        order = rank_order(cost, violation)
+        seeds, cost, violation = seeds[order], cost[order], violation[order]
+        pool = [(float(c), s) for c, v, s in zip(cost, violation, seeds) if v == 0][:4]
+        ga = None
+        straight_cost = model.lower_bound * (1.0 + 1e-9)
+        if not (pool and pool[0][0] <= straight_cost) and budget > 0 and not self.stop():
+            config = self.config.with_overrides(max_planning_time=budget,
+                                                seed=int(self.rng.integers(2 ** 31)))
+            ga = run_ga(model.score, model.lower, model.upper, config, self.rng,
+                        should_stop=self.stop, on_generation=self.on_generation,
+                        seeds=seeds[:config.population_size])
+            self.ga = self.ga or ga
+            feasible = ga.candidate_violations == 0
+            pool += list(zip(ga.candidate_costs[feasible].tolist(), ga.candidates[feasible]))
+        pool.sort(key=lambda entry: entry[0])
+        for index, (cost_, values) in enumerate(pool[:3]):
+            if index == 0:
+                values, cost_ = polish(model, values, cost_, self.deadline)
+            found = self.finish(model, values, source, ga)
+            if found is not None:
+                return found
+        return None
+
+    def attempt(self, start: FloatArray, goal: FloatArray, margin: float,
+                budget: float) -> _Found | None:
+        """Straight line, else seeds, GA and polish, for one goal configuration."""
+        model = HermiteJointModel(self.problem, start, goal, self.problem.clearance + margin)
+        straight = model.straight
+        found = self.finish(model, straight, 'straight_joint_motion', None)
+        if found is not None:
+            return found
+        return self.evolve(model, initial_seeds(model, self.rng), budget, 'ga')
+
+    def fallback(self, start: FloatArray, goal: FloatArray, margin: float
+                 ) -> tuple[_Found | None, str]:
+        """RRT-Connect, shortcut, then the smooth path through its waypoints (or itself)."""
+        problem = self.problem
+        clearance = problem.clearance + margin
+        checker = EdgeChecker(problem.robot, problem.obstacles, clearance)
+        box = HermiteJointModel(problem, start, goal, clearance).limits
+        polyline, why = rrt_connect(checker, start, goal, box, problem.weights, self.rng,
+                                    self.deadline, self.stop)
+        if polyline is None:
+            return None, why
+        polyline = shortcut(checker, polyline, self.rng, self.deadline)
+        interior = _resample(polyline, MAX_SEEDED_POINTS)
+        model = HermiteJointModel(problem, start, goal, clearance, len(interior))
+        values = np.clip(interior.reshape(-1), model.lower, model.upper)
+        remaining = max(0.0, self.deadline - time.perf_counter())
+        found = self.evolve(model, values[None, :], 0.5 * remaining, 'seeded_ga')
+        if found is not None:
+            return found, ''
+        pieces = [checker.pieces(a, b)[:-1] for a, b in zip(polyline[:-1], polyline[1:])]
+        path = np.concatenate(pieces + [polyline[-1:]])
+        if self.certified(model, path):
+            return _Found(path, float(problem.cost(path)), 'rrt_connect', polyline[1:-1]), ''
+        return None, 'uncertified'
+
+
+def _resample(polyline: FloatArray, most: int) -> FloatArray:
+    """Interior waypoints of a polyline, or ``most`` points evenly spaced along it."""
+    if len(polyline) - 2 <= most:
+        if len(polyline) > 2:
+            return polyline[1:-1]
+        return polyline[:1] + 0.5 * (polyline[1:] - polyline[:1])
+    length = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(polyline, axis=0), axis=1))])
+    at = np.linspace(0.0, length[-1], most + 2)[1:-1]
+    return np.stack([np.interp(at, length, polyline[:, j]) for j in range(polyline.shape[1])], 1)
+
+
+def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
+         should_stop: Callable[[], bool] | None = None,
+         on_generation: Callable[[int, float, bool, float], None] | None = None) -> PlanResult:
+    """
+    Plan a certified, time-parameterised joint trajectory for a chain (module docstring).
+
+    :param problem: the request.
+    :param config: GA settings, a preset's name, or None for :data:`JOINT_SPACE_CONFIG` (1 s
+        budget); its ``max_planning_time`` (s) bounds the whole plan, the timing excepted.
+    :param should_stop: polled once per generation and per search step; True preempts.
+    :param on_generation: progress callback of :func:`trajga_ros.ga.run_ga`.
+    :return: the result; never raises for an infeasible or invalid request.
+    """
+    started = time.perf_counter()
+    config = JOINT_SPACE_CONFIG if config is None else PRESETS[config] \
+        if isinstance(config, str) else config
+    seed = config.seed if config.seed is not None \
+        else int(np.random.SeedSequence().generate_state(1)[0])
+    config = config.with_overrides(seed=seed)
+    n = problem.dof
+    result = PlanResult(Outcome.SUCCEEDED, seed=seed, joint_path=np.zeros((0, n)),
+                        ee_path=np.zeros((0, 3)), interior_points=np.zeros((0, n)))
+    deadline = started + config.max_planning_time
+    run = _Run(problem, config, np.random.default_rng(seed), deadline, should_stop,
+               on_generation)
+    try:
+        ends = check_ends(problem)
+    except (NotImplementedError, ValueError) as error:
+        return _finish(result, Outcome.INVALID_INPUT, str(error), started)
+    if ends.outcome is not Outcome.SUCCEEDED:
+        return _finish(result, ends.outcome, ends.reason, started)
+    start = problem.start
+    margins = np.clip(0.5 * ends.spare, 0.0, problem.execution_margin)
+    if np.max(np.abs(ends.goals[0] - start)) < 1e-12:
+        return _report(result, problem, _Found(start[None, :].copy(), 0.0, 'trivial',
+                                               np.zeros((0, n))), None, started)
+    best: _Found | None = None
+    for index, (goal, margin) in enumerate(zip(ends.goals, margins)):
+        bound = float(np.abs(goal - start) @ problem.weights)
+        if best is not None and bound >= best.cost:
+            break
+        remaining = deadline - time.perf_counter()
+        if remaining <= 0 or run.stop():
+            break
+        share = remaining * (GA_SHARE if best is None and index == 0 else 0.5)
+        found = run.attempt(start, goal, margin, share)
+        if found is not None and (best is None or found.cost < best.cost):
+            best = found
+    why = 'time' if time.perf_counter() > deadline else ''
+    if best is None and not run.cancelled and not why:
+        best, why = run.fallback(start, ends.goals[0], margins[0])
+    if best is not None:
+        return _report(result, problem, best, run, started)
+    result.ga = run.ga
+    generations = run.ga.generations if run.ga else 0
+    if run.cancelled or why == 'cancelled':
+        return _finish(result, Outcome.PREEMPTED,
+                       'preempted before a collision-free path was found', started)
+    if why == 'time':
+        return _finish(result, Outcome.TIMED_OUT,
+                       f'no collision-free path within max_planning_time '
+                       f'{config.max_planning_time:g} s ({generations} generations, then '
+                       f'RRT-Connect)', started)
+    detail = {'nodes': 'RRT-Connect found none within its node budget',
+              'uncertified': 'RRT-Connect found a path, but it could not be certified densely'}
+    return _finish(result, Outcome.NO_VALID_PATH,
+                   f'no collision-free path found: the GA found none in {generations} '
+                   f'generations; {detail.get(why, why)}', started)
+
+
+def _report(result: PlanResult, problem: JointSpaceProblem, found: _Found, run: _Run | None,
+            started: float) -> PlanResult:
+    """Fill in a success: path, tip path, cost, trajectory and a note."""
+    result.path_source = found.source
+    result.joint_path = found.path
+    result.ee_path = np.asarray(problem.robot.tip_position(found.path), dtype=float)
+    result.cost = float(problem.cost(found.path)) if len(found.path) > 1 else 0.0
+    result.interior_points = found.interior
+    result.ga = found.ga or (run.ga if run is not None else None)
+    result.plan_time_s = time.perf_counter() - started
+    timing_started = time.perf_counter()
+    result.trajectory = time_parameterise(found.path, problem.max_velocity,
+                                          problem.max_acceleration)
+    result.timing_time_s = time.perf_counter() - timing_started
+    notes = [_NOTES.get(found.source, '')]
+    stop = result.ga.stop_reason if result.ga else ''
+    if stop in ('time', 'cancelled'):
+        why = 'time budget reached' if stop == 'time' else 'preempted'
+        notes.append(f'stopped early ({why}); this is the best collision-free path found so '
+                     f'far')
+    result.note = '; '.join(note for note in notes if note)
+    result.outcome, result.reason = Outcome.SUCCEEDED, ''
+    return result
+
+
+def _finish(result: PlanResult, outcome: Outcome, reason: str, started: float) -> PlanResult:
+    result.outcome, result.reason = outcome, reason
+    result.plan_time_s = time.perf_counter() - started
+    return result

@@ -1,0 +1,106 @@
+"""
+First guesses for the GA's population, and the local polish of its best (a compass search).
+
+``T`` counts only how far each joint turns, so a path on which every joint moves monotonically
+from its start to its goal value costs exactly the straight line's ``T``, however the joints are
+timed against one another. The seeds use that: besides the straight line, paths on which one
+joint leads or lags the others (``q_i(s) = a_i + (b_i - a_i) s^gamma``), random such timings of
+all joints, and detours that push the interior points away from the line along one joint or a
+random direction (a sine bump, largest half way).
+
+:func:`polish` is a compass (pattern) search on the genes (Kolda, Lewis & Torczon 2003): each
+round tries, in one batch, every gene moved by ``+-step`` and the point pulled toward the
+straight line by a few fractions, takes the cheapest certified trial that lowers ``T``, and
+halves the step when none does. Only certified trials are ever accepted.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+from trajga_ros.planning.joint_space.model import HermiteJointModel
+
+FloatArray = NDArray[np.float64]
+
+#: Exponents ``gamma`` of the leading (< 1) and lagging (> 1) joint timings.
+TIMINGS = (0.35, 2.8)
+#: Sizes (rad) of the detours along one joint.
+DETOURS = (0.4, 0.9)
+#: Fractions of the way to the straight line that :func:`polish` tries each round.
+PULLS = (0.25, 0.5, 1.0)
+
+
+def timed(model: HermiteJointModel, gammas: FloatArray) -> FloatArray:
+    """Genes ``(p, k * n)`` of the monotone timings ``s^gamma`` per joint, ``gammas (p, n)``."""
+    s = np.arange(1, model.k + 1) / (model.k + 1)
+    progress = s[None, :, None] ** np.asarray(gammas, dtype=float)[:, None, :]
+    points = model.start + progress * (model.goal - model.start)
+    return points.reshape(len(gammas), -1)
+
+
+def initial_seeds(model: HermiteJointModel, rng: np.random.Generator,
+                  random_count: int = 8) -> FloatArray:
+    """
+    Build the seeds ``(s, k * n)``: the straight line, timings, detours (module docstring).
+
+    Every seed lies in the search box (clipped to it).
+    """
+    n, k = model.n, model.k
+    gammas = [np.ones(n)]
+    for joint in range(n):
+        for gamma in TIMINGS:
+            row = np.ones(n)
+            row[joint] = gamma
+            gammas.append(row)
+    gammas.extend(np.exp(rng.uniform(-1.3, 1.3, size=(random_count, n))))
+    seeds = [timed(model, np.array(gammas))]
+    bump = np.sin(np.pi * np.arange(1, k + 1) / (k + 1))
+    straight = model.straight.reshape(k, n)
+    detours = []
+    for joint in range(n):
+        for size in DETOURS:
+            for sign in (1.0, -1.0):
+                shift = np.zeros(n)
+                shift[joint] = sign * size
+                detours.append(straight + bump[:, None] * shift)
+    directions = rng.normal(size=(random_count, n))
+    directions *= 0.8 / np.linalg.norm(directions, axis=1, keepdims=True)
+    detours.extend(straight + bump[:, None] * direction for direction in directions)
+    seeds.append(np.array(detours).reshape(len(detours), -1))
+    return np.clip(np.concatenate(seeds), model.lower, model.upper)
+
+
+def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: float,
+           step: float = 0.2, min_step: float = 0.01, rounds: int = 40
+           ) -> tuple[FloatArray, float]:
+    """
+    Lower the ``T`` of a certified candidate by a compass search (module docstring).
+
+    :param values: genes ``(k * n,)`` of a feasible candidate.
+    :param cost: its ``T`` (rad).
+    :param deadline: ``time.perf_counter()`` value after which no round starts.
+    :param step: first step (rad) of every gene.
+    :param min_step: the search ends when the step falls below this (rad).
+    :return: the best genes and their ``T``; the input when nothing better was certified.
+    """
+    x = np.asarray(values, dtype=float).copy()
+    genes = len(x)
+    eye = np.eye(genes)
+    straight = model.straight
+    floor = model.lower_bound
+    for _ in range(rounds):
+        if step < min_step or time.perf_counter() > deadline or cost <= floor * (1 + 1e-9):
+            break
+        pulls = x + np.array(PULLS)[:, None] * (straight - x)
+        trials = np.concatenate([pulls, x + step * eye, x - step * eye])
+        trials = np.clip(trials, model.lower, model.upper)
+        costs, violations = model.score(trials)
+        better = (violations == 0) & (costs < cost - 1e-12)
+        if better.any():
+            best = np.flatnonzero(better)[np.argmin(costs[better])]
+            x, cost = trials[best].copy(), float(costs[best])
+        else:
+            step *= 0.5
+    return x, cost
