@@ -27,7 +27,7 @@ FloatArray = NDArray[np.float64]
 #: Exponents ``gamma`` of the leading (< 1) and lagging (> 1) joint timings.
 TIMINGS = (0.35, 2.8)
 #: Sizes (rad) of the detours along one joint.
-DETOURS = (0.4, 0.9)
+DETOURS = (0.4, 0.9, 1.6)
 #: Fractions of the way to the straight line that :func:`polish` tries each round.
 PULLS = (0.25, 0.5, 1.0)
 
