@@ -127,6 +127,15 @@ def load_scenario(path: str | Path) -> Scenario:
         not a valid scenario.
     """
     path = Path(path)
+    return scenario_from_dict(read_scenario_data(path), source=str(path), default_name=path.stem)
+
+
+def read_scenario_data(path: Path) -> Any:
+    """
+    Read a scenario file's YAML (strictly: no duplicate keys, YAML 1.2 floats).
+
+    :raises ScenarioError: when the file is missing, unreadable, not valid YAML or empty.
+    """
     source = str(path)
     try:
         text = path.read_text(encoding='utf-8')
@@ -145,7 +154,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError(None, f'YAML error: {exc}', source) from None
     if data is None:
         raise ScenarioError(None, 'the scenario file is empty', source)
-    return scenario_from_dict(data, source=source, default_name=path.stem)
+    return data
 
 
 def scenario_from_dict(data: Any, source: str = '<dict>',
@@ -171,6 +180,9 @@ def scenario_from_dict(data: Any, source: str = '<dict>',
 
 def _build(data: Any, source: str, default_name: str) -> Scenario:
     """Check every value with :mod:`trajga_ros.core.validate` under its key path."""
+    if isinstance(data, Mapping) and 'robot' in data:
+        raise ScenarioError('robot', 'a chain scenario: read it with '
+                                     'trajga_ros.io.chain_scenario.load_any_scenario')
     _check_keys(data, '', _TOP_KEYS, _REQUIRED_KEYS)
     name = validate.text(data.get('name', default_name), 'name')
     arm = data['arm']

@@ -1,0 +1,343 @@
+"""
+An independent continuous checker of a chain's joint path: Pinocchio + coal on the URDF's meshes.
+
+It shares nothing with the planner's robot model: the geometry is the URDF's own
+``<collision>`` elements as coal loads them (meshes as triangle BVHs, primitives exact), the
+kinematics is Pinocchio's, the motion bounds are :mod:`benchmarks.chain_check_model`'s.
+
+The path is read as straight segments in joint space and checked by conservative advancement
+(Zhang, Lee and Kim 2007): for each pair (a robot body and an obstacle, or two robot bodies on
+links neither adjacent, nor disabled in the SRDF, nor fixed to each other), at ``s`` the exact
+distance ``d`` is computed; no point of the pair moves more than ``step * B`` for a step
+``step`` of ``s`` (``B`` the pair's motion bound over the whole segment), so ``s`` advances by
+``(d - clearance) / B`` and every configuration skipped keeps the clearance. Far from contact
+the distance of the bodies' enclosing spheres, a lower bound, stands in for the exact one.
+A distance at most ``clearance + TOLERANCE`` (``TOLERANCE = 1e-6`` m) is a failure: the
+checker never passes a path it could not advance along. The clearance is kept from the
+obstacles (INTERFACES.md: "between the robot's collision geometry and every obstacle"); two
+links of the robot must keep ``self_clearance`` (default 0: not touch).
+
+Meshes are surfaces to coal: an obstacle entirely inside a link's mesh has a positive distance.
+A path that starts free cannot reach that state without touching the surface, so the start
+configuration alone is also tested for containment (an obstacle's centre, or a vertex of
+another body, inside a mesh: ray parity with trimesh).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import functools
+import time
+
+import coal
+import numpy as np
+import pinocchio as pin
+from trajga_ros.robot.obstacles import Obstacles
+
+from benchmarks.chain_check_model import CheckerModel
+
+#: A pair whose distance is at most ``clearance + TOLERANCE`` (m) fails.
+TOLERANCE = 1e-6
+#: Above ``clearance + SPHERE_MARGIN`` (m) the enclosing spheres' distance is used.
+SPHERE_MARGIN = 0.05
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """
+    The checker's answer for one joint path.
+
+    :param ok: True when every configuration on the path keeps the clearance.
+    :param reason: why not (empty when ``ok``).
+    :param segment: index of the first failing segment (-1 when ``ok``).
+    :param s: where on it (0..1) the first failure is.
+    :param configuration: the first failing configuration (rad or m), None when ``ok``.
+    :param pair: the colliding pair's names (body, obstacle or body), None when ``ok``.
+    :param distance: the exact distance (m) of that pair there (nan when ``ok``).
+    :param min_distance: least exact distance (m) computed along the path.
+    :param queries: distance computations made.
+    :param seconds: wall time of the check.
+    """
+
+    ok: bool
+    reason: str = ''
+    segment: int = -1
+    s: float = 0.0
+    configuration: np.ndarray | None = None
+    pair: tuple[str, str] | None = None
+    distance: float = float('nan')
+    min_distance: float = float('inf')
+    queries: int = 0
+    seconds: float = 0.0
+
+
+@functools.lru_cache(maxsize=8)
+def load_model(urdf: str, srdf: str | None, joint_names: tuple[str, ...],
+               fixed_joints: tuple[tuple[str, float], ...], base_link: str) -> CheckerModel:
+    """Load (once per argument set) the checker's model of a robot."""
+    return CheckerModel(urdf, srdf, list(joint_names), dict(fixed_joints), base_link)
+
+
+def obstacle_shapes(model: CheckerModel, obstacles: Obstacles) -> list[tuple[str, object,
+                                                                           coal.Transform3s]]:
+    """Coal primitives of the obstacles, posed in Pinocchio's world (points: spheres of 0 m)."""
+    shapes = []
+    to_world = model.world_from_base
+
+    def add(name: str, shape: object, rotation: np.ndarray, center: np.ndarray) -> None:
+        pose = to_world * pin.SE3(np.asarray(rotation, float), np.asarray(center, float))
+        shapes.append((name, shape, coal.Transform3s(pose.rotation, pose.translation)))
+
+    for i, p in enumerate(obstacles.points):
+        add(f'point[{i}]', coal.Sphere(0.0), np.eye(3), p)
+    for i, (c, r) in enumerate(zip(obstacles.sphere_centers, obstacles.sphere_radii)):
+        add(f'sphere[{i}]', coal.Sphere(float(r)), np.eye(3), c)
+    for i, (c, h, rot) in enumerate(zip(obstacles.box_centers, obstacles.box_half_sizes,
+                                        obstacles.box_rotations)):
+        add(f'box[{i}]', coal.Box(*(2.0 * np.asarray(h, float))), rot, c)
+    for i, (c, r, h, rot) in enumerate(zip(obstacles.cylinder_centers, obstacles.cylinder_radii,
+                                           obstacles.cylinder_half_lengths,
+                                           obstacles.cylinder_rotations)):
+        add(f'cylinder[{i}]', coal.Cylinder(float(r), 2.0 * float(h)), rot, c)
+    return shapes
+
+
+def check_path(urdf: str, srdf: str | None, joint_names: list[str] | tuple[str, ...],
+               fixed_joints: dict[str, float] | None, base_link: str, obstacles: Obstacles,
+               joint_path: np.ndarray, clearance: float) -> Verdict:
+    """
+    Check a joint path continuously against the URDF's collision geometry.
+
+    :param urdf: the URDF file (meshes relative to it).
+    :param srdf: the SRDF file or None.
+    :param joint_names: the joints of the path's columns.
+    :param fixed_joints: other movable joints' values (rad or m).
+    :param base_link: the frame ``obstacles`` are given in.
+    :param obstacles: the scene (m).
+    :param joint_path: ``(m, n)`` configurations, read as straight segments.
+    :param clearance: distance (m) to keep.
+    :return: the verdict with the first failing configuration, pair and distance.
+    """
+    model = load_model(str(urdf), None if srdf is None else str(srdf), tuple(joint_names),
+                       tuple(sorted((fixed_joints or {}).items())), base_link)
+    return Checker(model, obstacles, clearance).check(joint_path)
+
+
+class Checker:
+    """
+    Conservative advancement of one scene's pairs along joint paths.
+
+    :param model: the robot.
+    :param obstacles: the scene in ``base_link`` (m).
+    :param clearance: distance (m) to keep from the obstacles.
+    :param self_clearance: distance (m) two links of the robot keep.
+    """
+
+    def __init__(self, model: CheckerModel, obstacles: Obstacles, clearance: float,
+                 self_clearance: float = 0.0) -> None:
+        self.model = model
+        self.clearance = float(clearance)
+        self.self_clearance = float(self_clearance)
+        self.obstacles = obstacle_shapes(model, obstacles)
+        self.request = coal.DistanceRequest()
+        self.result = coal.DistanceResult()
+        self.queries = 0
+        self.spheres = [coal.Sphere(b.sphere_radius) for b in model.bodies]
+        # pairs: (body, other body or -1 - obstacle index)
+        self.pairs = [(b, -1 - o) for b in range(len(model.bodies))
+                      for o in range(len(self.obstacles))] + list(model.self_pairs)
+        self.ancestors = [model.ancestors(b.joint) for b in model.bodies]
+
+    def pair_name(self, pair: tuple[int, int]) -> tuple[str, str]:
+        """Name a pair's two members."""
+        a, b = pair
+        other = self.obstacles[-1 - b][0] if b < 0 else self.model.bodies[b].name
+        return self.model.bodies[a].name, other
+
+    def distance(self, pair: tuple[int, int], exact: bool) -> float:
+        """Distance (m) of a pair after :meth:`CheckerModel.move`; a lower bound if not exact."""
+        a, b = pair
+        self.queries += 1
+        self.result.clear()
+        first = self.model.body_pose(a)
+        if b < 0:
+            _, shape, pose = self.obstacles[-1 - b]
+            if not exact:
+                center = self._sphere_center(a)
+                return coal.distance(self.spheres[a], coal.Transform3s(np.eye(3), center),
+                                     shape, pose, self.request, self.result)
+            return coal.distance(self.model.bodies[a].shape, _pose(first), shape, pose,
+                                 self.request, self.result)
+        second = self.model.body_pose(b)
+        if not exact:
+            gap = np.linalg.norm(self._sphere_center(a) - self._sphere_center(b))
+            return gap - self.spheres[a].radius - self.spheres[b].radius
+        return coal.distance(self.model.bodies[a].shape, _pose(first),
+                             self.model.bodies[b].shape, _pose(second), self.request,
+                             self.result)
+
+    def _sphere_center(self, body: int) -> np.ndarray:
+        """World centre (m) of a body's enclosing sphere (given in its joint's frame)."""
+        spec = self.model.bodies[body]
+        return self.model.data.oMi[spec.joint].act(spec.sphere_center)
+
+    def bound(self, pair: tuple[int, int], dq: np.ndarray) -> float:
+        """How far (m) the pair's members move relative to each other over a whole segment."""
+        a, b = pair
+        radii = self.model.radii
+        if b < 0:
+            return float(np.abs(dq) @ radii[a])
+        column = {int(j): c for c, j in enumerate(self.model.joints)}
+        only_a = [column[j] for j in self.ancestors[a] - self.ancestors[b]]
+        only_b = [column[j] for j in self.ancestors[b] - self.ancestors[a]]
+        return float(np.abs(dq[only_a]) @ radii[a, only_a] + np.abs(dq[only_b]) @ radii[b, only_b])
+
+    def keep(self, pair: tuple[int, int]) -> float:
+        """Return the distance (m) a pair must keep."""
+        return self.clearance if pair[1] < 0 else self.self_clearance
+
+    def pair_distance(self, pair: tuple[int, int]) -> tuple[float, bool]:
+        """Return the sphere bound when far above the clearance, else the exact distance."""
+        rough = self.distance(pair, exact=False)
+        if rough > self.keep(pair) + SPHERE_MARGIN:
+            return rough, False
+        return self.distance(pair, exact=True), True
+
+    def check(self, joint_path: np.ndarray) -> Verdict:
+        """Check a path (``(m, n)``); see :func:`check_path`."""
+        started = time.perf_counter()
+        self.queries = 0
+        path = np.atleast_2d(np.asarray(joint_path, dtype=float))
+        if path.shape[1] != len(self.model.joints) or not np.all(np.isfinite(path)):
+            raise ValueError(f'joint_path must be finite, shape (m, {len(self.model.joints)}), '
+                             f'got {path.shape}')
+        low, high = self.model.limits[:, 0] - 1e-9, self.model.limits[:, 1] + 1e-9
+        outside = np.flatnonzero(np.any((path < low) | (path > high), axis=1))
+        if len(outside):
+            return self._finish(started, Verdict(
+                ok=False, reason='outside the joint limits', segment=max(0, outside[0] - 1),
+                s=1.0 if outside[0] else 0.0, configuration=path[outside[0]]))
+        contained = self._contained(path[0])
+        if contained is not None:
+            return self._finish(started, Verdict(
+                ok=False, reason='an obstacle or body lies inside a mesh', segment=0,
+                configuration=path[0], pair=self.pair_name(contained), distance=0.0))
+        least = np.inf
+        segments = [(path[i], path[i + 1]) for i in range(len(path) - 1)] or [(path[0], path[0])]
+        for index, (qa, qb) in enumerate(segments):
+            dq = qb - qa
+            first: tuple[float, tuple[int, int], float] | None = None
+            for pair in self.pairs:
+                limit = 1.0 if first is None else first[0]
+                failed, low_d = self._advance(pair, qa, dq, limit)
+                least = min(least, low_d)
+                if failed is not None and (first is None or failed[0] < first[0]):
+                    first = (failed[0], pair, failed[1])
+            if first is not None:
+                s, pair, distance = first
+                return self._finish(started, Verdict(
+                    ok=False, reason=f'{" and ".join(self.pair_name(pair))} within '
+                                     f'{self.keep(pair) + TOLERANCE:g} m ({distance:.6g} m)',
+                    segment=index, s=s, configuration=qa + s * dq, pair=self.pair_name(pair),
+                    distance=distance, min_distance=min(least, distance)))
+        return self._finish(started, Verdict(ok=True, min_distance=least))
+
+    def _advance(self, pair: tuple[int, int], qa: np.ndarray, dq: np.ndarray,
+                 limit: float) -> tuple[tuple[float, float] | None, float]:
+        """
+        Advance one pair over ``s`` in [0, limit].
+
+        :return: ``((s, distance), least)`` at the pair's first failure, or ``(None, least)``;
+            ``least`` is the least exact distance computed (inf if none was).
+        """
+        total = self.bound(pair, dq)
+        keep = self.keep(pair)
+        s, least = 0.0, np.inf
+        while True:
+            self.model.move(qa + s * dq)
+            d, exact = self.pair_distance(pair)
+            if exact:
+                least = min(least, d)
+            if d - keep <= TOLERANCE:
+                return (s, d), least
+            if total <= 0.0:
+                return None, least
+            s += (d - keep) / total
+            if s >= limit:
+                return None, least
+
+    def _contained(self, q: np.ndarray) -> tuple[int, int] | None:
+        """Find a pair one of whose members lies inside the other's mesh at ``q`` (or None)."""
+        self.model.move(q)
+        poses = [self.model.body_pose(i) for i in range(len(self.model.bodies))]
+
+        def inside(body: int, point: np.ndarray) -> bool:
+            spec = self.model.bodies[body]
+            if spec.triangles is None:
+                return False  # a primitive is solid to coal: its distance is negative
+            local = (spec.vertices - spec.placement.translation) @ spec.placement.rotation
+            return ray_parity(local[spec.triangles], poses[body].actInv(point))
+
+        for pair in self.pairs:
+            a, b = pair
+            if b < 0:
+                if inside(a, np.asarray(self.obstacles[-1 - b][2].getTranslation())):
+                    return pair
+                continue
+            for one, other in ((a, b), (b, a)):
+                vertex = self.model.bodies[other].vertices[0]  # in its joint's frame
+                if inside(one, self.model.data.oMi[self.model.bodies[other].joint].act(vertex)):
+                    return pair
+        return None
+
+    def _finish(self, started: float, verdict: Verdict) -> Verdict:
+        return Verdict(**{**verdict.__dict__, 'queries': self.queries,
+                          'seconds': time.perf_counter() - started})
+
+    def min_distance(self, q: np.ndarray) -> tuple[float, tuple[str, str]]:
+        """Brute force: the least exact distance (m) over every pair at ``q``, and the pair."""
+        self.model.move(np.asarray(q, dtype=float))
+        best, which = np.inf, None
+        for pair in self.pairs:
+            d = self.distance(pair, exact=True)
+            if d < best:
+                best, which = d, pair
+        return best, (self.pair_name(which) if which is not None else ('', ''))
+
+    def min_margin(self, q: np.ndarray) -> float:
+        """Brute force: least exact ``distance - kept distance`` (m) over every pair at ``q``."""
+        self.model.move(np.asarray(q, dtype=float))
+        return min((self.distance(p, exact=True) - self.keep(p) for p in self.pairs),
+                   default=np.inf)
+
+
+def ray_parity(triangles: np.ndarray, point: np.ndarray) -> bool:
+    """
+    Whether ``point`` is inside a closed triangle mesh ``(t, 3, 3)``: the parity of crossings.
+
+    Three rays in fixed skew directions (Moller and Trumbore 1997's ray-triangle test) vote, so
+    a ray through an edge does not decide alone.
+    """
+    votes = 0
+    for direction in _RAYS:
+        e1, e2 = triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
+        h = np.cross(direction, e2)
+        a = np.einsum('ij,ij->i', e1, h)
+        ok = np.abs(a) > 1e-12
+        f = np.where(ok, 1.0 / np.where(ok, a, 1.0), 0.0)
+        s = point - triangles[:, 0]
+        u = f * np.einsum('ij,ij->i', s, h)
+        qv = np.cross(s, e1)
+        v = f * (qv @ direction)
+        t = f * np.einsum('ij,ij->i', e2, qv)
+        hits = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+        votes += int(np.count_nonzero(hits)) % 2
+    return votes >= 2
+
+
+_RAYS = np.array([[0.5773, 0.5774, 0.5775], [-0.2672, 0.5345, 0.8018],
+                  [0.8729, -0.2182, -0.4364]])
+
+
+def _pose(pose: pin.SE3) -> coal.Transform3s:
+    return coal.Transform3s(pose.rotation, pose.translation)
