@@ -69,7 +69,7 @@ def planar_segment_distance(a, b, c, d) -> np.ndarray:
 
 
 def check_reported(result, problem) -> None:
-    """A success: certified by the robot, free under the independent check, T >= straight."""
+    """Check a success: certified by the robot, free under the independent check, T >= line."""
     assert result.outcome is Outcome.SUCCEEDED, result.reason
     q = result.joint_path
     assert np.allclose(q[0], problem.start) and np.allclose(q[-1], problem.goal)
@@ -173,7 +173,7 @@ def test_the_same_start_and_goal_is_trivial():
 
 
 def enclosed() -> JointSpaceProblem:
-    """A goal the one-link arm can only reach through a point, either way round: no path."""
+    """Build a goal the one-link arm reaches only through a point either way round: no path."""
     arm = PlanarArm([1.0], link_radius=0.01)
     points = np.array([[0.0, 0.5, 0.0], [0.0, -0.5, 0.0]])
     return JointSpaceProblem(arm, Obstacles(points=points), [0.0], [3.0], clearance=0.0)
