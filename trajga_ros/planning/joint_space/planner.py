@@ -51,8 +51,13 @@ JOINT_SPACE_CONFIG = GAConfig(
     stagnation_generations=6, max_planning_time=1.0, memetic=True)
 #: Share of the remaining budget the GA of the first goal gets before the fallback search.
 GA_SHARE = 0.4
+#: The GA gives way to the fallback search after this many generations without a feasible path.
+BARREN_GENERATIONS = 10
 #: Most interior points of a Hermite path seeded from the fallback's polyline.
 MAX_SEEDED_POINTS = 8
+#: The smooth path seeded from the fallback's polyline is reported unless its ``T`` exceeds the
+#: polyline's by more than this factor.
+SMOOTH_PREMIUM = 1.5
 #: What produced a chain's reported path (``PlanResult.path_source``).
 JOINT_SPACE_SOURCES = ('trivial', 'straight_joint_motion', 'ga', 'seeded_ga', 'rrt_connect')
 
@@ -115,9 +120,21 @@ class _Run:
         if not (pool and pool[0][0] <= straight_cost) and budget > 0 and not self.stop():
             config = self.config.with_overrides(max_planning_time=budget,
                                                 seed=int(self.rng.integers(2 ** 31)))
+            barren = [0]
+
+            def progress(generation: int, best: float, feasible: bool, elapsed: float) -> None:
+                barren[0] = 0 if feasible else generation
+                if self.on_generation is not None:
+                    self.on_generation(generation, best, feasible, elapsed)
+
+            def stop() -> bool:
+                return self.stop() or barren[0] >= BARREN_GENERATIONS
+
             ga = run_ga(model.score, model.lower, model.upper, config, self.rng,
-                        should_stop=self.stop, on_generation=self.on_generation,
+                        should_stop=stop, on_generation=progress,
                         seeds=seeds[:config.population_size])
+            if ga.stop_reason == 'cancelled' and not self.cancelled:
+                ga.stop_reason = 'barren'
             self.ga = self.ga or ga
             feasible = ga.candidate_violations == 0
             pool += list(zip(ga.candidate_costs[feasible].tolist(), ga.candidates[feasible]))
@@ -156,25 +173,37 @@ class _Run:
         model = HermiteJointModel(problem, start, goal, clearance, len(interior))
         values = np.clip(interior.reshape(-1), model.lower, model.upper)
         remaining = max(0.0, self.deadline - time.perf_counter())
-        found = self.evolve(model, values[None, :], 0.5 * remaining, 'seeded_ga')
-        if found is not None:
-            return found, ''
+        smooth = self.evolve(model, values[None, :], 0.5 * remaining, 'seeded_ga')
         pieces = [checker.pieces(a, b)[:-1] for a, b in zip(polyline[:-1], polyline[1:])]
         path = np.concatenate(pieces + [polyline[-1:]])
+        cost = float(problem.cost(path))
+        if smooth is not None and smooth.cost <= SMOOTH_PREMIUM * cost:
+            return smooth, ''
         if self.certified(model, path):
-            return _Found(path, float(problem.cost(path)), 'rrt_connect', polyline[1:-1]), ''
-        return None, 'uncertified'
+            return _Found(path, cost, 'rrt_connect', polyline[1:-1], smooth and smooth.ga), ''
+        return smooth, '' if smooth is not None else 'uncertified'
 
 
 def _resample(polyline: FloatArray, most: int) -> FloatArray:
-    """Interior waypoints of a polyline, or ``most`` points evenly spaced along it."""
-    if len(polyline) - 2 <= most:
-        if len(polyline) > 2:
-            return polyline[1:-1]
-        return polyline[:1] + 0.5 * (polyline[1:] - polyline[:1])
-    length = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(polyline, axis=0), axis=1))])
-    at = np.linspace(0.0, length[-1], most + 2)[1:-1]
-    return np.stack([np.interp(at, length, polyline[:, j]) for j in range(polyline.shape[1])], 1)
+    """
+    Interior knots along a polyline: its waypoints, long segments split evenly (``<= most``).
+
+    The Hermite cubic spends one unit of parameter per knot interval, so knots about evenly
+    spaced along the polyline keep it from overshooting; with more than ``most`` interior
+    waypoints, ``most`` points evenly spaced along the polyline instead.
+    """
+    lengths = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
+    if len(polyline) - 2 > most:
+        length = np.concatenate([[0.0], np.cumsum(lengths)])
+        at = np.linspace(0.0, length[-1], most + 2)[1:-1]
+        return np.stack([np.interp(at, length, polyline[:, j])
+                         for j in range(polyline.shape[1])], 1)
+    pieces = np.ones(len(lengths), dtype=int)
+    for _ in range(most + 1 - len(lengths)):
+        pieces[np.argmax(lengths / pieces)] += 1
+    points = [a + (b - a) * s for a, b, count in zip(polyline[:-1], polyline[1:], pieces)
+              for s in np.arange(count) / count]
+    return np.array(points[1:])
 
 
 def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
