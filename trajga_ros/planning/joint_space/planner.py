@@ -10,14 +10,16 @@ first, while that bound can still beat the best plan):
    certifies it;
 2. otherwise the GA (:func:`trajga_ros.ga.run_ga`, the project's engine, over the genes of
    :class:`~trajga_ros.planning.joint_space.model.HermiteJointModel`) starts from the best of
-   the seeds of :mod:`~trajga_ros.planning.joint_space.seeds` (not run when a seed already has
-   the straight line's ``T``), within a share :data:`GA_SHARE` of the budget; its best
-   certified candidate is polished by the compass search;
+   the seeds of :mod:`~trajga_ros.planning.joint_space.seeds` (not run when a seed's ``T`` is
+   already within :data:`GOOD_ENOUGH` of the straight line's), within a share
+   :data:`GA_SHARE` of the budget; its best certified candidate is polished by the compass
+   search;
 3. when no goal gave a path, RRT-Connect (:mod:`~trajga_ros.planning.joint_space.connect`)
    searches the joint space with the rest of the budget; its shortcut polyline's waypoints
    become the interior points of a Hermite path (up to :data:`MAX_SEEDED_POINTS`), which the GA
    and the polish refine (``'seeded_ga'``); when that smooth path cannot be certified, the
-   polyline itself is reported (``'rrt_connect'``).
+   polyline itself is reported (``'rrt_connect'``), as it is when the smooth path's ``T`` is
+   over :data:`SMOOTH_PREMIUM` times the polyline's.
 
 Every reported ``joint_path`` is densely sampled and certified by ``robot.certify`` read as
 straight segments in joint space, with the clearance plus an execution margin (for the
@@ -51,6 +53,8 @@ JOINT_SPACE_CONFIG = GAConfig(
     stagnation_generations=6, max_planning_time=1.0, memetic=True)
 #: Share of the remaining budget the GA of the first goal gets before the fallback search.
 GA_SHARE = 0.4
+#: A seed whose ``T`` is within this factor of the straight line's is polished without a GA.
+GOOD_ENOUGH = 1.005
 #: The GA gives way to the fallback search after this many generations without a feasible path.
 BARREN_GENERATIONS = 10
 #: Most interior points of a Hermite path seeded from the fallback's polyline.
@@ -116,8 +120,8 @@ class _Run:
         seeds, cost, violation = seeds[order], cost[order], violation[order]
         pool = [(float(c), s) for c, v, s in zip(cost, violation, seeds) if v == 0][:4]
         ga = None
-        straight_cost = model.lower_bound * (1.0 + 1e-9)
-        if not (pool and pool[0][0] <= straight_cost) and budget > 0 and not self.stop():
+        good_enough = model.lower_bound * GOOD_ENOUGH
+        if not (pool and pool[0][0] <= good_enough) and budget > 0 and not self.stop():
             config = self.config.with_overrides(max_planning_time=budget,
                                                 seed=int(self.rng.integers(2 ** 31)))
             barren = [0]

@@ -41,7 +41,7 @@ def timed(model: HermiteJointModel, gammas: FloatArray) -> FloatArray:
 
 
 def initial_seeds(model: HermiteJointModel, rng: np.random.Generator,
-                  random_count: int = 8) -> FloatArray:
+                  random_count: int = 16) -> FloatArray:
     """
     Build the seeds ``(s, k * n)``: the straight line, timings, detours (module docstring).
 
@@ -91,7 +91,7 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
     straight = model.straight
     floor = model.lower_bound
     for _ in range(rounds):
-        if step < min_step or time.perf_counter() > deadline or cost <= floor * (1 + 1e-9):
+        if step < min_step or time.perf_counter() > deadline or cost <= floor * (1 + 1e-4):
             break
         pulls = x + np.array(PULLS)[:, None] * (straight - x)
         trials = np.concatenate([pulls, x + step * eye, x - step * eye])
