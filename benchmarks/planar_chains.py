@@ -14,8 +14,9 @@ Each scene is solvable or unsolvable *by construction*:
   half its length at such an angle touches link 1 whenever ``theta_1`` equals that angle, so
   every path collides (intermediate value theorem). Start and target are kept free.
 
-Links that are not adjacent must not touch (self-collision, distance > 0); the witness keeps
-``margin`` between them.
+Links that are not adjacent keep ``clearance + margin`` from each other along the witness too
+(the planner keeps the clearance between links; the checker asks only that they not touch), and
+the unsolvable scenes' ends keep ``clearance + 0.01`` m.
 
 Each link is a cylinder of radius ``LINK_RADIUS`` from its joint to the next (as the shared
 ``planar_chains`` examples); the URDF is written by :func:`chain_urdf`.
@@ -190,32 +191,33 @@ def solvable_scene(seed: int, links: int = 3, obstacles: int = 8, clearance: flo
     """Draw a scene with a free witness path by construction (see the module docstring)."""
     rng = np.random.default_rng(seed)
     lengths, limits = _chain(rng, links)
-    for _ in range(1000):  # a witness that does not fold onto itself
+    count = 200
+    for _ in range(200):  # a witness free of itself, whose straight line a point can block
         start = _random_configuration(rng, limits)
         target = np.clip(start + rng.uniform(-1.5, 1.5, links), limits[:, 0], limits[:, 1])
-        via = np.clip(0.5 * (start + target) + rng.uniform(-1.0, 1.0, links), limits[:, 0],
+        via = np.clip(0.5 * (start + target) + rng.uniform(-1.5, 1.5, links), limits[:, 0],
                       limits[:, 1])
         witness = np.stack([start, via, target])
         dense = densify(witness, lengths, margin / 2)
-        if self_distance(dense, lengths).min() > margin:
+        if self_distance(dense, lengths).min() <= clearance + margin:
+            continue
+        s = rng.uniform(0.3, 0.7, count)[:, None]
+        on_line = joint_positions(start + s * (target - start), lengths)
+        k, rows = rng.integers(links, size=count), np.arange(count)
+        blocking = on_line[rows, k] + rng.uniform(0.2, 0.8, (count, 1)) * (
+            on_line[rows, k + 1] - on_line[rows, k])
+        free = point_link_distance(dense, lengths, blocking).min(axis=0) > clearance + margin
+        if free.any():
             break
     else:
         raise RuntimeError(f'no witness drawn for seed {seed}')
-    straight = joint_positions(densify(np.stack([start, target]), lengths, 0.05), lengths)
     reach = sum(lengths)
-    count = 400
-    on_line = straight[rng.integers(len(straight), size=count)]
-    k = rng.integers(links, size=count)
-    rows = np.arange(count)
-    blocking = on_line[rows, k] + rng.uniform(0.2, 0.8, (count, 1)) * (
-        on_line[rows, k + 1] - on_line[rows, k])
     radius = reach * np.sqrt(rng.uniform(0.05, 1.0, count))
     angle = rng.uniform(-math.pi, math.pi, count)
     anywhere = radius[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
-    points = []
-    for candidates, wanted in ((blocking, obstacles // 2), (anywhere, obstacles)):
-        free = point_link_distance(dense, lengths, candidates).min(axis=0) > clearance + margin
-        points += list(candidates[free][:wanted - len(points)])
+    points = list(blocking[free][:max(1, obstacles // 2)])
+    free = point_link_distance(dense, lengths, anywhere).min(axis=0) > clearance + margin
+    points += list(anywhere[free][:obstacles - len(points)])
     return ChainScene(f'own_planar{links}_free_{seed:03d}', lengths, limits, start, target,
                       np.array(points).reshape(-1, 2), clearance, True, witness)
 
@@ -233,7 +235,7 @@ def unsolvable_scene(seed: int, links: int = 3, clearance: float = 0.02) -> Chai
         point = 0.5 * lengths[0] * np.array([[math.cos(angle), math.sin(angle)]])
         ends = np.stack([start, target])
         if (point_link_distance(ends, lengths, point).min() > clearance + 0.01
-                and self_distance(ends, lengths).min() > 0.01):
+                and self_distance(ends, lengths).min() > clearance + 0.01):
             return ChainScene(f'own_planar{links}_blocked_{seed:03d}', lengths, limits, start,
                               target, point, clearance, False, None)
     raise RuntimeError(f'no unsolvable scene drawn for seed {seed}')

@@ -20,7 +20,7 @@ Scenario files of serial chains from a URDF, validated strictly (INTERFACES.md, 
       cylinders: [{center: [x, y, z], radius: r, length: l, orientation: [...]}]  # axis local z
     clearance: 0.0                        # optional, m
     weights: [1, 1, 1, 1, 1, 1, 1]        # optional: T = sum_i w_i sum |dq_i|, w_i >= 0
-    interior_points: 3                    # optional: k >= 0
+    interior_points: 3                    # optional: k in 1..16
     timing: {max_joint_velocity: ..., max_joint_acceleration: ...}  # optional, as two-link
     ga: {}                                # optional GAConfig overrides
 
@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from trajga_ros.core import validate
-from trajga_ros.ga import GAConfig, PRESETS
+from trajga_ros.ga import GAConfig
 from trajga_ros.io.scenario import (
     _check_keys,
     _ga_overrides,
@@ -117,14 +117,16 @@ class ChainScenario:
     ga_overrides: Mapping[str, Any] = field(default_factory=dict)
     source: str = '<dict>'
 
-    def ga_config(self, preset: str = 'default', **overrides: Any) -> GAConfig:
-        """Combine a preset, the scenario's ``ga:`` overrides, then ``overrides`` (as two-link)."""
-        if preset not in PRESETS:
-            raise ValueError(f'unknown preset {preset!r}; known: {", ".join(sorted(PRESETS))}')
+    def ga_config(self, base: GAConfig, **overrides: Any) -> GAConfig:
+        """
+        Combine GA settings: ``base``, then the scenario's ``ga:`` overrides, then ``overrides``.
+
+        :raises ScenarioError: when the scenario's overrides do not combine with ``base``.
+        """
         try:
-            return PRESETS[preset].with_overrides(**{**self.ga_overrides, **overrides})
+            return base.with_overrides(**{**self.ga_overrides, **overrides})
         except validate.FieldError as exc:
-            raise ScenarioError('ga', f'does not combine with preset {preset!r}: {exc}',
+            raise ScenarioError('ga', f'does not combine with the settings: {exc}',
                                 self.source) from None
 
 
@@ -197,7 +199,7 @@ def _build(data: Any, source: str, default_name: str, directory: Path) -> ChainS
         clearance=validate.non_negative(data.get('clearance', 0.0), 'clearance'),
         weights=weights,
         interior_points=validate.integer(data.get('interior_points', 3), 'interior_points',
-                                         low=0),
+                                         low=1, high=16),
         max_velocity=limits.get('max_joint_velocity'),
         max_acceleration=limits.get('max_joint_acceleration'),
         ga_overrides=_ga_overrides(data.get('ga', {})), source=source)
