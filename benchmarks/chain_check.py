@@ -10,8 +10,10 @@ The path is read as straight segments in joint space and checked by conservative
 links neither adjacent, nor disabled in the SRDF, nor fixed to each other), at ``s`` the exact
 distance ``d`` is computed; no point of the pair moves more than ``step * B`` for a step
 ``step`` of ``s`` (``B`` the pair's motion bound over the whole segment), so ``s`` advances by
-``(d - clearance) / B`` and every configuration skipped keeps the clearance. Far from contact
-the distance of the bodies' enclosing spheres, a lower bound, stands in for the exact one.
+``(d - clearance) / B`` and every configuration skipped keeps the clearance; segments whose
+whole motion bound fits in the spare distance are skipped at once. Far from contact lower
+bounds stand in for the exact distance: the bodies' enclosing spheres, then their convex hulls
+(a hull holds its mesh, so its distance is never larger).
 A distance at most ``clearance + TOLERANCE`` (``TOLERANCE = 1e-6`` m) is a failure: the
 checker never passes a path it could not advance along. The clearance is kept from the
 obstacles (INTERFACES.md: "between the robot's collision geometry and every obstacle"); two
@@ -40,6 +42,8 @@ from benchmarks.chain_check_model import CheckerModel
 TOLERANCE = 1e-6
 #: Above ``clearance + SPHERE_MARGIN`` (m) the enclosing spheres' distance is used.
 SPHERE_MARGIN = 0.05
+#: Above ``clearance + HULL_MARGIN`` (m) the convex hulls' distance is used (a lower bound).
+HULL_MARGIN = 0.005
 
 
 @dataclass(frozen=True)
@@ -54,7 +58,8 @@ class Verdict:
     :param configuration: the first failing configuration (rad or m), None when ``ok``.
     :param pair: the colliding pair's names (body, obstacle or body), None when ``ok``.
     :param distance: the exact distance (m) of that pair there (nan when ``ok``).
-    :param min_distance: least exact distance (m) computed along the path.
+    :param min_distance: least exact distance (m) computed along the path (inf when the lower
+        bounds kept every pair farther than ``HULL_MARGIN`` and none was needed).
     :param queries: distance computations made.
     :param seconds: wall time of the check.
     """
@@ -147,6 +152,7 @@ class Checker:
         self.pairs = [(b, -1 - o) for b in range(len(model.bodies))
                       for o in range(len(self.obstacles))] + list(model.self_pairs)
         self.ancestors = [model.ancestors(b.joint) for b in model.bodies]
+        self.levers = {pair: self.lever(pair) for pair in self.pairs}
 
     def pair_name(self, pair: tuple[int, int]) -> tuple[str, str]:
         """Name a pair's two members."""
@@ -154,12 +160,23 @@ class Checker:
         other = self.obstacles[-1 - b][0] if b < 0 else self.model.bodies[b].name
         return self.model.bodies[a].name, other
 
-    def distance(self, pair: tuple[int, int], exact: bool) -> float:
-        """Distance (m) of a pair after :meth:`CheckerModel.move`; a lower bound if not exact."""
+    def distance(self, pair: tuple[int, int], exact: bool, hull: bool = False) -> float:
+        """
+        Return the distance (m) of a pair after :meth:`CheckerModel.move`.
+
+        :param exact: the geometry's own (meshes as BVHs); else a lower bound: the convex
+            hulls' distance with ``hull``, the enclosing spheres' without.
+        """
         a, b = pair
         self.queries += 1
         self.result.clear()
         first = self.model.body_pose(a)
+        bodies = self.model.bodies
+        if hull:
+            other = (self.obstacles[-1 - b][1:] if b < 0
+                     else (bodies[b].hull, _pose(self.model.body_pose(b))))
+            return coal.distance(bodies[a].hull, _pose(first), other[0], other[1],
+                                 self.request, self.result)
         if b < 0:
             _, shape, pose = self.obstacles[-1 - b]
             if not exact:
@@ -181,26 +198,46 @@ class Checker:
         spec = self.model.bodies[body]
         return self.model.data.oMi[spec.joint].act(spec.sphere_center)
 
-    def bound(self, pair: tuple[int, int], dq: np.ndarray) -> float:
-        """How far (m) the pair's members move relative to each other over a whole segment."""
+    def lever(self, pair: tuple[int, int]) -> np.ndarray:
+        """
+        Return ``L`` (m per rad, or 1 per m) with ``|dq| @ L`` the pair's relative motion bound.
+
+        For an obstacle the body's radii; for two bodies the radii of each over the joints that
+        move it and not the other (the joints moving both move them rigidly together).
+        """
         a, b = pair
         radii = self.model.radii
         if b < 0:
-            return float(np.abs(dq) @ radii[a])
+            return radii[a].copy()
         column = {int(j): c for c, j in enumerate(self.model.joints)}
-        only_a = [column[j] for j in self.ancestors[a] - self.ancestors[b]]
-        only_b = [column[j] for j in self.ancestors[b] - self.ancestors[a]]
-        return float(np.abs(dq[only_a]) @ radii[a, only_a] + np.abs(dq[only_b]) @ radii[b, only_b])
+        lever = np.zeros(len(self.model.joints))
+        for one, other in ((a, b), (b, a)):
+            for j in self.ancestors[one] - self.ancestors[other]:
+                lever[column[j]] += radii[one, column[j]]
+        return lever
+
+    def bound(self, pair: tuple[int, int], dq: np.ndarray) -> float:
+        """How far (m) the pair's members move relative to each other over a whole segment."""
+        return float(np.abs(dq) @ self.levers[pair])
 
     def keep(self, pair: tuple[int, int]) -> float:
         """Return the distance (m) a pair must keep."""
         return self.clearance if pair[1] < 0 else self.self_clearance
 
     def pair_distance(self, pair: tuple[int, int]) -> tuple[float, bool]:
-        """Return the sphere bound when far above the clearance, else the exact distance."""
+        """
+        Return a lower bound of a pair's distance (m) and whether it is the exact distance.
+
+        The enclosing spheres' distance when it is over ``keep + SPHERE_MARGIN``; else the
+        convex hulls' (GJK) when over ``keep + HULL_MARGIN``; else the exact one (BVH).
+        """
+        keep = self.keep(pair)
         rough = self.distance(pair, exact=False)
-        if rough > self.keep(pair) + SPHERE_MARGIN:
+        if rough > keep + SPHERE_MARGIN:
             return rough, False
+        hull = self.distance(pair, exact=False, hull=True)
+        if hull > keep + HULL_MARGIN:
+            return hull, False
         return self.distance(pair, exact=True), True
 
     def check(self, joint_path: np.ndarray) -> Verdict:
@@ -222,48 +259,58 @@ class Checker:
             return self._finish(started, Verdict(
                 ok=False, reason='an obstacle or body lies inside a mesh', segment=0,
                 configuration=path[0], pair=self.pair_name(contained), distance=0.0))
+        deltas = np.diff(path, axis=0)
+        first: tuple[int, float, tuple[int, int], float] | None = None
         least = np.inf
-        segments = [(path[i], path[i + 1]) for i in range(len(path) - 1)] or [(path[0], path[0])]
-        for index, (qa, qb) in enumerate(segments):
-            dq = qb - qa
-            first: tuple[float, tuple[int, int], float] | None = None
-            for pair in self.pairs:
-                limit = 1.0 if first is None else first[0]
-                failed, low_d = self._advance(pair, qa, dq, limit)
-                least = min(least, low_d)
-                if failed is not None and (first is None or failed[0] < first[0]):
-                    first = (failed[0], pair, failed[1])
-            if first is not None:
-                s, pair, distance = first
-                return self._finish(started, Verdict(
-                    ok=False, reason=f'{" and ".join(self.pair_name(pair))} within '
-                                     f'{self.keep(pair) + TOLERANCE:g} m ({distance:.6g} m)',
-                    segment=index, s=s, configuration=qa + s * dq, pair=self.pair_name(pair),
-                    distance=distance, min_distance=min(least, distance)))
-        return self._finish(started, Verdict(ok=True, min_distance=least))
+        for pair in self.pairs:
+            limit = (len(path), 0.0) if first is None else first[:2]
+            failed, low_d = self._walk(pair, path, deltas, limit)
+            least = min(least, low_d)
+            if failed is not None and (first is None or failed[:2] < first[:2]):
+                first = (failed[0], failed[1], pair, failed[2])
+        if first is None:
+            return self._finish(started, Verdict(ok=True, min_distance=least))
+        index, s, pair, distance = first
+        last = index >= len(deltas)
+        return self._finish(started, Verdict(
+            ok=False, reason=f'{" and ".join(self.pair_name(pair))} within '
+                             f'{self.keep(pair) + TOLERANCE:g} m ({distance:.6g} m)',
+            segment=max(0, len(deltas) - 1) if last else index, s=1.0 if last and index else s,
+            configuration=path[index] if last else path[index] + s * deltas[index],
+            pair=self.pair_name(pair), distance=distance, min_distance=min(least, distance)))
 
-    def _advance(self, pair: tuple[int, int], qa: np.ndarray, dq: np.ndarray,
-                 limit: float) -> tuple[tuple[float, float] | None, float]:
+    def _walk(self, pair: tuple[int, int], path: np.ndarray, deltas: np.ndarray,
+              limit: tuple[int, float]) -> tuple[tuple[int, float, float] | None, float]:
         """
-        Advance one pair over ``s`` in [0, limit].
+        Advance one pair along the whole path, up to ``limit`` = (segment, s).
 
-        :return: ``((s, distance), least)`` at the pair's first failure, or ``(None, least)``;
-            ``least`` is the least exact distance computed (inf if none was).
+        At a query the pair has ``d - keep`` of spare distance; the segments whose motion
+        bound fits in it are skipped whole, and the next one is entered by ``spare / bound``.
+
+        :return: ``((segment, s, distance), least)`` at the pair's first failure, or
+            ``(None, least)``; ``least`` is the least exact distance computed (inf if none).
         """
-        total = self.bound(pair, dq)
+        totals = np.abs(deltas) @ self.levers[pair]
         keep = self.keep(pair)
-        s, least = 0.0, np.inf
+        index, s, least = 0, 0.0, np.inf
         while True:
-            self.model.move(qa + s * dq)
+            q = path[index] + s * deltas[index] if index < len(deltas) else path[index]
+            self.model.move(q)
             d, exact = self.pair_distance(pair)
             if exact:
                 least = min(least, d)
             if d - keep <= TOLERANCE:
-                return (s, d), least
-            if total <= 0.0:
-                return None, least
-            s += (d - keep) / total
-            if s >= limit:
+                return (index, s, d), least
+            spare = d - keep
+            while index < len(deltas):
+                need = totals[index] * (1.0 - s)
+                if need < spare:  # the rest of this segment keeps the distance
+                    spare -= need
+                    index, s = index + 1, 0.0
+                    continue
+                s += spare / totals[index]
+                break
+            if index >= len(deltas) or (index, s) >= limit:
                 return None, least
 
     def _contained(self, q: np.ndarray) -> tuple[int, int] | None:
@@ -280,6 +327,8 @@ class Checker:
 
         for pair in self.pairs:
             a, b = pair
+            if self.distance(pair, exact=False, hull=True) > 0.0:
+                continue  # a hull holds its mesh: nothing outside it is inside the mesh
             if b < 0:
                 if inside(a, np.asarray(self.obstacles[-1 - b][2].getTranslation())):
                     return pair

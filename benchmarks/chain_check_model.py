@@ -25,6 +25,7 @@ import xml.etree.ElementTree as ET
 import coal
 import numpy as np
 import pinocchio as pin
+from scipy.spatial import ConvexHull
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,8 @@ class Body:
     :param sphere_radius: that sphere's radius (m).
     :param vertices: the geometry's vertices in the joint frame (m), for containment tests.
     :param triangles: triangle indices of a mesh, None for a primitive.
+    :param hull: the mesh's convex hull (coal ``Convex``; the primitive itself for one), whose
+        distance is a lower bound of the mesh's.
     """
 
     name: str
@@ -54,6 +57,7 @@ class Body:
     sphere_radius: float
     vertices: np.ndarray
     triangles: np.ndarray | None
+    hull: object
 
 
 class CheckerModel:
@@ -90,6 +94,9 @@ class CheckerModel:
         self.joint_names = tuple(joint_names)
         self.joints = [int(self.model.getJointId(n)) for n in joint_names]
         self.q_template = pin.neutral(self.model)
+        # one entry per joint (no continuous joint): q goes straight into these indices
+        self.simple = np.array([self.model.joints[j].idx_q for j in self.joints]) \
+            if all(self.model.joints[j].nq == 1 for j in self.joints) else None
         self.prismatic = np.array([_is_prismatic(self.model.joints[j]) for j in self.joints])
         self.limits = np.array([_limits(self.model, int(j)) for j in self.joints])
         if not self.model.existFrame(base_link):
@@ -108,6 +115,9 @@ class CheckerModel:
     def configuration(self, q: np.ndarray) -> np.ndarray:
         """Pinocchio's configuration vector of a joint vector ``q`` (rad or m)."""
         full = self.q_template.copy()
+        if self.simple is not None:
+            full[self.simple] = q
+            return full
         for value, joint in zip(q, self.joints):
             _set_joint(self.model, full, int(joint), float(value))
         return full
@@ -223,12 +233,25 @@ def _body(model: pin.Model, obj: pin.GeometryObject) -> Body:
         raise ValueError(f'geometry {obj.name!r}: unsupported shape {type(shape).__name__}')
     vertices = local @ obj.placement.rotation.T + obj.placement.translation
     center = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
+    hull = shape if triangles is None else _convex_hull(local)
     return Body(name=obj.name, link=model.frames[obj.parentFrame].name, joint=obj.parentJoint,
                 placement=obj.placement, shape=shape,
                 radius=float(np.max(np.linalg.norm(vertices, axis=1))),
                 sphere_center=center,
                 sphere_radius=float(np.max(np.linalg.norm(vertices - center, axis=1))),
-                vertices=vertices, triangles=triangles)
+                vertices=vertices, triangles=triangles, hull=hull)
+
+
+def _convex_hull(points: np.ndarray) -> object:
+    """Build the convex hull (Qhull through scipy) of a mesh's vertices as a coal ``Convex``."""
+    hull = ConvexHull(points)
+    index = {int(v): i for i, v in enumerate(hull.vertices)}
+    corners, triangles = coal.StdVec_Vec3s(), coal.StdVec_Triangle()
+    for v in hull.vertices:
+        corners.append(np.asarray(points[v], dtype=float))
+    for a, b, c in hull.simplices:
+        triangles.append(coal.Triangle(index[int(a)], index[int(b)], index[int(c)]))
+    return coal.Convex(corners, triangles)
 
 
 def _cylinder_corners(radius: float, half_length: float) -> np.ndarray:

@@ -146,7 +146,7 @@ def test_known_free_path_passes_and_start_is_where_the_readme_says():
     wiggle = scenario.start + np.array([0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.05])
     verdict = checker.check(np.stack([scenario.start, wiggle, scenario.start]))
     assert verdict.ok, verdict.reason
-    assert verdict.min_distance == pytest.approx(min(d, verdict.min_distance))
+    assert verdict.min_distance > 0.0  # the least exact distance computed (inf: none needed)
 
 
 def test_panda_folding_onto_itself_is_a_self_collision():
