@@ -44,7 +44,8 @@ DISABLE_VARIABLE = 'TRAJGA_NO_COMPILE'
 KERNEL_MODULES = ('paths', 'certify', 'population', 'ga_kernel', 'ga_loop')
 #: Kernel modules of other parts of the planner (the time parameterisation's, the memetic
 #: polish's), each with a ``warm_up()``: warmed up and hashed when present.
-OPTIONAL_MODULES = ('timing_kernels', 'polish_kernel', 'grid_kernel')
+OPTIONAL_MODULES = ('timing_kernels', 'polish_kernel', 'grid_kernel', 'chain_mesh',
+                    'chain_kernels')
 
 _here = os.path.dirname(os.path.abspath(__file__))
 

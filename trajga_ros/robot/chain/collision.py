@@ -1,0 +1,142 @@
+"""
+The chain's collision model: covering spheres per link, self pairs, levers of the joints.
+
+Spheres sit in their segments' frames (:mod:`.model`). A configuration's checked distances are
+one vector: each sphere's least distance to the obstacles (``S`` entries), then each self pair
+of links' least sphere-sphere distance (``P`` entries); the clearance is its minimum.
+
+**Levers** (the motion bound of the certificate, :mod:`.certificate`): over a straight segment
+``q_a -> q_b`` a point ``x`` rigid in segment ``s`` moves with speed
+``|sum_i dq_i a_i x (x - o_i)| <= sum_{i <= s} |dq_i| R_i(x)``, where for a revolute joint
+``R_i(x)`` bounds ``x``'s distance to joint ``i``'s axis and for a prismatic one ``R_i = 1``;
+so it moves at most ``sum_i R_i |dq_i|``. ``R_i`` here, for every configuration: for ``i = s``
+the exact distance of the (fixed) centre to the axis; for ``i < s`` the triangle inequality
+along the chain, ``sum_{m=i+1..s} |t(P_m)| + sum_{prismatic m in i..s} max|q_m| + |c|`` (the
+lengths of the constant offsets, the prismatic travel, the centre's offset in its segment).
+A self pair of links in segments ``s1 < s2`` moves relative to itself by joints ``s1 + 1 .. s2``
+only (distances are frame-invariant): its bound is the largest over the second link's spheres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from trajga_ros.robot.chain import distance, kinematics
+from trajga_ros.robot.chain.covering import Covering
+from trajga_ros.robot.chain.model import ChainModel
+from trajga_ros.robot.obstacles import Obstacles
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class SphereModel:
+    """
+    Every covering sphere of a chain, and what the clearance and the certificate need.
+
+    :param segment: ``(S,)`` segment of each sphere (-1 = base); :param link: ``(S,)`` index
+        into :attr:`link_names`; :param local: ``(S, 3)`` centres in the segment frames (m);
+        :param radii: ``(S,)`` (m).
+    :param levers: ``(n, S)`` the bounds ``R_i`` of each sphere's centre (m, or 1 for a
+        prismatic joint); 0 for joints that do not move it.
+    :param pairs: ``(P, 2)`` link indices of the self pairs; :param pair_levers: ``(n, P)``.
+    :param pair_a: ``(Q,)``, :param pair_b: ``(Q,)`` sphere indices of every sphere pair of the
+        self pairs, grouped by pair; :param pair_start: ``(P + 1,)`` group starts.
+    :param bounds: ``(L,)`` each link covering's bound (m).
+    """
+
+    link_names: tuple[str, ...]
+    segment: IntArray
+    link: IntArray
+    local: FloatArray
+    radii: FloatArray
+    levers: FloatArray
+    pairs: IntArray
+    pair_levers: FloatArray
+    pair_a: IntArray
+    pair_b: IntArray
+    pair_start: IntArray
+    bounds: FloatArray
+
+    @property
+    def size(self) -> int:
+        """Entries of the distance vector: ``S + P``."""
+        return len(self.radii) + len(self.pairs)
+
+
+def build(model: ChainModel, coverings: list[Covering]) -> SphereModel:
+    """Assemble the sphere model of ``model`` from one covering per :attr:`ChainModel.links`."""
+    segment = np.concatenate([np.full(len(c.radii), part.segment)
+                              for part, c in zip(model.links, coverings)]).astype(np.int64)
+    link = np.concatenate([np.full(len(c.radii), k)
+                           for k, c in enumerate(coverings)]).astype(np.int64)
+    local = np.concatenate([c.centers for c in coverings])
+    radii = np.concatenate([c.radii for c in coverings])
+    levers = _levers(model, segment, local)
+    pairs = np.array(model.self_pairs(), dtype=np.int64).reshape(-1, 2)
+    pair_levers = np.zeros((model.dof, len(pairs)))
+    pair_a, pair_b, pair_start = [], [], [0]
+    for p, (first, second) in enumerate(pairs):
+        if model.links[first].segment > model.links[second].segment:
+            first, second = second, first
+        low = model.links[first].segment
+        mine = link == second
+        lever = levers[:, mine].max(axis=1)
+        lever[:low + 1] = 0.0  # joints up to the first link's segment move both alike
+        pair_levers[:, p] = lever
+        a, b = np.meshgrid(np.flatnonzero(link == first), np.flatnonzero(mine), indexing='ij')
+        pair_a.append(a.ravel())
+        pair_b.append(b.ravel())
+        pair_start.append(pair_start[-1] + a.size)
+    return SphereModel(tuple(part.name for part in model.links), segment, link, local, radii,
+                       levers, pairs, pair_levers,
+                       np.concatenate(pair_a).astype(np.int64) if pair_a else np.zeros(0, int),
+                       np.concatenate(pair_b).astype(np.int64) if pair_b else np.zeros(0, int),
+                       np.array(pair_start, dtype=np.int64),
+                       np.array([c.bound for c in coverings]))
+
+
+def _levers(model: ChainModel, segment: IntArray, local: FloatArray) -> FloatArray:
+    """Compute the bounds ``R_i`` of the module docstring, ``(n, S)``."""
+    n = model.dof
+    offset = np.linalg.norm(model.offsets[:, :3, 3], axis=1)  # |t(P_m)|
+    travel = np.where(model.prismatic, np.max(np.abs(model.limits), axis=1), 0.0)
+    levers = np.zeros((n, len(segment)))
+    reach = np.linalg.norm(local, axis=1)
+    for k, s in enumerate(segment):
+        for i in range(s + 1):
+            if model.prismatic[i]:
+                levers[i, k] = 1.0
+            elif i == s:
+                levers[i, k] = np.linalg.norm(np.cross(local[k], model.axes[i]))
+            else:
+                levers[i, k] = (offset[i + 1:s + 1].sum() + travel[i:s + 1].sum() + reach[k])
+    return levers
+
+
+def centers(model: ChainModel, spheres: SphereModel, q: ArrayLike) -> FloatArray:
+    """World centres ``(..., S, 3)`` (m) of every sphere at configurations ``(..., n)``."""
+    rotations, origins = kinematics.segment_frames(model, q)
+    return kinematics.sphere_centers(rotations, origins, spheres.segment, spheres.local)
+
+
+def distances(model: ChainModel, spheres: SphereModel, q: ArrayLike,
+              obstacles: Obstacles) -> FloatArray:
+    """Compute the distance vector ``(..., S + P)`` (m) of the module docstring (numpy)."""
+    world = centers(model, spheres, q)
+    to_obstacles = distance.to_obstacles(world, spheres.radii, obstacles)
+    if not len(spheres.pairs):
+        return to_obstacles
+    gap = (np.linalg.norm(world[..., spheres.pair_a, :] - world[..., spheres.pair_b, :],
+                          axis=-1) - spheres.radii[spheres.pair_a] - spheres.radii[spheres.pair_b])
+    self_pairs = np.minimum.reduceat(gap, spheres.pair_start[:-1], axis=-1)
+    return np.concatenate([to_obstacles, self_pairs], axis=-1)
+
+
+def motion_bounds(spheres: SphereModel, dq: ArrayLike) -> FloatArray:
+    """Bound how far (m) each entry's geometry moves over a segment ``dq``: ``(..., S + P)``."""
+    magnitude = np.abs(np.asarray(dq, dtype=float))
+    return np.concatenate([magnitude @ spheres.levers, magnitude @ spheres.pair_levers], axis=-1)
