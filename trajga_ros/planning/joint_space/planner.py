@@ -112,10 +112,23 @@ class _Run:
                               model.interior(values), ga)
         return None
 
+    def score_seeds(self, model: HermiteJointModel, seeds: FloatArray
+                    ) -> tuple[FloatArray, FloatArray]:
+        """Score seeds a population at a time until the deadline (the rest: infeasible)."""
+        cost = np.full(len(seeds), np.inf)
+        violation = np.full(len(seeds), np.inf)
+        size = self.config.population_size
+        for first in range(0, len(seeds), size):
+            if first and time.perf_counter() > self.deadline:
+                break
+            part = slice(first, first + size)
+            cost[part], violation[part] = model.score(seeds[part])
+        return cost, violation
+
     def evolve(self, model: HermiteJointModel, seeds: FloatArray, budget: float,
                source: str) -> _Found | None:
         """GA from the best seeds within ``budget`` (s), then the polish of the best."""
-        cost, violation = model.score(seeds)
+        cost, violation = self.score_seeds(model, seeds)
         order = rank_order(cost, violation)
         seeds, cost, violation = seeds[order], cost[order], violation[order]
         pool = [(float(c), s) for c, v, s in zip(cost, violation, seeds) if v == 0][:4]

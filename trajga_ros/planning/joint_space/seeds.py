@@ -9,9 +9,10 @@ all joints, and detours that push the interior points away from the line along o
 random direction (a sine bump, largest half way).
 
 :func:`polish` is a compass (pattern) search on the genes (Kolda, Lewis & Torczon 2003): each
-round tries, in one batch, every gene moved by ``+-step`` and the point pulled toward the
-straight line by a few fractions, takes the cheapest certified trial that lowers ``T``, and
-halves the step when none does. Only certified trials are ever accepted.
+round considers every gene moved by ``+-step`` and the point pulled toward the straight line by
+a few fractions, certifies (in chunks of :data:`CHUNK`, cheapest first) only those that would
+lower ``T``, moves to the cheapest certified one of the first chunk that has one, and halves
+the step when none is. Only certified trials are ever accepted.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ FloatArray = NDArray[np.float64]
 TIMINGS = (0.35, 2.8)
 #: Sizes (rad) of the detours along one joint.
 DETOURS = (0.4, 0.9, 1.6)
+#: Trials :func:`polish` certifies at once (the deadline is read between chunks).
+CHUNK = 8
 #: Fractions of the way to the straight line that :func:`polish` tries each round.
 PULLS = (0.25, 0.5, 1.0)
 
@@ -94,13 +97,24 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
         if step < min_step or time.perf_counter() > deadline or cost <= floor * (1 + 1e-4):
             break
         pulls = x + np.array(PULLS)[:, None] * (straight - x)
-        trials = np.concatenate([pulls, x + step * eye, x - step * eye])
-        trials = np.clip(trials, model.lower, model.upper)
-        costs, violations = model.score(trials)
-        better = (violations == 0) & (costs < cost - 1e-12)
-        if better.any():
-            best = np.flatnonzero(better)[np.argmin(costs[better])]
-            x, cost = trials[best].copy(), float(costs[best])
-        else:
+        trials = np.clip(np.concatenate([pulls, x + step * eye, x - step * eye]),
+                         model.lower, model.upper)
+        # T needs no certificate: only trials that would lower it are checked, cheapest first,
+        # a chunk at a time; the first chunk with a certified one moves the search.
+        costs = model.problem.cost(model.sample(trials))
+        order = np.argsort(costs, kind='stable')
+        order = order[costs[order] < cost - 1e-12]
+        moved = False
+        for first in range(0, len(order), CHUNK):
+            if time.perf_counter() > deadline:
+                break
+            chunk = order[first:first + CHUNK]
+            _, violations = model.score(trials[chunk])
+            ok = np.flatnonzero(violations == 0)
+            if len(ok):
+                best = chunk[ok[0]]
+                x, cost, moved = trials[best].copy(), float(costs[best]), True
+                break
+        if not moved:
             step *= 0.5
     return x, cost

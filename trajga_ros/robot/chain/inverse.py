@@ -19,7 +19,8 @@ about the z axis) only the planar part of the goal counts: ``x, y`` and the rota
 
 The robot must offer ``joint_frames(q) -> (axes, origins)`` (``(..., n, 3)`` each, world frame,
 m) and ``tip_pose(q) -> (position (..., 3), quaternion (..., 4) as x, y, z, w)``; a boolean
-``prismatic`` ``(n,)`` attribute marks prismatic joints (all revolute without it).
+``prismatic`` ``(n,)`` attribute (of the robot, or of its ``model``) marks prismatic joints
+(all revolute without it).
 """
 
 from __future__ import annotations
@@ -149,7 +150,11 @@ def solve(robot: object, goal: PoseGoal, seeds: ArrayLike | None = None, count: 
     rng = rng if rng is not None else np.random.default_rng(0)
     lower, upper = _box(robot)
     n = len(lower)
-    prismatic = np.asarray(getattr(robot, 'prismatic', np.zeros(n, dtype=bool)), dtype=bool)
+    prismatic = getattr(robot, 'prismatic', None)
+    if prismatic is None:
+        # A ChainRobot keeps the joint kinds on its kinematic model.
+        prismatic = getattr(getattr(robot, 'model', None), 'prismatic', np.zeros(n, dtype=bool))
+    prismatic = np.asarray(prismatic, dtype=bool).reshape(n)
     given = np.zeros((0, n)) if seeds is None else np.asarray(seeds, dtype=float).reshape(-1, n)
     q = np.concatenate([given, lower + rng.random((starts, n)) * (upper - lower)])
     q = np.clip(q, lower, upper)
