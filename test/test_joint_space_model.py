@@ -54,7 +54,7 @@ def test_scores_rank_limit_violations_below_collisions():
     outside = model.straight.copy()
     outside[1] = 3.5  # joint 2 of the first interior point beyond pi
     cost, violation = model.score(np.array([model.straight, outside]))
-    assert 0 < violation[0] < 2.0 <= violation[1]
+    assert 0 < violation[0] <= 1.0 < violation[1]
     assert np.all(np.isfinite(cost))
 
 

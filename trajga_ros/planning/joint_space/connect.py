@@ -127,7 +127,7 @@ def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limit
 
 
 def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
-             deadline: float, attempts: int = 60) -> FloatArray:
+             deadline: float, attempts: int = 20) -> FloatArray:
     """
     Shorten a certified polyline by random shortcuts, each a certified straight line.
 
@@ -138,8 +138,10 @@ def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
     kept, i = [path[0]], 0
     while i < len(path) - 1 and time.perf_counter() < deadline:
         j = len(path) - 1
-        while j > i + 1 and not checker.free(path[i], path[j]):
-            j = (i + 1 + j) // 2 if j - i > 4 else j - 1
+        while j > i + 1 and (time.perf_counter() > deadline
+                             or not checker.free(path[i], path[j])):
+            j = i + 1 if time.perf_counter() > deadline else \
+                (i + 1 + j) // 2 if j - i > 4 else j - 1
         kept.append(path[j])
         i = j
     if i < len(path) - 1:

@@ -9,11 +9,10 @@ evenly spaced parameters: one matrix product for a whole population
 weighted joint rotation of its samples, ``T = sum_i w_i sum_j |dq_ij|`` (eq. 6, 7 for ``n``
 joints); it is feasible when every sample is within the joint limits and the robot certifies
 every straight segment between consecutive samples (``robot.certify``) with the clearance and
-the execution margin. Infeasible candidates get a violation: ``2 +`` the limit excess (rad)
+the execution margin. Infeasible candidates get a violation: ``1 +`` the limit excess (rad)
 when a sample leaves the limits (not certified, that is not needed to rank them), else the
-fraction of segments not certified; between the two, ``1 + D / (1 + D)`` when samples come
-closer than the clearance (``D`` the summed shortfall, m, of ``robot.clearance`` at the
-samples: a slope toward free paths, and no certificate asked of a path that cannot pass).
+fraction of segments not certified. (A first filter by ``robot.clearance`` at the samples was
+tried and dropped: on the Panda it costs more than the certificate itself.)
 
 With the interior points evenly spaced on the straight line the cubic is that line (the rule
 reproduces linear functions): the least ``T`` of all paths is in the model.
@@ -108,15 +107,10 @@ class HermiteJointModel:
         paths = self.sample(values)
         cost = self.problem.cost(paths)
         excess = self.limit_excess(paths)
-        violation = np.where(excess > 0, 2.0 + excess, 0.0)
+        violation = np.where(excess > 0, 1.0 + excess, 0.0)
         inside = np.flatnonzero(excess == 0)
         if len(inside):
-            distance = np.asarray(self.robot.clearance(paths[inside], self.problem.obstacles))
-            depth = np.sum(np.maximum(self.check_clearance - distance, 0.0), axis=1)
-            violation[inside] = np.where(depth > 0, 1.0 + depth / (1.0 + depth), 0.0)
-            free = inside[depth == 0]
-            if len(free):
-                violation[free] = np.mean(~self.certify(paths[free]), axis=1)
+            violation[inside] = np.mean(~self.certify(paths[inside]), axis=1)
         return cost, violation
 
     def dense(self, values: FloatArray) -> FloatArray:

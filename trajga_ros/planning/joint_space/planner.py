@@ -55,8 +55,10 @@ JOINT_SPACE_CONFIG = GAConfig(
 GA_SHARE = 0.4
 #: A seed whose ``T`` is within this factor of the straight line's is polished without a GA.
 GOOD_ENOUGH = 1.005
-#: The GA gives way to the fallback search after this many generations without a feasible path.
-BARREN_GENERATIONS = 10
+#: The GA gives way to the fallback search after this many generations without a feasible path
+#: (on the Panda a generation costs about 0.1 s of certificates; RRT-Connect finds most paths
+#: in 0.1-0.5 s).
+BARREN_GENERATIONS = 3
 #: Most interior points of a Hermite path seeded from the fallback's polyline.
 MAX_SEEDED_POINTS = 8
 #: The smooth path seeded from the fallback's polyline is reported unless its ``T`` exceeds the

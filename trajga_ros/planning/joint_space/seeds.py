@@ -28,7 +28,7 @@ FloatArray = NDArray[np.float64]
 #: Exponents ``gamma`` of the leading (< 1) and lagging (> 1) joint timings.
 TIMINGS = (0.35, 2.8)
 #: Sizes (rad) of the detours along one joint.
-DETOURS = (0.4, 0.9, 1.6)
+DETOURS = (0.5, 1.2)
 #: Trials :func:`polish` certifies at once (the deadline is read between chunks).
 CHUNK = 8
 #: Fractions of the way to the straight line that :func:`polish` tries each round.
@@ -44,7 +44,7 @@ def timed(model: HermiteJointModel, gammas: FloatArray) -> FloatArray:
 
 
 def initial_seeds(model: HermiteJointModel, rng: np.random.Generator,
-                  random_count: int = 16) -> FloatArray:
+                  random_count: int = 6) -> FloatArray:
     """
     Build the seeds ``(s, k * n)``: the straight line, timings, detours (module docstring).
 
