@@ -105,59 +105,89 @@ def point_distance(x: float, y: float, z: float, kind: int, o: int, points: np.n
 
 
 @numba.njit(cache=True)
-def distance_vector(q: np.ndarray, prismatic: np.ndarray, axes: np.ndarray,
-                    offsets: np.ndarray, segment: np.ndarray, local: np.ndarray,
-                    radii: np.ndarray, link_start: np.ndarray, link_segment: np.ndarray,
-                    link_local: np.ndarray, link_radii: np.ndarray, pairs: np.ndarray,
-                    pair_a: np.ndarray, pair_b: np.ndarray, pair_start: np.ndarray,
-                    kinds: np.ndarray, points: np.ndarray, sizes: np.ndarray,
-                    rotations: np.ndarray, cutoff: float, rot: np.ndarray, org: np.ndarray,
-                    world: np.ndarray, link_world: np.ndarray, out: np.ndarray) -> float:
-    """
-    Write the distance vector of one configuration into ``out`` (S + P); returns its minimum.
+def _gap(world: np.ndarray, radii: np.ndarray, a: int, b: int) -> float:
+    """Distance (m) between balls ``a`` and ``b`` of one table (negative on overlap)."""
+    dx, dy, dz = world[a, 0] - world[b, 0], world[a, 1] - world[b, 1], world[a, 2] - world[b, 2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz) - radii[a] - radii[b]
 
-    ``rot``, ``org``, ``world`` (S, 3), ``link_world`` (L, 3) are scratch arrays.
+
+@numba.njit(cache=True)
+def _pair(world: np.ndarray, radii: np.ndarray, cluster_world: np.ndarray,
+          cluster_radii: np.ndarray, cluster_start: np.ndarray, link_clusters: np.ndarray,
+          first: int, second: int, cutoff: float) -> float:
+    """Least sphere-sphere distance of two links, clusters first (lower bounds >= cutoff)."""
+    best = np.inf
+    for c1 in range(link_clusters[first], link_clusters[first + 1]):
+        for c2 in range(link_clusters[second], link_clusters[second + 1]):
+            coarse = _gap(cluster_world, cluster_radii, c1, c2)
+            if coarse >= min(cutoff, best):
+                best = min(best, coarse)
+                continue
+            for a in range(cluster_start[c1], cluster_start[c1 + 1]):
+                for b in range(cluster_start[c2], cluster_start[c2 + 1]):
+                    d = _gap(world, radii, a, b)
+                    if d < best:
+                        best = d
+    return best
+
+
+@numba.njit(cache=True)
+def distance_vector(q: np.ndarray, model: tuple, table: tuple, cutoff: float, prune: bool,
+                    scratch: tuple, out: np.ndarray) -> float:
     """
+    Write the distance vector of one configuration into ``out`` (S + P); return its minimum.
+
+    Links' bounding spheres, then clusters' bounding spheres, then spheres: a coarse distance at
+    least ``cutoff`` (with ``prune``, at least the least entry found so far) stands for the
+    spheres below it, a lower bound. ``scratch``: frames and world positions.
+    """
+    (prismatic, axes, offsets, segment, local, radii, cluster_start, link_clusters,
+     cluster_segment, cluster_local, cluster_radii, link_segment, link_local, link_radii,
+     pairs) = model
+    kinds, points, sizes, rotations = table
+    rot, org, world, cluster_world, link_world = scratch
     frames(q, prismatic, axes, offsets, rot, org)
     _place(rot, org, segment, local, world)
+    _place(rot, org, cluster_segment, cluster_local, cluster_world)
     _place(rot, org, link_segment, link_local, link_world)
     count = kinds.shape[0]
     spheres = radii.shape[0]
     least = np.inf
     for k in range(spheres):
         out[k] = np.inf
-    for link in range(link_start.shape[0] - 1):
+    for link in range(link_radii.shape[0]):
         for o in range(count):
+            limit = min(cutoff, least) if prune else cutoff
             coarse = point_distance(link_world[link, 0], link_world[link, 1],
                                     link_world[link, 2], kinds[o], o, points, sizes,
                                     rotations) - link_radii[link]
-            if coarse >= cutoff:
-                for k in range(link_start[link], link_start[link + 1]):
-                    if coarse < out[k]:
-                        out[k] = coarse
+            if coarse >= limit:
+                for k in range(cluster_start[link_clusters[link]],
+                               cluster_start[link_clusters[link + 1]]):
+                    out[k] = min(out[k], coarse)
+                least = min(least, coarse)
                 continue
-            for k in range(link_start[link], link_start[link + 1]):
-                d = point_distance(world[k, 0], world[k, 1], world[k, 2], kinds[o], o, points,
-                                   sizes, rotations) - radii[k]
-                if d < out[k]:
-                    out[k] = d
-    for k in range(spheres):
-        least = min(least, out[k])
+            for c in range(link_clusters[link], link_clusters[link + 1]):
+                coarse = point_distance(cluster_world[c, 0], cluster_world[c, 1],
+                                        cluster_world[c, 2], kinds[o], o, points, sizes,
+                                        rotations) - cluster_radii[c]
+                if coarse >= limit:
+                    for k in range(cluster_start[c], cluster_start[c + 1]):
+                        out[k] = min(out[k], coarse)
+                    least = min(least, coarse)
+                    continue
+                for k in range(cluster_start[c], cluster_start[c + 1]):
+                    d = point_distance(world[k, 0], world[k, 1], world[k, 2], kinds[o], o,
+                                       points, sizes, rotations) - radii[k]
+                    out[k] = min(out[k], d)
+                    least = min(least, d)
     for p in range(pairs.shape[0]):
         first, second = pairs[p, 0], pairs[p, 1]
-        dx = link_world[first, 0] - link_world[second, 0]
-        dy = link_world[first, 1] - link_world[second, 1]
-        dz = link_world[first, 2] - link_world[second, 2]
-        best = math.sqrt(dx * dx + dy * dy + dz * dz) - link_radii[first] - link_radii[second]
-        if best < cutoff:
-            best = np.inf
-            for e in range(pair_start[p], pair_start[p + 1]):
-                a, b = pair_a[e], pair_b[e]
-                dx, dy, dz = world[a, 0] - world[b, 0], world[a, 1] - world[b, 1], \
-                    world[a, 2] - world[b, 2]
-                d = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[a] - radii[b]
-                if d < best:
-                    best = d
+        limit = min(cutoff, least) if prune else cutoff
+        best = _gap(link_world, link_radii, first, second)
+        if best < limit:
+            best = _pair(world, radii, cluster_world, cluster_radii, cluster_start,
+                         link_clusters, first, second, limit)
         out[spheres + p] = best
         least = min(least, best)
     return least
@@ -180,9 +210,18 @@ def _passes(fa: np.ndarray, fb: np.ndarray, dq: np.ndarray, levers: np.ndarray,
 
 
 @numba.njit(cache=True)
-def _segment(qa: np.ndarray, qb: np.ndarray, fa: np.ndarray, fb: np.ndarray,
-             model: tuple, table: tuple, levers: np.ndarray, clearance: float, cutoff: float,
-             max_depth: int, scratch: tuple) -> bool:
+def _scratch(model: tuple, n: int) -> tuple:
+    """Frames and world positions for :func:`distance_vector`."""
+    radii, cluster_radii, link_radii = model[5], model[10], model[13]
+    return (np.empty((n + 1, 3, 3)), np.empty((n + 1, 3)), np.empty((radii.shape[0], 3)),
+            np.empty((cluster_radii.shape[0], 3)), np.empty((link_radii.shape[0], 3)))
+
+
+@numba.njit(cache=True)
+def _segment(qa: np.ndarray, qb: np.ndarray, fa: np.ndarray, fb: np.ndarray, model: tuple,
+             table: tuple, levers: np.ndarray, clearance: float, cutoff: float,
+             max_depth: int, scratch: tuple, stack_q: np.ndarray, stack_f: np.ndarray,
+             left_q: np.ndarray, left_f: np.ndarray, dq: np.ndarray) -> bool:
     """
     Certify one segment by depth-first halving (the reference's test, module docstring).
 
@@ -190,10 +229,6 @@ def _segment(qa: np.ndarray, qb: np.ndarray, fa: np.ndarray, fb: np.ndarray,
     failure push the midpoint (refused when a midpoint breaks the clearance or the stack is
     ``max_depth`` deep).
     """
-    (prismatic, axes, offsets, segment, local, radii, link_start, link_segment, link_local,
-     link_radii, pairs, pair_a, pair_b, pair_start) = model
-    kinds, points, sizes, rotations = table
-    rot, org, world, link_world, stack_q, stack_f, left_q, left_f, dq = scratch
     n = qa.shape[0]
     left_q[:] = qa
     left_f[:] = fa
@@ -212,10 +247,7 @@ def _segment(qa: np.ndarray, qb: np.ndarray, fa: np.ndarray, fb: np.ndarray,
             return False
         for i in range(n):
             stack_q[top + 1, i] = 0.5 * (left_q[i] + stack_q[top, i])
-        least = distance_vector(stack_q[top + 1], prismatic, axes, offsets, segment, local,
-                                radii, link_start, link_segment, link_local, link_radii,
-                                pairs, pair_a, pair_b, pair_start, kinds, points, sizes,
-                                rotations, cutoff, rot, org, world, link_world,
+        least = distance_vector(stack_q[top + 1], model, table, cutoff, False, scratch,
                                 stack_f[top + 1])
         if least < clearance:
             return False
@@ -231,18 +263,12 @@ def certify_paths(paths: np.ndarray, model: tuple, table: tuple, levers: np.ndar
 
     :param levers: ``(n, S + P)``: the sphere levers, then the self pairs'.
     """
-    (prismatic, axes, offsets, segment, local, radii, link_start, link_segment, link_local,
-     link_radii, pairs, pair_a, pair_b, pair_start) = model
-    kinds, points, sizes, rotations = table
     m, samples, n = paths.shape
-    size = radii.shape[0] + pairs.shape[0]
+    size = model[5].shape[0] + model[14].shape[0]
     out = np.zeros((m, samples - 1), dtype=np.bool_)
-    rot = np.empty((n + 1, 3, 3))
-    org = np.empty((n + 1, 3))
-    world = np.empty((radii.shape[0], 3))
-    link_world = np.empty((link_radii.shape[0], 3))
-    scratch = (rot, org, world, link_world, np.empty((max_depth + 2, n)),
-               np.empty((max_depth + 2, size)), np.empty(n), np.empty(size), np.empty(n))
+    scratch = _scratch(model, n)
+    stack_q, stack_f = np.empty((max_depth + 2, n)), np.empty((max_depth + 2, size))
+    left_q, left_f, dq = np.empty(n), np.empty(size), np.empty(n)
     values = np.empty((samples, size))
     least = np.empty(samples)
     for p in range(m):
@@ -254,70 +280,49 @@ def certify_paths(paths: np.ndarray, model: tuple, table: tuple, levers: np.ndar
         if not finite:
             continue
         for s in range(samples):
-            least[s] = distance_vector(paths[p, s], prismatic, axes, offsets, segment, local,
-                                       radii, link_start, link_segment, link_local, link_radii,
-                                       pairs, pair_a, pair_b, pair_start, kinds, points, sizes,
-                                       rotations, cutoff, rot, org, world, link_world,
+            least[s] = distance_vector(paths[p, s], model, table, cutoff, False, scratch,
                                        values[s])
         for s in range(samples - 1):
             if least[s] < clearance or least[s + 1] < clearance:
                 continue
             out[p, s] = _segment(paths[p, s], paths[p, s + 1], values[s], values[s + 1], model,
-                                 table, levers, clearance, cutoff, max_depth, scratch)
+                                 table, levers, clearance, cutoff, max_depth, scratch, stack_q,
+                                 stack_f, left_q, left_f, dq)
     return out
 
 
 @numba.njit(cache=True)
 def distances_many(q: np.ndarray, model: tuple, table: tuple, cutoff: float) -> np.ndarray:
     """Compute the distance vectors ``(m, S + P)`` of configurations ``(m, n)``."""
-    (prismatic, axes, offsets, segment, local, radii, link_start, link_segment, link_local,
-     link_radii, pairs, pair_a, pair_b, pair_start) = model
-    kinds, points, sizes, rotations = table
     m, n = q.shape
-    out = np.empty((m, radii.shape[0] + pairs.shape[0]))
-    rot = np.empty((n + 1, 3, 3))
-    org = np.empty((n + 1, 3))
-    world = np.empty((radii.shape[0], 3))
-    link_world = np.empty((link_radii.shape[0], 3))
+    out = np.empty((m, model[5].shape[0] + model[14].shape[0]))
+    scratch = _scratch(model, n)
     for j in range(m):
-        distance_vector(q[j], prismatic, axes, offsets, segment, local, radii, link_start,
-                        link_segment, link_local, link_radii, pairs, pair_a, pair_b, pair_start,
-                        kinds, points, sizes, rotations, cutoff, rot, org, world, link_world,
-                        out[j])
+        distance_vector(q[j], model, table, cutoff, False, scratch, out[j])
     return out
 
 
 @numba.njit(cache=True)
 def clearance_many(q: np.ndarray, model: tuple, table: tuple, cutoff: float) -> np.ndarray:
-    """Compute the least entry of each configuration's distance vector, ``(m,)``."""
-    (prismatic, axes, offsets, segment, local, radii, link_start, link_segment, link_local,
-     link_radii, pairs, pair_a, pair_b, pair_start) = model
-    kinds, points, sizes, rotations = table
+    """Compute the least entry of each configuration's distance vector, ``(m,)`` (pruned)."""
     m, n = q.shape
     out = np.empty(m)
-    rot = np.empty((n + 1, 3, 3))
-    org = np.empty((n + 1, 3))
-    world = np.empty((radii.shape[0], 3))
-    link_world = np.empty((link_radii.shape[0], 3))
-    values = np.empty(radii.shape[0] + pairs.shape[0])
+    scratch = _scratch(model, n)
+    values = np.empty(model[5].shape[0] + model[14].shape[0])
     for j in range(m):
-        out[j] = distance_vector(q[j], prismatic, axes, offsets, segment, local, radii,
-                                 link_start, link_segment, link_local, link_radii, pairs,
-                                 pair_a, pair_b, pair_start, kinds, points, sizes, rotations,
-                                 cutoff, rot, org, world, link_world, values)
+        out[j] = distance_vector(q[j], model, table, cutoff, True, scratch, values)
     return out
 
 
 def warm_up() -> None:
     """Compile (or load) the kernels with the argument types the chain robot passes."""
-    model = (np.zeros(1, dtype=np.bool_), np.array([[0.0, 0.0, 1.0]]), np.eye(4)[None],
-             np.zeros(1, dtype=np.int64), np.array([[0.5, 0.0, 0.0]]), np.array([0.1]),
-             np.array([0, 1], dtype=np.int64), np.zeros(1, dtype=np.int64),
-             np.array([[0.5, 0.0, 0.0]]), np.array([0.1]), np.zeros((0, 2), dtype=np.int64),
-             np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
-             np.zeros(1, dtype=np.int64))
-    table = (np.zeros(1, dtype=np.int64), np.array([[1.0, 1.0, 0.0]]), np.zeros((1, 3)),
-             np.eye(3)[None])
+    one = np.zeros(1, dtype=np.int64)
+    model = (np.zeros(1, dtype=np.bool_), np.array([[0.0, 0.0, 1.0]]), np.eye(4)[None], one,
+             np.array([[0.5, 0.0, 0.0]]), np.array([0.1]), np.array([0, 1], dtype=np.int64),
+             np.array([0, 1], dtype=np.int64), one, np.array([[0.5, 0.0, 0.0]]),
+             np.array([0.1]), one, np.array([[0.5, 0.0, 0.0]]), np.array([0.1]),
+             np.zeros((0, 2), dtype=np.int64))
+    table = (one, np.array([[1.0, 1.0, 0.0]]), np.zeros((1, 3)), np.eye(3)[None])
     q = np.zeros((2, 1))
     distances_many(q, model, table, np.inf)
     clearance_many(q, model, table, np.inf)

@@ -24,7 +24,9 @@ from trajga_ros.robot.chain.model import LinkPart
 from trajga_ros.robot.chain.urdf import Geometry
 
 #: Spheres allowed per collision element by default.
-MAX_SPHERES = 48
+MAX_SPHERES = 128
+#: Excess (m) good enough for a covering by default (a smaller one is not sought).
+TARGET = 0.004
 #: Longest triangle edge (m) after subdivision, by default.
 EDGE = 0.01
 
@@ -54,9 +56,9 @@ def _directory() -> str | None:
     return None
 
 
-def _key(geometry: Geometry, max_spheres: int, edge: float) -> str:
+def _key(geometry: Geometry, max_spheres: int, edge: float, target: float) -> str:
     digest = hashlib.sha256(_code_hash())
-    digest.update(repr((geometry.kind, geometry.size, max_spheres, edge)).encode())
+    digest.update(repr((geometry.kind, geometry.size, max_spheres, edge, target)).encode())
     digest.update(np.ascontiguousarray(geometry.origin, dtype=float).tobytes())
     if geometry.kind == 'mesh':
         try:
@@ -67,19 +69,19 @@ def _key(geometry: Geometry, max_spheres: int, edge: float) -> str:
     return digest.hexdigest()[:32]
 
 
-def cover_element(geometry: Geometry, max_spheres: int = MAX_SPHERES,
-                  edge: float = EDGE) -> Covering:
+def cover_element(geometry: Geometry, max_spheres: int = MAX_SPHERES, edge: float = EDGE,
+                  target: float = TARGET) -> Covering:
     """:func:`trajga_ros.robot.chain.covering.cover_element`, from the disk cache when there."""
     directory = _directory()
     path = None if directory is None else os.path.join(
-        directory, _key(geometry, max_spheres, edge) + '.npz')
+        directory, _key(geometry, max_spheres, edge, target) + '.npz')
     if path is not None and os.path.exists(path):
         try:
             with np.load(path) as stored:
                 return Covering(stored['centers'], stored['radii'], float(stored['bound']))
         except (OSError, ValueError, KeyError):
             pass  # a damaged file: fitted again and rewritten
-    result = covering.cover_element(geometry, max_spheres, edge)
+    result = covering.cover_element(geometry, max_spheres, edge, target)
     if path is not None:
         temporary = f'{path}.{os.getpid()}.tmp.npz'
         np.savez(temporary, centers=result.centers, radii=result.radii, bound=result.bound)
@@ -87,9 +89,10 @@ def cover_element(geometry: Geometry, max_spheres: int = MAX_SPHERES,
     return result
 
 
-def cover_link(part: LinkPart, max_spheres: int = MAX_SPHERES, edge: float = EDGE) -> Covering:
-    """Every element of a link covered (cached), in its segment's frame (m)."""
-    pieces = [cover_element(geometry, max_spheres, edge).moved(part.pose)
+def cover_link(part: LinkPart, max_spheres: int = MAX_SPHERES, edge: float = EDGE,
+               target: float = TARGET) -> Covering:
+    """Cover every element of a link (cached), in its segment's frame (m)."""
+    pieces = [cover_element(geometry, max_spheres, edge, target).moved(part.pose)
               for geometry in part.geometry]
     return Covering(np.concatenate([p.centers for p in pieces]),
                     np.concatenate([p.radii for p in pieces]), max(p.bound for p in pieces))

@@ -46,6 +46,9 @@ class SphereModel:
     :param pair_a: ``(Q,)``, :param pair_b: ``(Q,)`` sphere indices of every sphere pair of the
         self pairs, grouped by pair; :param pair_start: ``(P + 1,)`` group starts.
     :param bounds: ``(L,)`` each link covering's bound (m).
+    :param cluster_start: ``(C + 1,)`` the spheres of each cluster (a link's spheres are
+        grouped into clusters of nearby ones, contiguous); :param link_clusters: ``(L + 1,)``
+        the clusters of each link (the kernels' hierarchy).
     """
 
     link_names: tuple[str, ...]
@@ -60,6 +63,8 @@ class SphereModel:
     pair_b: IntArray
     pair_start: IntArray
     bounds: FloatArray
+    cluster_start: IntArray
+    link_clusters: IntArray
 
     @property
     def size(self) -> int:
@@ -67,8 +72,35 @@ class SphereModel:
         return len(self.radii) + len(self.pairs)
 
 
+#: Most spheres in one cluster of the hierarchy.
+CLUSTER = 8
+
+
+def _clusters(centers: FloatArray) -> list[IntArray]:
+    """Split sphere indices by halving along the widest axis until each has <= CLUSTER."""
+    todo, done = [np.arange(len(centers))], []
+    while todo:
+        group = todo.pop()
+        if len(group) <= CLUSTER:
+            done.append(group)
+            continue
+        axis = int(np.argmax(np.ptp(centers[group], axis=0)))
+        order = group[np.argsort(centers[group, axis], kind='stable')]
+        todo += [order[len(order) // 2:], order[:len(order) // 2]]
+    return done
+
+
 def build(model: ChainModel, coverings: list[Covering]) -> SphereModel:
     """Assemble the sphere model of ``model`` from one covering per :attr:`ChainModel.links`."""
+    cluster_start, link_clusters, ordered = [0], [0], []
+    for c in coverings:
+        groups = _clusters(c.centers)
+        for group in groups:
+            cluster_start.append(cluster_start[-1] + len(group))
+        link_clusters.append(link_clusters[-1] + len(groups))
+        order = np.concatenate(groups)
+        ordered.append(Covering(c.centers[order], c.radii[order], c.bound))
+    coverings = ordered
     segment = np.concatenate([np.full(len(c.radii), part.segment)
                               for part, c in zip(model.links, coverings)]).astype(np.int64)
     link = np.concatenate([np.full(len(c.radii), k)
@@ -96,7 +128,9 @@ def build(model: ChainModel, coverings: list[Covering]) -> SphereModel:
                        np.concatenate(pair_a).astype(np.int64) if pair_a else np.zeros(0, int),
                        np.concatenate(pair_b).astype(np.int64) if pair_b else np.zeros(0, int),
                        np.array(pair_start, dtype=np.int64),
-                       np.array([c.bound for c in coverings]))
+                       np.array([c.bound for c in coverings]),
+                       np.array(cluster_start, dtype=np.int64),
+                       np.array(link_clusters, dtype=np.int64))
 
 
 def _levers(model: ChainModel, segment: IntArray, local: FloatArray) -> FloatArray:

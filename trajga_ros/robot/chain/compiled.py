@@ -29,23 +29,24 @@ def _i(array: object) -> NDArray[np.int64]:
     return np.require(array, np.int64, ['C', 'W', 'A'])
 
 
-def bounding_spheres(spheres: SphereModel) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
+def bounding(spheres: SphereModel, start: NDArray[np.int64]) -> tuple[FloatArray, FloatArray,
+                                                                      NDArray[np.int64]]:
     """
-    One sphere per link holding all its covering spheres (segment frame, m).
+    One sphere per group of consecutive spheres (``start``: group starts), holding them all.
 
-    Centre: the middle of the spheres' box; radius: the largest ``|c_k - c| + r_k``.
-    :return: centres ``(L, 3)``, radii ``(L,)``, segments ``(L,)``.
+    Centre: the middle of the group's box (segment frame, m); radius: the largest
+    ``|c_k - c| + r_k``. :return: centres ``(G, 3)``, radii ``(G,)``, segments ``(G,)``.
     """
-    count = len(spheres.link_names)
+    count = len(start) - 1
     centres, radii, segments = np.zeros((count, 3)), np.zeros(count), np.zeros(count, int)
-    for link in range(count):
-        mine = spheres.link == link
+    for g in range(count):
+        mine = slice(start[g], start[g + 1])
         low = np.min(spheres.local[mine] - spheres.radii[mine, None], axis=0)
         high = np.max(spheres.local[mine] + spheres.radii[mine, None], axis=0)
-        centres[link] = (low + high) / 2.0
-        radii[link] = np.max(np.linalg.norm(spheres.local[mine] - centres[link], axis=1)
-                             + spheres.radii[mine])
-        segments[link] = spheres.segment[mine][0]
+        centres[g] = (low + high) / 2.0
+        radii[g] = np.max(np.linalg.norm(spheres.local[mine] - centres[g], axis=1)
+                          + spheres.radii[mine]) * (1.0 + 1e-12)
+        segments[g] = spheres.segment[start[g]]
     return centres, radii, segments
 
 
@@ -53,16 +54,16 @@ class Packed:
     """A chain model in the kernels' layout; :meth:`bind` packs obstacles."""
 
     def __init__(self, chain: ChainModel, spheres: SphereModel) -> None:
-        order = np.argsort(spheres.link, kind='stable')
-        if not np.array_equal(order, np.arange(len(order))):
+        if np.any(np.diff(spheres.link) < 0):
             raise ValueError('the spheres must be grouped by link')
-        start = np.searchsorted(spheres.link, np.arange(len(spheres.link_names) + 1))
-        centres, radii, segments = bounding_spheres(spheres)
+        link_start = spheres.cluster_start[spheres.link_clusters]
+        clusters = bounding(spheres, spheres.cluster_start)
+        links = bounding(spheres, link_start)
         self.model = (np.require(chain.prismatic, np.bool_, ['C', 'W', 'A']), _f(chain.axes),
                       _f(chain.offsets), _i(spheres.segment), _f(spheres.local),
-                      _f(spheres.radii), _i(start), _i(segments), _f(centres), _f(radii),
-                      _i(spheres.pairs.reshape(-1, 2)), _i(spheres.pair_a),
-                      _i(spheres.pair_b), _i(spheres.pair_start))
+                      _f(spheres.radii), _i(spheres.cluster_start), _i(spheres.link_clusters),
+                      _i(clusters[2]), _f(clusters[0]), _f(clusters[1]), _i(links[2]),
+                      _f(links[0]), _f(links[1]), _i(spheres.pairs.reshape(-1, 2)))
         self.levers = _f(np.concatenate([spheres.levers, spheres.pair_levers], axis=1))
         self.dof = chain.dof
 

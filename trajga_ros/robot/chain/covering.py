@@ -62,18 +62,19 @@ class Covering:
 
 
 def cover_element(geometry: Geometry, max_spheres: int = 32, edge: float = 0.01,
-                  seed: int = 0) -> Covering:
+                  target: float = 0.0, seed: int = 0) -> Covering:
     """
     Cover one collision element in its link's frame (module docstring).
 
     :param max_spheres: spheres allowed for the element.
+    :param target: excess (m) good enough: no smaller one of the ladder is tried.
     :param edge: longest triangle edge (m) after subdivision.
     :param seed: of the subsample of candidate centres.
     """
     if geometry.kind == 'sphere':
         return Covering(geometry.origin[None, :3, 3].copy(), np.array([geometry.size[0]]), 0.0)
     if geometry.kind == 'cylinder' and geometry.size[1] >= 2.0 * geometry.size[0]:
-        return cover_rod(geometry, max_spheres)
+        return cover_rod(geometry, max_spheres, target)
     original = meshes.element_triangles(geometry)
     oriented = geometry.kind != 'mesh' or meshes.consistent(original)
     extent = np.ptp(original.reshape(-1, 3), axis=0)
@@ -85,17 +86,20 @@ def cover_element(geometry: Geometry, max_spheres: int = 32, edge: float = 0.01,
     if len(candidates) > limit:
         candidates = candidates[rng.choice(len(candidates), limit, replace=False)]
     depth = meshes.signed_depth(candidates, original, oriented)
-    keep = depth > 0
-    candidates, depth = candidates[keep], depth[keep]
+    candidates, depth = candidates[depth > 0], depth[depth > 0]
+    excess = _excess(candidates, depth, triangles)
     vertices, faces = np.unique(triangles.reshape(-1, 3), axis=0, return_inverse=True)
     faces = faces.reshape(-1, 3)
-    excess = _need(candidates, vertices, faces) - depth[:, None].astype(np.float32)
     # Each triangle's own candidate: at twice its circumradius inward from its centre (excess
-    # about a quarter of that radius on a flat surface), for those the others leave.
+    # about a quarter of that radius on a flat surface), for those the others leave (only
+    # those whose best shared candidate is above the ladder's first step can be left).
     own = _own_candidates(triangles, oriented)
-    own_depth = meshes.signed_depth(own, original, oriented)
+    own_depth = np.full(len(own), -np.inf)
+    needy = excess.min(axis=0, initial=np.inf) > EXCESS_LADDER[0]
+    own_depth[needy] = meshes.signed_depth(own[needy], original, oriented)
     best = None
-    low, high = 0, len(EXCESS_LADDER) - 1
+    low = int(np.searchsorted(EXCESS_LADDER, target - 1e-12))
+    high = len(EXCESS_LADDER) - 1
     while low <= high:  # the smallest excess of the ladder within the budget (bisection)
         middle = (low + high) // 2
         picked = _cover(excess, own, own_depth, vertices, faces, candidates,
@@ -111,6 +115,13 @@ def cover_element(geometry: Geometry, max_spheres: int = 32, edge: float = 0.01,
                       zip(centers, owners)]) + ROUNDING
     bounds = radii - meshes.signed_depth(centers, original, oriented)
     return Covering(centers, radii, float(np.max(bounds)))
+
+
+def _excess(candidates: FloatArray, depth: FloatArray, triangles: FloatArray) -> NDArray:
+    """Excess ``e(p, t)`` (m, float32) of every candidate for every triangle, ``(p, t)``."""
+    vertices, faces = np.unique(triangles.reshape(-1, 3), axis=0, return_inverse=True)
+    return _need(candidates, vertices, faces.reshape(-1, 3)) \
+        - depth[:, None].astype(np.float32)
 
 
 def _own_candidates(triangles: FloatArray, oriented: bool) -> FloatArray:
@@ -178,17 +189,21 @@ def _cover(excess: NDArray, own: FloatArray, own_depth: FloatArray, vertices: Fl
     return chosen, owners
 
 
-def cover_rod(geometry: Geometry, max_spheres: int) -> Covering:
+def cover_rod(geometry: Geometry, max_spheres: int, target: float = 0.0) -> Covering:
     """
     Cover a cylinder (radius ``a``, length ``L >= 2 a``) with spheres on its axis.
 
     ``m`` equal slabs of thickness ``s = L / m`` (``s <= 2 a``); each slab is held by the ball
     at its centre of radius ``sqrt(a^2 + s^2 / 4)``. A centre lies at depth ``min(a, z)`` (``z``
     its distance to the nearer end face), so the bound is the largest
-    ``sqrt(a^2 + s^2 / 4) - min(a, z)``; ``m`` is the most spheres allowed (the tightest).
+    ``sqrt(a^2 + s^2 / 4) - min(a, z)``; ``m`` the fewest for which the middle spheres'
+    ``sqrt(a^2 + s^2 / 4) - a`` is within ``target`` (at most ``max_spheres``, unless the
+    slabs would be thicker than ``2 a``).
     """
     radius, length = geometry.size
-    count = max(int(np.ceil(length / (2.0 * radius))), min(max_spheres, 4096))
+    slab = 2.0 * np.sqrt(max((radius + target) ** 2 - radius ** 2, 1e-18))
+    count = max(int(np.ceil(length / (2.0 * radius))),
+                min(max_spheres, int(np.ceil(length / slab))))
     slab = length / count
     z = -length / 2.0 + slab * (np.arange(count) + 0.5)
     local = np.stack([np.zeros(count), np.zeros(count), z], axis=1)
