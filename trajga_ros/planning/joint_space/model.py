@@ -59,6 +59,7 @@ class HermiteJointModel:
         self.lower = np.tile(self.limits[:, 0], self.k)
         self.upper = np.tile(self.limits[:, 1], self.k)
         self.evaluations = 0
+        self._memo: dict[bytes, tuple[float, float]] = {}
 
     @property
     def straight(self) -> FloatArray:
@@ -98,12 +99,38 @@ class HermiteJointModel:
         return np.asarray(self.robot.certify(paths, self.problem.obstacles,
                                              self.check_clearance), dtype=bool)
 
+    def quantise(self, values: FloatArray, bits: int) -> FloatArray:
+        """
+        Round genes ``(p, k * n)`` to the GA's ``bits``-bit grid, as its decoding gives them.
+
+        ``x = Min + B (Max - Min) / (2^L - 1)`` (eq. 5) with ``B`` the nearest integer, computed
+        as :func:`trajga_ros.ga.decode` does, so that the GA's own candidates hit the memo of
+        :meth:`score`.
+        """
+        top = float((1 << bits) - 1)
+        span = np.where(self.upper > self.lower, self.upper - self.lower, 1.0)
+        integers = np.clip(np.rint((np.asarray(values, dtype=float) - self.lower) / span * top),
+                           0, top)
+        return self.lower + integers * ((self.upper - self.lower) / top)
+
     def score(self, values: FloatArray) -> tuple[FloatArray, FloatArray]:
         """
         Cost ``T`` (rad) and violation of genes ``(p, k * n)`` (module docstring), ``(p,)`` each.
 
-        The GA's evaluator (:data:`trajga_ros.ga.cache.Evaluator`).
+        The GA's evaluator (:data:`trajga_ros.ga.cache.Evaluator`). Genes scored before are
+        not scored again (a memo keyed by their bytes).
         """
+        values = np.ascontiguousarray(np.asarray(values, dtype=float).reshape(-1, self.k * self.n))
+        keys = [row.tobytes() for row in values]
+        fresh = [i for i, key in enumerate(keys) if key not in self._memo]
+        if fresh:
+            cost, violation = self._score(values[fresh])
+            for i, c, v in zip(fresh, cost, violation):
+                self._memo[keys[i]] = (float(c), float(v))
+        scored = np.array([self._memo[key] for key in keys]).reshape(-1, 2)
+        return scored[:, 0], scored[:, 1]
+
+    def _score(self, values: FloatArray) -> tuple[FloatArray, FloatArray]:
         paths = self.sample(values)
         cost = self.problem.cost(paths)
         excess = self.limit_excess(paths)

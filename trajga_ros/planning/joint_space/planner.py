@@ -130,6 +130,7 @@ class _Run:
     def evolve(self, model: HermiteJointModel, seeds: FloatArray, budget: float,
                source: str) -> _Found | None:
         """GA from the best seeds within ``budget`` (s), then the polish of the best."""
+        seeds = model.quantise(seeds, self.config.bits)
         cost, violation = self.score_seeds(model, seeds)
         order = rank_order(cost, violation)
         seeds, cost, violation = seeds[order], cost[order], violation[order]

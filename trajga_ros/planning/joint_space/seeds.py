@@ -28,7 +28,7 @@ FloatArray = NDArray[np.float64]
 #: Exponents ``gamma`` of the leading (< 1) and lagging (> 1) joint timings.
 TIMINGS = (0.35, 2.8)
 #: Sizes (rad) of the detours along one joint.
-DETOURS = (0.5, 1.2)
+DETOURS = (0.8,)
 #: Trials :func:`polish` certifies at once (the deadline is read between chunks).
 CHUNK = 8
 #: Fractions of the way to the straight line that :func:`polish` tries each round.
@@ -44,34 +44,29 @@ def timed(model: HermiteJointModel, gammas: FloatArray) -> FloatArray:
 
 
 def initial_seeds(model: HermiteJointModel, rng: np.random.Generator,
-                  random_count: int = 6) -> FloatArray:
+                  random_count: int = 4) -> FloatArray:
     """
-    Build the seeds ``(s, k * n)``: the straight line, timings, detours (module docstring).
+    Build the seeds ``(s, k * n)``, most promising first (module docstring).
+
+    The straight line, each joint leading then lagging, the detours along each joint, then
+    ``random_count`` random timings and as many random detours.
 
     Every seed lies in the search box (clipped to it).
     """
     n, k = model.n, model.k
-    gammas = [np.ones(n)]
-    for joint in range(n):
-        for gamma in TIMINGS:
-            row = np.ones(n)
-            row[joint] = gamma
-            gammas.append(row)
-    gammas.extend(np.exp(rng.uniform(-1.3, 1.3, size=(random_count, n))))
-    seeds = [timed(model, np.array(gammas))]
-    bump = np.sin(np.pi * np.arange(1, k + 1) / (k + 1))
+    leads, lags = np.ones((n, n)), np.ones((n, n))
+    np.fill_diagonal(leads, TIMINGS[0])
+    np.fill_diagonal(lags, TIMINGS[1])
+    bump = np.sin(np.pi * np.arange(1, k + 1) / (k + 1))[:, None]
     straight = model.straight.reshape(k, n)
-    detours = []
-    for joint in range(n):
-        for size in DETOURS:
-            for sign in (1.0, -1.0):
-                shift = np.zeros(n)
-                shift[joint] = sign * size
-                detours.append(straight + bump[:, None] * shift)
+    detours = [straight + sign * size * bump * np.eye(n)[joint]
+               for size in DETOURS for joint in range(n) for sign in (1.0, -1.0)]
     directions = rng.normal(size=(random_count, n))
     directions *= 0.8 / np.linalg.norm(directions, axis=1, keepdims=True)
-    detours.extend(straight + bump[:, None] * direction for direction in directions)
-    seeds.append(np.array(detours).reshape(len(detours), -1))
+    seeds = [timed(model, np.concatenate([np.ones((1, n)), leads, lags])),
+             np.array(detours).reshape(len(detours), -1),
+             timed(model, np.exp(rng.uniform(-1.3, 1.3, size=(random_count, n)))),
+             np.array([straight + bump * d for d in directions]).reshape(random_count, -1)]
     return np.clip(np.concatenate(seeds), model.lower, model.upper)
 
 
