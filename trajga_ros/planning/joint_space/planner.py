@@ -51,6 +51,8 @@ JOINT_SPACE_CONFIG = GAConfig(
     population_size=16, bits=12, crossover_rate=0.9, mutation_rate=0.01, generations=40,
     selection='tournament', tournament_size=2, crossover='uniform', elitism=2, gray_code=True,
     stagnation_generations=6, max_planning_time=1.0, memetic=True)
+#: Share of the budget kept for the final dense certificate and the report.
+FINISH_SHARE = 0.1
 #: Share of the remaining budget the GA of the first goal gets before the fallback search.
 GA_SHARE = 0.4
 #: A seed whose ``T`` is within this factor of the straight line's is polished without a GA.
@@ -248,7 +250,8 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
     n = problem.dof
     result = PlanResult(Outcome.SUCCEEDED, seed=seed, joint_path=np.zeros((0, n)),
                         ee_path=np.zeros((0, 3)), interior_points=np.zeros((0, n)))
-    deadline = started + config.max_planning_time
+    # The search stops early enough for the last dense certificate of the reported path.
+    deadline = started + config.max_planning_time * (1.0 - FINISH_SHARE)
     run = _Run(problem, config, np.random.default_rng(seed), deadline, should_stop,
                on_generation)
     try:
