@@ -172,7 +172,7 @@ def solve(robot: object, goal: PoseGoal, seeds: ArrayLike | None = None, count: 
         if dp[closest] + ORIENTATION_WEIGHT * angle[closest] \
                 < best_position + ORIENTATION_WEIGHT * best_angle:
             best_position, best_angle = float(dp[closest]), float(angle[closest])
-        if done.all() or done.sum() >= 2 * count + len(given):
+        if done.all() or done.sum() >= count + len(given):
             break
         active = ~done
         axes, origins = robot.joint_frames(q[active])
