@@ -118,7 +118,7 @@ def _rows(goal: PoseGoal, planar: bool) -> list[int]:
     return rows
 
 
-def solve(robot: object, goal: PoseGoal, seeds: ArrayLike | None = None, count: int = 8,
+def solve(robot: object, goal: PoseGoal, seeds: ArrayLike | None = None, count: int = 4,
           rng: np.random.Generator | None = None, *, starts: int = 32,
           iterations: int = 150, distinct: float = 0.1) -> InverseResult:
     """
