@@ -60,7 +60,9 @@ GOOD_ENOUGH = 1.005
 #: The GA gives way to the fallback search after this many generations without a feasible path
 #: (on the Panda a generation costs about 0.1 s of certificates; RRT-Connect finds most paths
 #: in 0.1-0.5 s).
-BARREN_GENERATIONS = 3
+BARREN_GENERATIONS = 2
+#: Share of the time left after RRT-Connect that its shortcuts may take.
+SHORTCUT_SHARE = 0.3
 #: Most interior points of a Hermite path seeded from the fallback's polyline.
 MAX_SEEDED_POINTS = 8
 #: The smooth path seeded from the fallback's polyline is reported unless its ``T`` exceeds the
@@ -190,7 +192,9 @@ class _Run:
                                     self.deadline, self.stop)
         if polyline is None:
             return None, why
-        polyline = shortcut(checker, polyline, self.rng, self.deadline)
+        now = time.perf_counter()
+        polyline = shortcut(checker, polyline, self.rng,
+                            now + SHORTCUT_SHARE * max(0.0, self.deadline - now))
         interior = _resample(polyline, MAX_SEEDED_POINTS)
         model = HermiteJointModel(problem, start, goal, clearance, len(interior))
         values = np.clip(interior.reshape(-1), model.lower, model.upper)
