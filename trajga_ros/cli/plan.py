@@ -22,9 +22,16 @@ import sys
 import time
 from typing import Any, TextIO
 
-from trajga_ros.cli.common import add_scenario_arguments, error, file_name, unplannable
+from trajga_ros.cli.common import (
+    add_scenario_arguments,
+    error,
+    file_name,
+    positive_float,
+    unplannable,
+)
+from trajga_ros.cli.plan_chain import plan_chain
+from trajga_ros.io.chain_scenario import ChainScenario, load_any_scenario
 from trajga_ros.io.exit_codes import exit_code
-from trajga_ros.io.scenario import load_scenario
 from trajga_ros.io.serialize import plan_json, plan_report
 from trajga_ros.planning import plan
 from trajga_ros.viz.mpl import PlottingUnavailable, require_matplotlib
@@ -46,6 +53,8 @@ def add_plan_command(commands: Any) -> argparse.ArgumentParser:
                           help='print the result as one JSON object')
     planning.add_argument('--plot', metavar='FILE.png', type=file_name,
                           help='also draw the path and joint angles (needs matplotlib)')
+    planning.add_argument('--max-planning-time', type=positive_float, metavar='S',
+                          help='time budget (s): the best path found by then, or TIMED_OUT')
     planning.set_defaults(command=plan_command)
     return planning
 
@@ -60,11 +69,17 @@ def plan_command(args: argparse.Namespace) -> int:
     try:
         if args.plot is not None:
             require_matplotlib()  # before planning, not after
-        scenario = load_scenario(args.scenario)
-        config = scenario.ga_config(args.preset,
-                                    **({} if args.seed is None else {'seed': args.seed}))
+        scenario = load_any_scenario(args.scenario)
+        budget = {} if args.max_planning_time is None else {
+            'max_planning_time': args.max_planning_time}
+        if not isinstance(scenario, ChainScenario):
+            config = scenario.ga_config(args.preset, **budget,
+                                        **({} if args.seed is None else {'seed': args.seed}))
     except (ValueError, PlottingUnavailable) as exc:  # ScenarioError is a ValueError
         return error(str(exc))
+    if isinstance(scenario, ChainScenario):
+        warm_up_kernels()
+        return plan_chain(args, scenario, ProgressBar)
     warm_up_kernels()
     progress = ProgressBar(config.generations, sys.stderr) \
         if not args.json and sys.stderr.isatty() else None

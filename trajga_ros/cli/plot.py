@@ -14,8 +14,9 @@ import argparse
 from typing import Any
 
 from trajga_ros.cli.common import add_scenario_arguments, error, unplannable
+from trajga_ros.cli.plan_chain import plot_chain
+from trajga_ros.io.chain_scenario import ChainScenario, load_any_scenario
 from trajga_ros.io.exit_codes import exit_code
-from trajga_ros.io.scenario import load_scenario
 from trajga_ros.io.serialize import cost_text, outcome_line
 from trajga_ros.planning import plan
 from trajga_ros.viz.convergence import snapshot_generations
@@ -55,11 +56,14 @@ def plot_command(args: argparse.Namespace) -> int:
     """
     try:
         require_matplotlib()  # before planning, not after
-        scenario = load_scenario(args.scenario)
-        config = scenario.ga_config(args.preset,
-                                    **({} if args.seed is None else {'seed': args.seed}))
+        scenario = load_any_scenario(args.scenario)
+        if not isinstance(scenario, ChainScenario):
+            config = scenario.ga_config(args.preset,
+                                        **({} if args.seed is None else {'seed': args.seed}))
     except (ValueError, PlottingUnavailable) as exc:  # ScenarioError is a ValueError
         return error(str(exc))
+    if isinstance(scenario, ChainScenario):
+        return plot_chain(args, scenario)
     result = plan(scenario.problem, config, snapshot_generations=snapshot_generations(config))
     failed = unplannable(str(scenario.source), result)
     if failed is not None:

@@ -56,6 +56,19 @@ def sphere_surface(center: np.ndarray, radius: float,
             center[1] + radius * np.sin(u) * np.sin(v), center[2] + radius * np.cos(v))
 
 
+def sphere_quads(centers: np.ndarray, radii: np.ndarray, resolution: int = 6) -> np.ndarray:
+    """Return the quadrilaterals ``(q, 4, 3)`` (m) of low-resolution spheres, all in one array."""
+    u = np.linspace(0, 2 * np.pi, resolution + 1)
+    v = np.linspace(0, np.pi, resolution // 2 + 2)
+    unit = np.stack([np.cos(u)[None, :] * np.sin(v)[:, None],
+                     np.sin(u)[None, :] * np.sin(v)[:, None],
+                     np.cos(v)[:, None] * np.ones_like(u)[None, :]], axis=-1)
+    corners = np.stack([unit[:-1, :-1], unit[:-1, 1:], unit[1:, 1:], unit[1:, :-1]], axis=2)
+    corners = corners.reshape(-1, 4, 3)
+    return (centers[:, None, None, :] + radii[:, None, None, None] * corners[None]).reshape(
+        -1, 4, 3)
+
+
 def draw_scene(axes: Any, obstacles: Obstacles) -> None:
     """Draw the obstacles on 3-D axes."""
     for center, half, rotation in zip(obstacles.box_centers, obstacles.box_half_sizes,
@@ -75,12 +88,14 @@ def draw_scene(axes: Any, obstacles: Obstacles) -> None:
 
 
 def covering_spheres(robot: Any, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Return the robot's covering spheres at ``q``: centres ``(s, 3)`` and radii (m)."""
-    covering = robot.covering(q)
-    parts = covering if isinstance(covering, (list, tuple)) else [covering]
-    centers = np.concatenate([np.asarray(p.centers, float).reshape(-1, 3) for p in parts])
-    radii = np.concatenate([np.asarray(p.radii, float).reshape(-1) for p in parts])
-    return centers, radii
+    """
+    Return the robot's covering spheres at ``q``: centres ``(s, 3)`` and radii (m).
+
+    ``robot.covering(q)`` gives ``(centres, radii, link index)``
+    (:meth:`trajga_ros.robot.chain.robot.ChainRobot.covering`).
+    """
+    centers, radii, _ = robot.covering(np.asarray(q, dtype=float))
+    return np.asarray(centers, float).reshape(-1, 3), np.asarray(radii, float).reshape(-1)
 
 
 def plot_chain_plan(scenario: ChainScenario, robot: Any, result: PlanResult,
@@ -108,12 +123,12 @@ def plot_chain_plan(scenario: ChainScenario, robot: Any, result: PlanResult,
     names = ('start', 'half-way', 'target') if len(poses) == 3 else ('start', 'target')
     colours = POSE_COLOURS if len(poses) == 3 else (POSE_COLOURS[0], POSE_COLOURS[2])
     everything = [np.zeros((1, 3))]
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # with matplotlib (loaded above)
     for q, colour, name in zip(poses, colours, names):
         centers, radii = covering_spheres(robot, q)
         everything.append(centers)
-        for center, radius in zip(centers, radii):
-            scene.plot_surface(*sphere_surface(center, radius), color=colour, alpha=0.25,
-                               linewidth=0)
+        scene.add_collection3d(Poly3DCollection(sphere_quads(centers, radii), facecolor=colour,
+                                                alpha=0.2, linewidth=0))
         scene.plot([], [], color=colour, linewidth=6, alpha=0.4, label=f'covering at {name}')
     if len(result.ee_path):
         tip = np.asarray(result.ee_path, float)
