@@ -61,6 +61,8 @@ GOOD_ENOUGH = 1.005
 #: (on the Panda a generation costs about 0.1 s of certificates; RRT-Connect finds most paths
 #: in 0.1-0.5 s).
 BARREN_GENERATIONS = 2
+#: Seeds scored before the GA, in populations (the most promising first).
+SEED_POPULATIONS = 2
 #: Share of the time left after RRT-Connect that its shortcuts may take.
 SHORTCUT_SHARE = 0.3
 #: Most interior points of a Hermite path seeded from the fallback's polyline.
@@ -110,9 +112,15 @@ class _Run:
 
     def finish(self, model: HermiteJointModel, values: FloatArray, source: str,
                ga: GAResult | None) -> _Found | None:
-        """Return the dense Hermite path of ``values`` if certified, else its polyline."""
-        for path in (model.dense(values),
-                     densify(model.sample(values[None, :])[0], self.problem.dense_factor)):
+        """
+        Return the dense Hermite path of ``values`` if certified, else its densified polyline.
+
+        The polyline of ``m`` steps is what the GA certified; it is certified again as reported.
+        """
+        coarse = densify(model.sample(values[None, :])[0], self.problem.dense_factor)
+        # Past the deadline only the GA's own (certified) polyline is tried, densified.
+        late = time.perf_counter() > self.deadline and source != 'straight_joint_motion'
+        for path in (coarse,) if late else (model.dense(values), coarse):
             if self.certified(model, path):
                 return _Found(path, float(self.problem.cost(path)), source,
                               model.interior(values), ga)
@@ -164,6 +172,8 @@ class _Run:
             pool += list(zip(ga.candidate_costs[feasible].tolist(), ga.candidates[feasible]))
         pool.sort(key=lambda entry: entry[0])
         for index, (cost_, values) in enumerate(pool[:3]):
+            if index and time.perf_counter() > self.deadline:
+                break
             if index == 0:
                 values, cost_ = polish(model, values, cost_, self.deadline)
             found = self.finish(model, values, source, ga)
@@ -179,7 +189,8 @@ class _Run:
         found = self.finish(model, straight, 'straight_joint_motion', None)
         if found is not None:
             return found
-        return self.evolve(model, initial_seeds(model, self.rng), budget, 'ga')
+        seeds = initial_seeds(model, self.rng)[:SEED_POPULATIONS * self.config.population_size]
+        return self.evolve(model, seeds, budget, 'ga')
 
     def fallback(self, start: FloatArray, goal: FloatArray, margin: float
                  ) -> tuple[_Found | None, str]:
