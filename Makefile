@@ -113,6 +113,7 @@ bench: $(STAMP) kernels
 	$(BIN)/python -m benchmarks.latency
 	$(BIN)/python -m benchmarks.replanning --trials 20 --json benchmarks/results/replanning.json \
 		--plot docs/figures/replanning.png
+	$(BIN)/python -m benchmarks.arms --output docs/arms.md
 
 # The long load test of the planner node (a 40-call version runs in make test).
 .PHONY: load

@@ -31,6 +31,10 @@ from trajga_ros.planning.joint_space import plan
 from benchmarks.chain_check import check_path
 
 SHARED = Path('/work/shared/scenarios')
+#: The problems run by default: the shared set where it exists, else the examples shipped.
+DEFAULT = SHARED if SHARED.is_dir() else Path(__file__).resolve().parents[1] / 'config' / \
+    'scenarios'
+
 #: Largest joint step (rad) of the samples of a polyline before timing it.
 TIMING_STEP = 0.01
 
@@ -181,17 +185,20 @@ def main(argv: list[str] | None = None) -> int:
     """Run the comparison and print the tables."""
     parser = argparse.ArgumentParser(prog='python -m benchmarks.arms', description=__doc__)
     parser.add_argument('folders', nargs='*', type=Path,
-                        default=[SHARED / 'arms', SHARED / 'planar_chains'])
+                        default=[DEFAULT / 'arms', DEFAULT / 'planar_chains'])
     parser.add_argument('--budget', type=float, default=1.0, help='time budget per plan (s)')
     parser.add_argument('--limit', type=int, help='at most this many scenes per folder')
     parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--output', type=Path, help='also write the tables to this file')
     args = parser.parse_args(argv)
     started = time.perf_counter()
     rows = run(scenes(args.folders, args.limit), args.budget, args.seed)
-    print(f'## trajga vs OMPL RRTConnect + simplification (budget {args.budget:g} s, '
-          f'{time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}, '
-          f'{time.perf_counter() - started:.0f} s)\n')
-    print(table(rows))
+    text = (f'## trajga vs OMPL RRTConnect + simplification (budget {args.budget:g} s, seed '
+            f'{args.seed}, {time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}, '
+            f'{time.perf_counter() - started:.0f} s)\n\n' + table(rows))
+    print(text)
+    if args.output is not None:
+        args.output.write_text(text + '\n', encoding='utf-8')
     return 0
 
 
