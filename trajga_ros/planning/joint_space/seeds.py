@@ -9,10 +9,11 @@ all joints, and detours that push the interior points away from the line along o
 random direction (a sine bump, largest half way).
 
 :func:`polish` is a compass (pattern) search on the genes (Kolda, Lewis & Torczon 2003): each
-round considers every gene moved by ``+-step`` and the point pulled toward the straight line by
-a few fractions, certifies (in chunks of :data:`CHUNK`, cheapest first) only those that would
-lower ``T``, moves to the cheapest certified one of the first chunk that has one, and halves
-the step when none is. Only certified trials are ever accepted.
+round considers every gene moved by ``+-step``, the point pulled toward the straight line by
+a few fractions and each interior point alone pulled half way to its place on that line,
+certifies (in chunks of :data:`CHUNK`, cheapest first) only those that would lower ``T``,
+moves to the cheapest certified one of the first chunk that has one, and halves the step when
+none is. Only certified trials are ever accepted.
 """
 
 from __future__ import annotations
@@ -86,13 +87,16 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
     x = np.asarray(values, dtype=float).copy()
     genes = len(x)
     eye = np.eye(genes)
+    knot_masks = np.repeat(np.eye(model.k), model.n, axis=1)
     straight = model.straight
     floor = model.lower_bound
     for _ in range(rounds):
         if step < min_step or time.perf_counter() > deadline or cost <= floor * (1 + 1e-4):
             break
         pulls = x + np.array(PULLS)[:, None] * (straight - x)
-        trials = np.clip(np.concatenate([pulls, x + step * eye, x - step * eye]),
+        # Each interior point alone pulled half way to its place on the straight line.
+        knots = x + 0.5 * (knot_masks * (straight - x))
+        trials = np.clip(np.concatenate([pulls, knots, x + step * eye, x - step * eye]),
                          model.lower, model.upper)
         # T needs no certificate: only trials that would lower it are checked, cheapest first,
         # a chunk at a time; the first chunk with a certified one moves the search.
