@@ -81,3 +81,37 @@ def test_a_pose_goal_on_the_panda_reports_how_far_inverse_kinematics_came(box_sc
     result = plan(problem, JOINT_SPACE_CONFIG.with_overrides(seed=1))
     assert result.outcome is Outcome.GOAL_UNREACHABLE
     assert 'mm of the position' in result.reason
+
+
+PLANAR = Path('/work/shared/scenarios/planar_chains')
+
+
+def chain_of(scenario) -> ChainRobot:
+    spec = scenario.robot
+    return ChainRobot.from_urdf(str(spec.urdf), spec.base_link, spec.tip_link,
+                                joints=spec.joints, fixed_joints=dict(spec.fixed_joints),
+                                srdf=None if spec.srdf is None else str(spec.srdf))
+
+
+@pytest.mark.parametrize('name', ['example_planar3_006', 'example_planar3_001'])
+def test_planar_chains_from_their_urdfs_pass_the_independent_checker(name):
+    scenario = load_any_scenario(PLANAR / f'{name}.yaml')
+    robot = chain_of(scenario)
+    goal = scenario.target_joints if scenario.target_joints is not None \
+        else scenario.target_pose
+    problem = JointSpaceProblem(robot, scenario.obstacles, scenario.start, goal,
+                                clearance=scenario.clearance,
+                                interior_points=scenario.interior_points)
+    result = plan(problem, JOINT_SPACE_CONFIG.with_overrides(max_planning_time=20.0, seed=2))
+    assert result.outcome is Outcome.SUCCEEDED, result.reason
+    q = result.joint_path
+    assert np.all(robot.certify(q, problem.obstacles, problem.clearance))
+    spec = scenario.robot
+    verdict = check.check_path(str(spec.urdf), None, robot.joint_names,
+                               dict(spec.fixed_joints), spec.base_link, scenario.obstacles, q,
+                               scenario.clearance)
+    assert verdict.ok, verdict.reason
+    if isinstance(goal, PoseGoal):
+        assert np.linalg.norm(result.ee_path[-1, :2] - goal.position[:2]) <= goal.tolerance
+    else:
+        assert np.allclose(q[-1], goal)
