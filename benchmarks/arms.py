@@ -9,7 +9,8 @@ resolution), so the comparison is of the planners, not of the collision models. 
 prints a Markdown table: success; plan time median and p90 (s); joint travel ``sum |dq|`` and
 the L2 length over the straight joint line's (a lower bound); ``T`` (weighted); the duration
 (s) of the time-optimal trajectory along each path under the same velocity and acceleration
-limits (:func:`trajga_ros.core.timing.time_parameterise`; a polyline is sampled densely first);
+limits (:func:`trajga_ros.core.timing.time_parameterise`; OMPL's polyline is sampled densely
+first, so that the timed spline follows it; trajga's dense path is timed as reported);
 and how many reported paths the independent checker (:mod:`benchmarks.chain_check`) certifies.
 """
 
@@ -100,17 +101,23 @@ def ompl_rrt_connect(problem: Any, budget: float) -> tuple[np.ndarray | None, fl
     return path, time.perf_counter() - started
 
 
-def measures(path: np.ndarray, problem: Any) -> dict[str, float]:
-    """Joint travel, L2 length and their ratios to the straight line, T and the duration."""
+def measures(path: np.ndarray, problem: Any, polyline: bool) -> dict[str, float]:
+    """
+    Joint travel, L2 length and their ratios to the straight line, T and the duration.
+
+    :param polyline: sample the path every :data:`TIMING_STEP` first, so that the timed spline
+        follows the polyline that was checked (a planner's dense smooth path is timed as is).
+    """
     straight = problem.goal - problem.start
     steps = np.diff(path, axis=0)
     travel = float(np.sum(np.abs(steps)))
     l2 = float(np.sum(np.linalg.norm(steps, axis=1)))
     dense = [path[:1]]
-    for a, b in zip(path[:-1], path[1:]):
+    for a, b in zip(path[:-1], path[1:]) if polyline else ():
         count = max(1, int(np.ceil(np.max(np.abs(b - a)) / TIMING_STEP)))
         dense.append(a + np.linspace(0, 1, count + 1)[1:, None] * (b - a))
-    trajectory = time_parameterise(np.concatenate(dense), problem.max_velocity,
+    trajectory = time_parameterise(np.concatenate(dense) if polyline else path,
+                                   problem.max_velocity,
                                    problem.max_acceleration)
     return {'travel_ratio': travel / max(float(np.sum(np.abs(straight))), 1e-12),
             'l2_ratio': l2 / max(float(np.linalg.norm(straight)), 1e-12),
@@ -145,7 +152,8 @@ def run(files: list[Path], budget: float, seed: int) -> list[dict[str, Any]]:
             row = {'scene': scenario.name, 'group': group, 'planner': planner,
                    'success': q is not None, 'time': seconds}
             if q is not None:
-                row.update(measures(q, problem), certified=certified(q, scenario))
+                row.update(measures(q, problem, planner != 'trajga'),
+                           certified=certified(q, scenario))
             rows.append(row)
             print(f'{scenario.name:28s} {planner:26s} '
                   f'{"ok " if q is not None else "--"} {seconds:7.3f} s', file=sys.stderr)
