@@ -120,7 +120,10 @@ class _Run:
         coarse = densify(model.sample(values[None, :])[0], self.problem.dense_factor)
         # Past the deadline only the GA's own (certified) polyline is tried, densified.
         late = time.perf_counter() > self.deadline and source != 'straight_joint_motion'
-        for path in (coarse,) if late else (model.dense(values), coarse):
+        # The straight line's two readings are the same motion: one certificate.
+        paths = (coarse,) if late else (model.dense(values),) \
+            if source == 'straight_joint_motion' else (model.dense(values), coarse)
+        for path in paths:
             if self.certified(model, path):
                 return _Found(path, float(self.problem.cost(path)), source,
                               model.interior(values), ga)
