@@ -36,6 +36,15 @@ SHARED = Path('/work/shared/scenarios')
 DEFAULT = SHARED if SHARED.is_dir() else Path(__file__).resolve().parents[1] / 'config' / \
     'scenarios'
 
+#: What the tables mean, printed above them.
+NOTES = ('- both planners on the same model (ChainRobot: validity `clearance > clearance`, edges '
+         '`certify`), one seed, one attempt per problem, these 2 shared cores\n'
+         '- times include everything the call does (inverse kinematics, seeding, polishing; '
+         'OMPL: set-up, RRTConnect, simplification); medians and p90 of the quality columns are '
+         "over each planner's own successes, so they compare different sets of problems\n"
+         '- a problem whose start or target the model refuses (START_IN_COLLISION, '
+         'GOAL_IN_COLLISION) fails for both; "certified" is the independent checker '
+         '(benchmarks.chain_check: Pinocchio + coal on the URDF meshes) on the reported path\n')
 #: Largest joint step (rad) of the samples of a polyline before timing it.
 TIMING_STEP = 0.01
 
@@ -203,7 +212,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = run(scenes(args.folders, args.limit), args.budget, args.seed)
     text = (f'## trajga vs OMPL RRTConnect + simplification (budget {args.budget:g} s, seed '
             f'{args.seed}, {time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}, '
-            f'{time.perf_counter() - started:.0f} s)\n\n' + table(rows))
+            f'{time.perf_counter() - started:.0f} s)\n\n' + NOTES + '\n' + table(rows))
     print(text)
     if args.output is not None:
         args.output.write_text(text + '\n', encoding='utf-8')

@@ -132,3 +132,14 @@ def test_panda_scene_plans_and_the_checker_certifies_the_path(capsys):
     if status == 0:
         assert len(data['joint_names']) == 7 and data['base_link'] == 'panda_link0'
         assert _certified(path, data['joint_path'])
+
+
+def test_an_unreachable_pose_target_says_how_far_ik_got(small, capsys):
+    folder, scene, data = small
+    data = yaml.safe_load(yaml.safe_dump(data))
+    data['target'] = {'position': [2.0 * sum(scene.lengths), 0.0]}  # twice the reach
+    path = folder / 'far.yaml'
+    path.write_text(yaml.safe_dump(data))
+    status, captured = _plan_json(capsys, path)
+    assert status == 2 and captured.out == ''
+    assert 'goal_unreachable' in captured.err and 'mm' in captured.err
