@@ -3,7 +3,8 @@ The fallback search: RRT-Connect in joint space, every edge certified, then shor
 
 Two trees grow from the start and the goal (Kuffner & LaValle 2000): each round draws a
 configuration uniformly within the limits, extends one tree toward it by at most ``step`` and
-greedily connects the other tree toward the new node, then the trees swap roles. Distances use
+greedily connects the other tree toward the new node (at most ``reach`` per round), then the
+trees swap roles. Distances use
 the weights of ``T`` (a joint that does not count still counts a little,
 :data:`WEIGHT_FLOOR`), and nearest nodes are found by one vectorised distance per query. An
 edge is a polyline of pieces at most :data:`PIECE` long (rad) that ``robot.certify`` proves
@@ -81,13 +82,14 @@ class _Tree:
 def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limits: FloatArray,
                 weights: FloatArray, rng: np.random.Generator, deadline: float,
                 should_stop: Callable[[], bool] | None = None, step: float = 0.5,
-                max_nodes: int = 20000) -> tuple[FloatArray | None, str]:
+                reach: float = 2.0, max_nodes: int = 20000) -> tuple[FloatArray | None, str]:
     """
     Find a certified polyline from ``start`` to ``goal`` (module docstring), or None.
 
     :param limits: ``(n, 2)`` finite sampling box (rad or m).
     :param weights: ``(n,)`` weights of ``T``.
     :param step: longest extension (rad, in the weighted distance).
+    :param reach: longest greedy connection of the other tree per round (rad, likewise).
     :return: the waypoints ``(N, n)`` and ``''``, or None and why it stopped (``'time'``,
         ``'cancelled'``, ``'nodes'``).
     """
@@ -114,7 +116,13 @@ def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limit
         index = grow.add(points[-1], near)
         # Greedy connection of the other tree toward the new node.
         near_other = other.nearest(points[-1], metric)
-        chain, reached = checker.prefix(other.nodes[near_other], points[-1])
+        # At most ``reach`` toward it per round: a long blocked line costs a long certificate.
+        start_other = other.nodes[near_other]
+        gap = np.linalg.norm((points[-1] - start_other) * metric)
+        aim = points[-1] if gap <= reach else start_other + (points[-1] - start_other) * (
+            reach / gap)
+        chain, reached = checker.prefix(start_other, aim)
+        reached = reached and gap <= reach
         if reached:
             # Root of grow .. new node, then near_other .. root of other: start to goal
             # when grow is the start's tree, goal to start otherwise.

@@ -52,15 +52,16 @@ JOINT_SPACE_CONFIG = GAConfig(
     selection='tournament', tournament_size=2, crossover='uniform', elitism=2, gray_code=True,
     stagnation_generations=6, max_planning_time=1.0, memetic=True)
 #: Share of the budget kept for the final dense certificate and the report.
-FINISH_SHARE = 0.1
+FINISH_SHARE = 0.15
 #: Share of the remaining budget the GA of the first goal gets before the fallback search.
 GA_SHARE = 0.4
 #: A seed whose ``T`` is within this factor of the straight line's is polished without a GA.
 GOOD_ENOUGH = 1.005
-#: The GA gives way to the fallback search after this many generations without a feasible path
-#: (on the Panda a generation costs about 0.1 s of certificates; RRT-Connect finds most paths
-#: in 0.1-0.5 s).
-BARREN_GENERATIONS = 2
+#: The GA gives way to the fallback search after this many generations without a feasible path.
+#: The first generation is the seeds' (scored already, free): with 1 the GA goes on only from a
+#: feasible seed. On the Panda a generation costs 0.1-0.3 s of certificates, while RRT-Connect
+#: finds most paths in 0.1-0.5 s.
+BARREN_GENERATIONS = 1
 #: Seeds scored before the GA, in populations (the most promising first).
 SEED_POPULATIONS = 2
 #: Share of the time left after RRT-Connect that its shortcuts may take.
@@ -268,7 +269,7 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
     n = problem.dof
     result = PlanResult(Outcome.SUCCEEDED, seed=seed, joint_path=np.zeros((0, n)),
                         ee_path=np.zeros((0, 3)), interior_points=np.zeros((0, n)))
-    # The search stops early enough for the last dense certificate of the reported path.
+    # The search stops early enough for the last dense certificates of the reported path.
     deadline = started + config.max_planning_time * (1.0 - FINISH_SHARE)
     run = _Run(problem, config, np.random.default_rng(seed), deadline, should_stop,
                on_generation)
