@@ -132,12 +132,19 @@ class _Run:
 
     def score_seeds(self, model: HermiteJointModel, seeds: FloatArray
                     ) -> tuple[FloatArray, FloatArray]:
-        """Score seeds a population at a time until the deadline (the rest: infeasible)."""
+        """
+        Score seeds a population at a time (the rest count as infeasible, unscored).
+
+        It stops at the deadline, or after a population holding a feasible seed whose ``T`` is
+        within :data:`GOOD_ENOUGH` of the straight line's (no later seed can do much better).
+        """
         cost = np.full(len(seeds), np.inf)
         violation = np.full(len(seeds), np.inf)
         size = self.config.population_size
+        good_enough = model.lower_bound * GOOD_ENOUGH
         for first in range(0, len(seeds), size):
-            if first and time.perf_counter() > self.deadline:
+            if first and (time.perf_counter() > self.deadline
+                          or np.any((violation == 0) & (cost <= good_enough))):
                 break
             part = slice(first, first + size)
             cost[part], violation[part] = model.score(seeds[part])
