@@ -139,11 +139,13 @@ def plot_chain_plan(scenario: ChainScenario, robot: Any, result: PlanResult,
     for setter, m in zip((scene.set_xlim, scene.set_ylim, scene.set_zlim), middle):
         setter(m - half, m + half)
     scene.set_box_aspect((1, 1, 1))
-    if _planar(points, scenario.obstacles):
-        scene.view_init(elev=90, azim=-90)
     scene.set_xlabel('x (m)')
     scene.set_ylabel('y (m)')
-    scene.set_zlabel('z (m)')
+    if _planar(points, scenario.obstacles):  # seen from above, without the z axis
+        scene.view_init(elev=90, azim=-90)
+        scene.set_zticks([])
+    else:
+        scene.set_zlabel('z (m)')
     scene.set_title(f'scene in {scenario.robot.base_link}')
     scene.legend(loc='upper left', fontsize='x-small')
     _joint_panels(positions, velocities, result, robot.joint_names)
