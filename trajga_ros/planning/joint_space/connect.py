@@ -24,8 +24,12 @@ from trajga_ros.robot import Obstacles, Robot
 
 FloatArray = NDArray[np.float64]
 
-#: Longest straight piece (rad, L-infinity) of an edge given to the certificate.
-PIECE = 0.1
+#: Longest straight piece (rad, L-infinity) of an edge given to the certificate (0.25 rad
+#: searches about 1.5x faster than 0.1 on the Panda's problems: fewer pieces, the certificate
+#: halves those that need it).
+PIECE = 0.25
+#: Longest piece (rad) of a reported polyline: points dense enough for the controller.
+REPORT_PIECE = 0.05
 #: Smallest weight of a joint in the search's distance, relative to the largest.
 WEIGHT_FLOOR = 0.1
 
@@ -37,9 +41,9 @@ class EdgeChecker:
         self.robot, self.obstacles, self.clearance = robot, obstacles, clearance
         self.calls = 0
 
-    def pieces(self, a: FloatArray, b: FloatArray) -> FloatArray:
-        """Split the line ``a -> b`` into ``(count + 1, n)`` points, pieces <= :data:`PIECE`."""
-        count = max(1, int(np.ceil(np.max(np.abs(b - a)) / PIECE)))
+    def pieces(self, a: FloatArray, b: FloatArray, piece: float = PIECE) -> FloatArray:
+        """Split the line ``a -> b`` into ``(count + 1, n)`` points, pieces <= ``piece`` (rad)."""
+        count = max(1, int(np.ceil(np.max(np.abs(b - a)) / piece)))
         return a + np.linspace(0.0, 1.0, count + 1)[:, None] * (b - a)
 
     def prefix(self, a: FloatArray, b: FloatArray) -> tuple[FloatArray, bool]:

@@ -37,7 +37,12 @@ from numpy.typing import NDArray
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ga import GAConfig, GAResult, PRESETS, rank_order, run_ga
-from trajga_ros.planning.joint_space.connect import EdgeChecker, rrt_connect, shortcut
+from trajga_ros.planning.joint_space.connect import (
+    EdgeChecker,
+    REPORT_PIECE,
+    rrt_connect,
+    shortcut,
+)
 from trajga_ros.planning.joint_space.ends import check_ends
 from trajga_ros.planning.joint_space.model import densify, HermiteJointModel
 from trajga_ros.planning.joint_space.problem import JointSpaceProblem
@@ -222,7 +227,8 @@ class _Run:
         values = np.clip(interior.reshape(-1), model.lower, model.upper)
         remaining = max(0.0, self.deadline - time.perf_counter())
         smooth = self.evolve(model, values[None, :], 0.5 * remaining, 'seeded_ga')
-        pieces = [checker.pieces(a, b)[:-1] for a, b in zip(polyline[:-1], polyline[1:])]
+        pieces = [checker.pieces(a, b, REPORT_PIECE)[:-1]
+                  for a, b in zip(polyline[:-1], polyline[1:])]
         path = np.concatenate(pieces + [polyline[-1:]])
         cost = float(problem.cost(path))
         if smooth is not None and smooth.cost <= SMOOTH_PREMIUM * cost:
