@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 from trajga_ros.robot.obstacles import Obstacles
 
-from benchmarks.chain_check_model import CheckerModel
+from benchmarks.chain_check_model import CheckerModel, obstacle_shapes, ray_parity
 
 #: A pair whose distance is at most ``clearance + TOLERANCE`` (m) fails.
 TOLERANCE = 1e-6
@@ -81,30 +81,6 @@ def load_model(urdf: str, srdf: str | None, joint_names: tuple[str, ...],
                fixed_joints: tuple[tuple[str, float], ...], base_link: str) -> CheckerModel:
     """Load (once per argument set) the checker's model of a robot."""
     return CheckerModel(urdf, srdf, list(joint_names), dict(fixed_joints), base_link)
-
-
-def obstacle_shapes(model: CheckerModel, obstacles: Obstacles) -> list[tuple[str, object,
-                                                                           coal.Transform3s]]:
-    """Coal primitives of the obstacles, posed in Pinocchio's world (points: spheres of 0 m)."""
-    shapes = []
-    to_world = model.world_from_base
-
-    def add(name: str, shape: object, rotation: np.ndarray, center: np.ndarray) -> None:
-        pose = to_world * pin.SE3(np.asarray(rotation, float), np.asarray(center, float))
-        shapes.append((name, shape, coal.Transform3s(pose.rotation, pose.translation)))
-
-    for i, p in enumerate(obstacles.points):
-        add(f'point[{i}]', coal.Sphere(0.0), np.eye(3), p)
-    for i, (c, r) in enumerate(zip(obstacles.sphere_centers, obstacles.sphere_radii)):
-        add(f'sphere[{i}]', coal.Sphere(float(r)), np.eye(3), c)
-    for i, (c, h, rot) in enumerate(zip(obstacles.box_centers, obstacles.box_half_sizes,
-                                        obstacles.box_rotations)):
-        add(f'box[{i}]', coal.Box(*(2.0 * np.asarray(h, float))), rot, c)
-    for i, (c, r, h, rot) in enumerate(zip(obstacles.cylinder_centers, obstacles.cylinder_radii,
-                                           obstacles.cylinder_half_lengths,
-                                           obstacles.cylinder_rotations)):
-        add(f'cylinder[{i}]', coal.Cylinder(float(r), 2.0 * float(h)), rot, c)
-    return shapes
 
 
 def check_path(urdf: str, srdf: str | None, joint_names: list[str] | tuple[str, ...],
@@ -358,34 +334,6 @@ class Checker:
         self.model.move(np.asarray(q, dtype=float))
         return min((self.distance(p, exact=True) - self.keep(p) for p in self.pairs),
                    default=np.inf)
-
-
-def ray_parity(triangles: np.ndarray, point: np.ndarray) -> bool:
-    """
-    Whether ``point`` is inside a closed triangle mesh ``(t, 3, 3)``: the parity of crossings.
-
-    Three rays in fixed skew directions (Moller and Trumbore 1997's ray-triangle test) vote, so
-    a ray through an edge does not decide alone.
-    """
-    votes = 0
-    for direction in _RAYS:
-        e1, e2 = triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
-        h = np.cross(direction, e2)
-        a = np.einsum('ij,ij->i', e1, h)
-        ok = np.abs(a) > 1e-12
-        f = np.where(ok, 1.0 / np.where(ok, a, 1.0), 0.0)
-        s = point - triangles[:, 0]
-        u = f * np.einsum('ij,ij->i', s, h)
-        qv = np.cross(s, e1)
-        v = f * (qv @ direction)
-        t = f * np.einsum('ij,ij->i', e2, qv)
-        hits = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-        votes += int(np.count_nonzero(hits)) % 2
-    return votes >= 2
-
-
-_RAYS = np.array([[0.5773, 0.5774, 0.5775], [-0.2672, 0.5345, 0.8018],
-                  [0.8729, -0.2182, -0.4364]])
 
 
 def _pose(pose: pin.SE3) -> coal.Transform3s:
