@@ -1,5 +1,6 @@
 """The independent chain checker: continuous, agrees with dense sampling, frames, self pairs."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -205,3 +206,17 @@ def test_a_path_outside_the_limits_or_enclosing_an_obstacle_fails(tmp_path):
     assert checker.min_distance(scenario.start)[0] > 0.0  # the mesh is a surface to coal
     verdict = checker.check(np.stack([scenario.start, scenario.start]))
     assert not verdict.ok and verdict.pair == ('panda_link4_0', 'point[0]')
+
+
+def test_command_line_reads_a_plan_and_says_where_it_fails(tmp_path, capsys):
+    from benchmarks.chain_check_cli import main
+    scenario = load_any_scenario(PANDA_BOX)
+    plan = tmp_path / 'plan.json'
+    plan.write_text(json.dumps({'joint_path': [scenario.start.tolist(),
+                                               scenario.target_joints.tolist()]}))
+    assert main([str(PANDA_BOX), str(plan)]) == 1
+    assert 'FAILED at segment 0' in capsys.readouterr().out
+    plan.write_text(json.dumps({'joint_path': [scenario.start.tolist()] * 2}))
+    assert main([str(PANDA_BOX), str(plan)]) == 0
+    plan.write_text('{"joint_path": []}')
+    assert main([str(PANDA_BOX), str(plan)]) == 2
