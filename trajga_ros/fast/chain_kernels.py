@@ -226,14 +226,15 @@ def _segment(qa: np.ndarray, qb: np.ndarray, fa: np.ndarray, fb: np.ndarray, mod
     Certify one segment by depth-first halving (the reference's test, module docstring).
 
     A stack of right ends: test ``[left, top]``; on success ``left = top`` and pop; on
-    failure push the midpoint (refused when a midpoint breaks the clearance or the stack is
-    ``max_depth`` deep).
+    failure push the midpoint (refused when a midpoint breaks the clearance or the interval
+    has been halved ``max_depth`` times).
     """
     n = qa.shape[0]
     left_q[:] = qa
     left_f[:] = fa
     stack_q[0, :] = qb
     stack_f[0, :] = fb
+    level = np.zeros(max_depth + 2, dtype=np.int64)  # halvings of [left, stack[top]]
     top = 0
     while top >= 0:
         for i in range(n):
@@ -243,8 +244,10 @@ def _segment(qa: np.ndarray, qb: np.ndarray, fa: np.ndarray, fb: np.ndarray, mod
             left_f[:] = stack_f[top]
             top -= 1
             continue
-        if top >= max_depth:
+        if level[top] >= max_depth:
             return False
+        level[top] += 1  # the right half keeps this end
+        level[top + 1] = level[top]
         for i in range(n):
             stack_q[top + 1, i] = 0.5 * (left_q[i] + stack_q[top, i])
         least = distance_vector(stack_q[top + 1], model, table, cutoff, False, scratch,

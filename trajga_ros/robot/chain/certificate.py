@@ -47,6 +47,8 @@ def certify(model: ChainModel, spheres: SphereModel, q_path: FloatArray,
     batch = q_path.shape[:-2]
     steps = q_path.shape[-2] - 1
     flat = q_path.reshape(-1, steps + 1, n)
+    if flat.shape[0] == 0 or steps < 1:
+        return np.zeros(batch + (max(steps, 0),), dtype=bool)
     values = collision.distances(model, spheres, flat, obstacles)
     qa = flat[:, :-1].reshape(-1, n)
     qb = flat[:, 1:].reshape(-1, n)

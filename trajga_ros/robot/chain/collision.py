@@ -160,6 +160,19 @@ def centers(model: ChainModel, spheres: SphereModel, q: ArrayLike) -> FloatArray
 def distances(model: ChainModel, spheres: SphereModel, q: ArrayLike,
               obstacles: Obstacles) -> FloatArray:
     """Compute the distance vector ``(..., S + P)`` (m) of the module docstring (numpy)."""
+    q = np.asarray(q, dtype=float)
+    flat = q.reshape(-1, q.shape[-1])
+    # In chunks: every sphere pair of every configuration is held at once.
+    chunk = max(1, int(4e6 // max(len(spheres.pair_a) + len(spheres.radii), 1)))
+    out = np.concatenate([_distances(model, spheres, flat[i:i + chunk], obstacles)
+                          for i in range(0, len(flat), chunk)]) if len(flat) \
+        else np.zeros((0, spheres.size))
+    return out.reshape(q.shape[:-1] + (spheres.size,))
+
+
+def _distances(model: ChainModel, spheres: SphereModel, q: FloatArray,
+               obstacles: Obstacles) -> FloatArray:
+    """:func:`distances` of configurations ``(m, n)``."""
     world = centers(model, spheres, q)
     to_obstacles = distance.to_obstacles(world, spheres.radii, obstacles)
     if not len(spheres.pairs):

@@ -100,12 +100,19 @@ class Packed:
         return chain_kernels.clearance_many(flat, self.model, table,
                                             float(cutoff)).reshape(np.shape(q)[:-1])
 
-    def certify(self, q_path: FloatArray, table: tuple, clearance: float,
-                max_depth: int) -> NDArray[np.bool_]:
-        """Certify every segment of ``(..., steps + 1, n)``: ``(..., steps)``."""
+    def certify(self, q_path: FloatArray, table: tuple, clearance: float, max_depth: int,
+                cutoff: float | None = None) -> NDArray[np.bool_]:
+        """
+        Certify every segment of ``(..., steps + 1, n)``: ``(..., steps)``.
+
+        :param cutoff: distance (m) from which bounding spheres stand for their spheres
+            (default ``clearance + CUTOFF``; ``inf``: the reference's verdicts exactly; any
+            value certifies only what the reference certifies).
+        """
+        cutoff = float(clearance) + CUTOFF if cutoff is None else float(cutoff)
         shape = np.shape(q_path)
         flat = _f(np.reshape(q_path, (-1, shape[-2], self.dof)))
         out = chain_kernels.certify_paths(flat, self.model, table, self.levers,
-                                          float(clearance), float(clearance) + CUTOFF,
+                                          float(clearance), cutoff,
                                           int(max_depth))
         return out.reshape(shape[:-2] + (shape[-2] - 1,))
