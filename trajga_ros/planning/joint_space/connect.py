@@ -139,7 +139,7 @@ def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limit
 
 
 def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
-             deadline: float, attempts: int = 20) -> FloatArray:
+             deadline: float, attempts: int = 100) -> FloatArray:
     """
     Shorten a certified polyline by random shortcuts, each a certified straight line.
 
