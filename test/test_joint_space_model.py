@@ -8,9 +8,13 @@ import numpy as np
 from support.toy_robots import PlanarArm
 from test_joint_space_planner import independent_distance, wall
 from trajga_ros.planning.joint_space import JointSpaceProblem
-from trajga_ros.planning.joint_space.connect import EdgeChecker, rrt_connect, shortcut
+from trajga_ros.planning.joint_space.connect import (
+    EdgeChecker,
+    rrt_connect,
+    shortcut,
+    spread_knots,
+)
 from trajga_ros.planning.joint_space.model import densify, HermiteJointModel
-from trajga_ros.planning.joint_space.planner import _resample
 from trajga_ros.planning.joint_space.seeds import initial_seeds, polish
 from trajga_ros.robot import Obstacles
 
@@ -116,12 +120,12 @@ def test_rrt_connect_reports_why_it_stopped():
 
 def test_resampled_knots_keep_the_waypoints_and_spread_evenly():
     polyline = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.1], [3.0, 0.1]])
-    knots = _resample(polyline, 8)
+    knots = spread_knots(polyline, 8)
     assert len(knots) == 8
     for waypoint in polyline[1:-1]:
         assert np.any(np.all(np.isclose(knots, waypoint), axis=1))
     many = np.cumsum(np.ones((20, 2)), axis=0)
-    assert len(_resample(many, 8)) == 8
+    assert len(spread_knots(many, 8)) == 8
 
 
 def test_densify_keeps_the_motion():

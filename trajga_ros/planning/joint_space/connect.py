@@ -10,7 +10,8 @@ the weights of ``T`` (a joint that does not count still counts a little,
 edge is a polyline of pieces at most :data:`PIECE` long (rad) that ``robot.certify`` proves
 free with the clearance in one call; a greedy connection keeps the certified prefix of its
 pieces. The path found is shortened by random shortcuts (two points of the path joined by a
-certified straight line), in :func:`shortcut`.
+certified straight line), in :func:`shortcut`; :func:`spread_knots` picks the interior knots of
+a Hermite path along it.
 """
 
 from __future__ import annotations
@@ -172,3 +173,25 @@ def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
         if checker.free(pa, pb):
             path = np.concatenate([path[:a + 1], [pa, pb], path[b + 1:]])
     return path
+
+
+def spread_knots(polyline: FloatArray, most: int) -> FloatArray:
+    """
+    Interior knots along a polyline: its waypoints, long segments split evenly (``<= most``).
+
+    The Hermite cubic spends one unit of parameter per knot interval, so knots about evenly
+    spaced along the polyline keep it from overshooting; with more than ``most`` interior
+    waypoints, ``most`` points evenly spaced along the polyline instead.
+    """
+    lengths = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
+    if len(polyline) - 2 > most:
+        length = np.concatenate([[0.0], np.cumsum(lengths)])
+        at = np.linspace(0.0, length[-1], most + 2)[1:-1]
+        return np.stack([np.interp(at, length, polyline[:, j])
+                         for j in range(polyline.shape[1])], 1)
+    pieces = np.ones(len(lengths), dtype=int)
+    for _ in range(most + 1 - len(lengths)):
+        pieces[np.argmax(lengths / pieces)] += 1
+    points = [a + (b - a) * s for a, b, count in zip(polyline[:-1], polyline[1:], pieces)
+              for s in np.arange(count) / count]
+    return np.array(points[1:])

@@ -42,6 +42,7 @@ from trajga_ros.planning.joint_space.connect import (
     REPORT_PIECE,
     rrt_connect,
     shortcut,
+    spread_knots,
 )
 from trajga_ros.planning.joint_space.ends import check_ends
 from trajga_ros.planning.joint_space.model import densify, HermiteJointModel
@@ -222,7 +223,7 @@ class _Run:
         now = time.perf_counter()
         polyline = shortcut(checker, polyline, self.rng,
                             now + SHORTCUT_SHARE * max(0.0, self.deadline - now))
-        interior = _resample(polyline, MAX_SEEDED_POINTS)
+        interior = spread_knots(polyline, MAX_SEEDED_POINTS)
         model = HermiteJointModel(problem, start, goal, clearance, len(interior))
         values = np.clip(interior.reshape(-1), model.lower, model.upper)
         remaining = max(0.0, self.deadline - time.perf_counter())
@@ -236,28 +237,6 @@ class _Run:
         if self.certified(model, path):
             return _Found(path, cost, 'rrt_connect', polyline[1:-1], smooth and smooth.ga), ''
         return smooth, '' if smooth is not None else 'uncertified'
-
-
-def _resample(polyline: FloatArray, most: int) -> FloatArray:
-    """
-    Interior knots along a polyline: its waypoints, long segments split evenly (``<= most``).
-
-    The Hermite cubic spends one unit of parameter per knot interval, so knots about evenly
-    spaced along the polyline keep it from overshooting; with more than ``most`` interior
-    waypoints, ``most`` points evenly spaced along the polyline instead.
-    """
-    lengths = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
-    if len(polyline) - 2 > most:
-        length = np.concatenate([[0.0], np.cumsum(lengths)])
-        at = np.linspace(0.0, length[-1], most + 2)[1:-1]
-        return np.stack([np.interp(at, length, polyline[:, j])
-                         for j in range(polyline.shape[1])], 1)
-    pieces = np.ones(len(lengths), dtype=int)
-    for _ in range(most + 1 - len(lengths)):
-        pieces[np.argmax(lengths / pieces)] += 1
-    points = [a + (b - a) * s for a, b, count in zip(polyline[:-1], polyline[1:], pieces)
-              for s in np.arange(count) / count]
-    return np.array(points[1:])
 
 
 def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
