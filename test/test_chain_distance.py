@@ -100,3 +100,12 @@ def test_compiled_point_distance_matches_numpy():
                                                        rotations)
                           for o in range(len(kinds))] for p in probes])
     assert np.allclose(reference, compiled, atol=1e-12)
+
+
+def test_kernel_warm_ups_run():
+    pytest.importorskip('numba')
+    from trajga_ros import fast
+    from trajga_ros.fast import chain_kernels, chain_mesh
+    chain_kernels.warm_up()
+    chain_mesh.warm_up()
+    assert {'chain_kernels', 'chain_mesh'} <= set(fast.OPTIONAL_MODULES)

@@ -177,3 +177,40 @@ def test_quaternion_roundtrip():
     ours = kinematics.quaternion(rotations.as_matrix())
     theirs = rotations.as_quat()
     assert np.allclose(np.abs(np.sum(ours * theirs, axis=1)), 1.0, atol=1e-12)
+
+
+HELD = """<robot name="held">
+  <link name="base"/>
+  <link name="a"/>
+  <link name="b"/>
+  <link name="finger"><collision><geometry><sphere radius="0.01"/></geometry></collision></link>
+  <link name="twin"><collision><geometry><sphere radius="0.01"/></geometry></collision></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="a"/>
+    <axis xyz="0 0 1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/>
+    <origin xyz="0.3 0 0"/><axis xyz="1 0 0"/><limit lower="0" upper="0.2" velocity="0.5"/>
+  </joint>
+  <joint name="grip" type="prismatic"><parent link="b"/><child link="finger"/>
+    <axis xyz="0 1 0"/><limit lower="0" upper="0.04" velocity="0.1"/></joint>
+  <joint name="grip2" type="prismatic"><parent link="b"/><child link="twin"/>
+    <axis xyz="0 1 0"/><limit lower="-0.04" upper="0" velocity="0.1"/>
+    <mimic joint="grip" multiplier="-1"/></joint>
+</robot>"""
+
+
+def test_held_and_mimic_joints_and_prismatic():
+    chain = chain_of(HELD, 'base', 'b', fixed_joints={'grip': 0.03})
+    assert chain.joint_names == ('j1', 'slide')
+    assert list(chain.prismatic) == [False, True]
+    assert np.allclose(chain.limits[0], [-2 * np.pi, 2 * np.pi])  # continuous: a turn each way
+    parts = {part.name: part for part in chain.links}
+    assert np.allclose(parts['finger'].pose[:3, 3], [0, 0.03, 0])
+    assert np.allclose(parts['twin'].pose[:3, 3], [0, -0.03, 0])  # mimics grip, times -1
+    position, _ = kinematics.tip_pose(chain, np.array([np.pi / 2, 0.1]))
+    assert np.allclose(position, [0, 0.4, 0], atol=1e-12)
+    with pytest.raises(ValueError, match='outside its limits'):
+        chain_of(HELD, 'base', 'b', fixed_joints={'grip': 0.5})
+    with pytest.raises(ValueError, match='mimics the planned joint'):
+        chain_of(HELD.replace('<parent link="b"/><child link="twin"/>',
+                              '<parent link="a"/><child link="twin"/>')
+                 .replace('mimic joint="grip"', 'mimic joint="slide"'), 'base', 'b')
