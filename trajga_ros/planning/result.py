@@ -18,12 +18,16 @@ from trajga_ros.ga import GAResult
 
 FloatArray = NDArray[np.float64]
 
-#: What can produce a reported path: the GA's Hermite path (``'ga'``); the GA seeded with a path
-#: the joint-space search found (``'seeded_ga'``); the straight joint motion, the least ``T``
-#: between the two ends, when it is collision-free (``'straight_joint_motion'``); the certified
-#: grid path itself, when the smooth model could not follow it (``'joint_space_grid'``); the
-#: start itself when it is the target (``'trivial'``).
-PATH_SOURCES = ('ga', 'seeded_ga', 'straight_joint_motion', 'joint_space_grid', 'trivial')
+#: What can produce a reported path, for the two-link arm and for chains alike: the GA's Hermite
+#: path (``'ga'``); the GA seeded with a path the joint-space search found (``'seeded_ga'``); the
+#: straight joint motion, the least ``T`` between the two ends, when it is collision-free
+#: (``'straight_joint_motion'``); the certified grid path itself, when the smooth model could
+#: not follow it (``'joint_space_grid'``); the start itself when it is the target
+#: (``'trivial'``). Chains only (:mod:`trajga_ros.planning.joint_space`): a seed polished without
+#: a GA run (``'seed_polished'``); the certified RRT-Connect polyline (``'rrt_connect'``); the
+#: Hermite path through its waypoints, polished without a GA run (``'rrt_connect_smoothed'``).
+PATH_SOURCES = ('ga', 'seeded_ga', 'straight_joint_motion', 'joint_space_grid', 'trivial',
+                'seed_polished', 'rrt_connect', 'rrt_connect_smoothed')
 
 
 @dataclass

@@ -87,7 +87,8 @@ class _Tree:
 def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limits: FloatArray,
                 weights: FloatArray, rng: np.random.Generator, deadline: float,
                 should_stop: Callable[[], bool] | None = None, step: float = 0.5,
-                reach: float = 2.0, max_nodes: int = 20000) -> tuple[FloatArray | None, str]:
+                reach: float = 2.0, max_nodes: int = 20000,
+                clock: Callable[[], float] = time.perf_counter) -> tuple[FloatArray | None, str]:
     """
     Find a certified polyline from ``start`` to ``goal`` (module docstring), or None.
 
@@ -95,16 +96,19 @@ def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limit
     :param weights: ``(n,)`` weights of ``T``.
     :param step: longest extension (rad, in the weighted distance).
     :param reach: longest greedy connection of the other tree per round (rad, likewise).
+    :param clock: the clock ``deadline`` is read on (s).
     :return: the waypoints ``(N, n)`` and ``''``, or None and why it stopped (``'time'``,
         ``'cancelled'``, ``'nodes'``).
     """
     metric = np.maximum(weights, WEIGHT_FLOOR * np.max(weights))
     trees = [_Tree(start, max_nodes + 64), _Tree(goal, max_nodes + 64)]
     start_tree = trees[0]
+    if clock() > deadline:
+        return None, 'time'
     if checker.free(start, goal):
         return np.array([start, goal]), ''
     while trees[0].size + trees[1].size < max_nodes:
-        if time.perf_counter() > deadline:
+        if clock() > deadline:
             return None, 'time'
         if should_stop is not None and should_stop():
             return None, 'cancelled'
@@ -140,20 +144,23 @@ def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limit
 
 
 def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
-             deadline: float, attempts: int = 100) -> FloatArray:
+             deadline: float, attempts: int = 100,
+             clock: Callable[[], float] = time.perf_counter) -> FloatArray:
     """
     Shorten a certified polyline by random shortcuts, each a certified straight line.
+
+    No shortcut is tried after ``deadline`` on ``clock`` (s).
 
     :return: the shortened waypoints (the ends kept); every segment certified.
     """
     path = np.asarray(path, dtype=float)
     # Greedy pass: from each kept point, the farthest waypoint it sees directly.
     kept, i = [path[0]], 0
-    while i < len(path) - 1 and time.perf_counter() < deadline:
+    while i < len(path) - 1 and clock() < deadline:
         j = len(path) - 1
-        while j > i + 1 and (time.perf_counter() > deadline
+        while j > i + 1 and (clock() > deadline
                              or not checker.free(path[i], path[j])):
-            j = i + 1 if time.perf_counter() > deadline else \
+            j = i + 1 if clock() > deadline else \
                 (i + 1 + j) // 2 if j - i > 4 else j - 1
         kept.append(path[j])
         i = j
@@ -161,7 +168,7 @@ def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
         kept.extend(path[i + 1:])
     path = np.array(kept)
     for _ in range(attempts):
-        if len(path) < 3 or time.perf_counter() > deadline:
+        if len(path) < 3 or clock() > deadline:
             break
         # Two points on the polyline (anywhere along two segments) joined directly.
         a, b = np.sort(rng.choice(len(path) - 1, size=2, replace=len(path) == 2))

@@ -17,9 +17,19 @@ first, while that bound can still beat the best plan):
 3. when no goal gave a path, RRT-Connect (:mod:`~trajga_ros.planning.joint_space.connect`)
    searches the joint space with the rest of the budget; its shortcut polyline's waypoints
    become the interior points of a Hermite path (up to :data:`MAX_SEEDED_POINTS`), which the GA
-   and the polish refine (``'seeded_ga'``); when that smooth path cannot be certified, the
-   polyline itself is reported (``'rrt_connect'``), as it is when the smooth path's ``T`` is
-   over :data:`SMOOTH_PREMIUM` times the polyline's.
+   and the polish refine (``'seeded_ga'``, ``'rrt_connect_smoothed'``); when that smooth path
+   cannot be certified, the polyline itself is reported (``'rrt_connect'``), as it is when the
+   smooth path's ``T`` is over :data:`SMOOTH_PREMIUM` times the polyline's.
+
+``path_source`` (:data:`JOINT_SPACE_SOURCES`, all in :data:`trajga_ros.planning.PATH_SOURCES`)
+says what produced the path: ``'trivial'`` (start is goal), ``'straight_joint_motion'`` (step
+1), ``'seed_polished'`` (a seed good enough that no GA ran, polished), ``'ga'`` (the GA ran),
+``'rrt_connect_smoothed'`` (the Hermite path through RRT-Connect's waypoints, polished, no GA
+ran), ``'seeded_ga'`` (the GA ran from it), ``'rrt_connect'`` (the certified polyline).
+
+The budget (:mod:`~trajga_ros.planning.joint_space.budget`) is kept on every phase: the search
+ends at ``1 -`` :data:`FINISH_SHARE` of it, no certificate chunk starts that would end after it
+(TIMED_OUT then, unless a path was already certified).
 
 Every reported ``joint_path`` is densely sampled and certified by ``robot.certify`` read as
 straight segments in joint space, with the clearance plus an execution margin (for the
@@ -29,7 +39,6 @@ controller's interpolation between the points; at most half of the ends' spare c
 from __future__ import annotations
 
 from dataclasses import dataclass
-import time
 from typing import Callable
 
 import numpy as np
@@ -37,6 +46,7 @@ from numpy.typing import NDArray
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ga import GAConfig, GAResult, PRESETS, rank_order, run_ga
+from trajga_ros.planning.joint_space.budget import Budget
 from trajga_ros.planning.joint_space.connect import (
     EdgeChecker,
     REPORT_PIECE,
@@ -78,11 +88,15 @@ MAX_SEEDED_POINTS = 8
 #: polyline's by more than this factor.
 SMOOTH_PREMIUM = 1.5
 #: What produced a chain's reported path (``PlanResult.path_source``).
-JOINT_SPACE_SOURCES = ('trivial', 'straight_joint_motion', 'ga', 'seeded_ga', 'rrt_connect')
+JOINT_SPACE_SOURCES = ('trivial', 'straight_joint_motion', 'seed_polished', 'ga',
+                       'rrt_connect', 'rrt_connect_smoothed', 'seeded_ga')
 
 _NOTES = {
     'straight_joint_motion': 'the straight joint motion is collision-free: no path has a '
                              'lower T',
+    'seed_polished': "a seed within 0.5 % of the straight line's T, polished (no GA ran)",
+    'rrt_connect_smoothed': "the smooth path through a certified RRT-Connect path's "
+                            'waypoints, polished (no GA ran)',
     'seeded_ga': 'the GA found this path once seeded with a certified RRT-Connect path',
     'rrt_connect': 'this is a certified RRT-Connect path, shortcut (not a Hermite curve): the '
                    'smooth model could not follow it',
@@ -102,10 +116,11 @@ class _Run:
     """The state one :func:`plan` call shares between its steps."""
 
     def __init__(self, problem: JointSpaceProblem, config: GAConfig, rng: np.random.Generator,
-                 deadline: float, should_stop: Callable[[], bool] | None,
+                 budget: Budget, should_stop: Callable[[], bool] | None,
                  on_generation: Callable[[int, float, bool, float], None] | None) -> None:
         self.problem, self.config, self.rng = problem, config, rng
-        self.deadline, self.should_stop, self.on_generation = deadline, should_stop, on_generation
+        self.budget, self.should_stop, self.on_generation = budget, should_stop, on_generation
+        self.deadline = budget.deadline
         self.ga: GAResult | None = None
         self.cancelled = False
 
@@ -115,7 +130,8 @@ class _Run:
         return self.cancelled
 
     def certified(self, model: HermiteJointModel, path: FloatArray) -> bool:
-        return bool(np.all(model.certify(path[None, :, :])))
+        """Certify ``path`` ``(N, n)`` within the budget's limit (refused past it)."""
+        return self.budget.certify(model.certify, path)
 
     def finish(self, model: HermiteJointModel, values: FloatArray, source: str,
                ga: GAResult | None) -> _Found | None:
@@ -126,7 +142,7 @@ class _Run:
         """
         coarse = densify(model.sample(values[None, :])[0], self.problem.dense_factor)
         # Past the deadline only the GA's own (certified) polyline is tried, densified.
-        late = time.perf_counter() > self.deadline and source != 'straight_joint_motion'
+        late = not self.budget.searching() and source != 'straight_joint_motion'
         # The straight line's two readings are the same motion: one certificate.
         paths = (coarse,) if late else (model.dense(values),) \
             if source == 'straight_joint_motion' else (model.dense(values), coarse)
@@ -149,11 +165,14 @@ class _Run:
         size = self.config.population_size
         good_enough = model.lower_bound * GOOD_ENOUGH
         for first in range(0, len(seeds), size):
-            if first and (time.perf_counter() > self.deadline
-                          or np.any((violation == 0) & (cost <= good_enough))):
+            if not self.budget.affords(self.budget.rate * size * model.problem.steps) or (
+                    first and (not self.budget.searching()
+                               or np.any((violation == 0) & (cost <= good_enough)))):
                 break
             part = slice(first, first + size)
+            began = self.budget.clock()
             cost[part], violation[part] = model.score(seeds[part])
+            self.budget.generation_done(self.budget.clock() - began)
         return cost, violation
 
     def evolve(self, model: HermiteJointModel, seeds: FloatArray, budget: float,
@@ -166,33 +185,40 @@ class _Run:
         pool = [(float(c), s) for c, v, s in zip(cost, violation, seeds) if v == 0][:4]
         ga = None
         good_enough = model.lower_bound * GOOD_ENOUGH
-        if not (pool and pool[0][0] <= good_enough) and budget > 0 and not self.stop():
+        if not (pool and pool[0][0] <= good_enough) and budget > 0 and not self.stop() \
+                and self.budget.another_generation():
             config = self.config.with_overrides(max_planning_time=budget,
                                                 seed=int(self.rng.integers(2 ** 31)))
-            barren = [0]
+            barren, last = [0], [self.budget.clock()]
 
             def progress(generation: int, best: float, feasible: bool, elapsed: float) -> None:
                 barren[0] = 0 if feasible else generation
+                now = self.budget.clock()
+                self.budget.generation_done(now - last[0])
+                last[0] = now
                 if self.on_generation is not None:
                     self.on_generation(generation, best, feasible, elapsed)
 
             def stop() -> bool:
-                return self.stop() or barren[0] >= BARREN_GENERATIONS
+                return self.stop() or barren[0] >= BARREN_GENERATIONS \
+                    or not self.budget.another_generation()
 
             ga = run_ga(model.score, model.lower, model.upper, config, self.rng,
                         should_stop=stop, on_generation=progress,
                         seeds=seeds[:config.population_size])
             if ga.stop_reason == 'cancelled' and not self.cancelled:
-                ga.stop_reason = 'barren'
+                ga.stop_reason = 'barren' if barren[0] >= BARREN_GENERATIONS else 'time'
             self.ga = self.ga or ga
             feasible = ga.candidate_violations == 0
             pool += list(zip(ga.candidate_costs[feasible].tolist(), ga.candidates[feasible]))
         pool.sort(key=lambda entry: entry[0])
+        if ga is None:  # no GA ran: the polished seed is what is reported
+            source = {'ga': 'seed_polished', 'seeded_ga': 'rrt_connect_smoothed'}[source]
         for index, (cost_, values) in enumerate(pool[:3]):
-            if index and time.perf_counter() > self.deadline:
+            if index and not self.budget.searching():
                 break
             if index == 0:
-                values, cost_ = polish(model, values, cost_, self.deadline)
+                values, cost_ = polish(model, values, cost_, self.deadline, clock=self.budget.now)
             found = self.finish(model, values, source, ga)
             if found is not None:
                 return found
@@ -217,16 +243,17 @@ class _Run:
         checker = EdgeChecker(problem.robot, problem.obstacles, clearance)
         box = HermiteJointModel(problem, start, goal, clearance).limits
         polyline, why = rrt_connect(checker, start, goal, box, problem.weights, self.rng,
-                                    self.deadline, self.stop)
+                                    self.deadline, self.stop, clock=self.budget.now)
         if polyline is None:
             return None, why
-        now = time.perf_counter()
+        now = self.budget.now()
         polyline = shortcut(checker, polyline, self.rng,
-                            now + SHORTCUT_SHARE * max(0.0, self.deadline - now))
+                            now + SHORTCUT_SHARE * max(0.0, self.deadline - now),
+                            clock=self.budget.now)
         interior = spread_knots(polyline, MAX_SEEDED_POINTS)
         model = HermiteJointModel(problem, start, goal, clearance, len(interior))
         values = np.clip(interior.reshape(-1), model.lower, model.upper)
-        remaining = max(0.0, self.deadline - time.perf_counter())
+        remaining = max(0.0, self.deadline - self.budget.now())
         smooth = self.evolve(model, values[None, :], 0.5 * remaining, 'seeded_ga')
         pieces = [checker.pieces(a, b, REPORT_PIECE)[:-1]
                   for a, b in zip(polyline[:-1], polyline[1:])]
@@ -236,12 +263,15 @@ class _Run:
             return smooth, ''
         if self.certified(model, path):
             return _Found(path, cost, 'rrt_connect', polyline[1:-1], smooth and smooth.ga), ''
+        if smooth is None and self.budget.refused:
+            return None, 'time'
         return smooth, '' if smooth is not None else 'uncertified'
 
 
 def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
          should_stop: Callable[[], bool] | None = None,
-         on_generation: Callable[[int, float, bool, float], None] | None = None) -> PlanResult:
+         on_generation: Callable[[int, float, bool, float], None] | None = None,
+         clock: Callable[[], float] | None = None) -> PlanResult:
     """
     Plan a certified, time-parameterised joint trajectory for a chain (module docstring).
 
@@ -250,9 +280,10 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
         budget); its ``max_planning_time`` (s) bounds the whole plan, the timing excepted.
     :param should_stop: polled once per generation and per search step; True preempts.
     :param on_generation: progress callback of :func:`trajga_ros.ga.run_ga`.
+    :param clock: monotonic clock (s) the budget is kept on (:mod:`.budget`); default
+        :func:`time.perf_counter`.
     :return: the result; never raises for an infeasible or invalid request.
     """
-    started = time.perf_counter()
     config = JOINT_SPACE_CONFIG if config is None else PRESETS[config] \
         if isinstance(config, str) else config
     seed = config.seed if config.seed is not None \
@@ -262,56 +293,60 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
     result = PlanResult(Outcome.SUCCEEDED, seed=seed, joint_path=np.zeros((0, n)),
                         ee_path=np.zeros((0, 3)), interior_points=np.zeros((0, n)))
     # The search stops early enough for the last dense certificates of the reported path.
-    deadline = started + config.max_planning_time * (1.0 - FINISH_SHARE)
-    run = _Run(problem, config, np.random.default_rng(seed), deadline, should_stop,
+    budget = Budget(config.max_planning_time, FINISH_SHARE, clock)
+    deadline = budget.deadline
+    run = _Run(problem, config, np.random.default_rng(seed), budget, should_stop,
                on_generation)
     try:
         ends = check_ends(problem)
     except (NotImplementedError, ValueError) as error:
-        return _finish(result, Outcome.INVALID_INPUT, str(error), started)
+        return _finish(result, Outcome.INVALID_INPUT, str(error), budget)
     if ends.outcome is not Outcome.SUCCEEDED:
-        return _finish(result, ends.outcome, ends.reason, started)
+        return _finish(result, ends.outcome, ends.reason, budget)
+    if not budget.affords(0.0):  # the inverse kinematics took the whole budget
+        return _finish(result, Outcome.TIMED_OUT, f"the ends' checks (inverse kinematics) "
+                       f'took the whole max_planning_time {config.max_planning_time:g} s', budget)
     start = problem.start
     margins = np.clip(0.5 * ends.spare, 0.0, problem.execution_margin)
     if np.max(np.abs(ends.goals[0] - start)) < 1e-12:
         return _report(result, problem, _Found(start[None, :].copy(), 0.0, 'trivial',
-                                               np.zeros((0, n))), None, started)
+                                               np.zeros((0, n))), None, budget)
     best: _Found | None = None
     for index, (goal, margin) in enumerate(zip(ends.goals, margins)):
         bound = float(np.abs(goal - start) @ problem.weights)
         if best is not None and bound >= best.cost:
             break
-        remaining = deadline - time.perf_counter()
+        remaining = deadline - budget.now()
         if remaining <= 0 or run.stop():
             break
         share = remaining * (GA_SHARE if best is None and index == 0 else 0.5)
         found = run.attempt(start, goal, margin, share)
         if found is not None and (best is None or found.cost < best.cost):
             best = found
-    why = 'time' if time.perf_counter() > deadline else ''
+    why = 'time' if not budget.searching() or budget.refused else ''
     if best is None and not run.cancelled and not why:
         best, why = run.fallback(start, ends.goals[0], margins[0])
     if best is not None:
-        return _report(result, problem, best, run, started)
+        return _report(result, problem, best, run, budget)
     result.ga = run.ga
     generations = run.ga.generations if run.ga else 0
     if run.cancelled or why == 'cancelled':
         return _finish(result, Outcome.PREEMPTED,
-                       'preempted before a collision-free path was found', started)
+                       'preempted before a collision-free path was found', budget)
     if why == 'time':
         return _finish(result, Outcome.TIMED_OUT,
                        f'no collision-free path within max_planning_time '
                        f'{config.max_planning_time:g} s ({generations} generations, then '
-                       f'RRT-Connect)', started)
+                       f'RRT-Connect)', budget)
     detail = {'nodes': 'RRT-Connect found none within its node budget',
               'uncertified': 'RRT-Connect found a path, but it could not be certified densely'}
     return _finish(result, Outcome.NO_VALID_PATH,
                    f'no collision-free path found: the GA found none in {generations} '
-                   f'generations; {detail.get(why, why)}', started)
+                   f'generations; {detail.get(why, why)}', budget)
 
 
 def _report(result: PlanResult, problem: JointSpaceProblem, found: _Found, run: _Run | None,
-            started: float) -> PlanResult:
+            budget: Budget) -> PlanResult:
     """Fill in a success: path, tip path, cost, trajectory and a note."""
     result.path_source = found.source
     result.joint_path = found.path
@@ -319,11 +354,11 @@ def _report(result: PlanResult, problem: JointSpaceProblem, found: _Found, run: 
     result.cost = float(problem.cost(found.path)) if len(found.path) > 1 else 0.0
     result.interior_points = found.interior
     result.ga = found.ga or (run.ga if run is not None else None)
-    result.plan_time_s = time.perf_counter() - started
-    timing_started = time.perf_counter()
+    result.plan_time_s = budget.elapsed()
+    timing_started = budget.clock()
     result.trajectory = time_parameterise(found.path, problem.max_velocity,
                                           problem.max_acceleration)
-    result.timing_time_s = time.perf_counter() - timing_started
+    result.timing_time_s = budget.clock() - timing_started
     notes = [_NOTES.get(found.source, '')]
     stop = result.ga.stop_reason if result.ga else ''
     if stop in ('time', 'cancelled'):
@@ -335,7 +370,7 @@ def _report(result: PlanResult, problem: JointSpaceProblem, found: _Found, run: 
     return result
 
 
-def _finish(result: PlanResult, outcome: Outcome, reason: str, started: float) -> PlanResult:
+def _finish(result: PlanResult, outcome: Outcome, reason: str, budget: Budget) -> PlanResult:
     result.outcome, result.reason = outcome, reason
-    result.plan_time_s = time.perf_counter() - started
+    result.plan_time_s = budget.elapsed()
     return result

@@ -19,6 +19,7 @@ none is. Only certified trials are ever accepted.
 from __future__ import annotations
 
 import time
+from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -72,14 +73,14 @@ def initial_seeds(model: HermiteJointModel, rng: np.random.Generator,
 
 
 def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: float,
-           step: float = 0.2, min_step: float = 0.01, rounds: int = 40
-           ) -> tuple[FloatArray, float]:
+           step: float = 0.2, min_step: float = 0.01, rounds: int = 40,
+           clock: Callable[[], float] = time.perf_counter) -> tuple[FloatArray, float]:
     """
     Lower the ``T`` of a certified candidate by a compass search (module docstring).
 
     :param values: genes ``(k * n,)`` of a feasible candidate.
     :param cost: its ``T`` (rad).
-    :param deadline: ``time.perf_counter()`` value after which no round starts.
+    :param deadline: ``clock()`` value (s) after which no round or chunk starts.
     :param step: first step (rad) of every gene.
     :param min_step: the search ends when the step falls below this (rad).
     :return: the best genes and their ``T``; the input when nothing better was certified.
@@ -91,7 +92,7 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
     straight = model.straight
     floor = model.lower_bound
     for _ in range(rounds):
-        if step < min_step or time.perf_counter() > deadline or cost <= floor * (1 + 1e-4):
+        if step < min_step or clock() > deadline or cost <= floor * (1 + 1e-4):
             break
         pulls = x + np.array(PULLS)[:, None] * (straight - x)
         # Each interior point alone pulled half way to its place on the straight line.
@@ -105,7 +106,7 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
         order = order[costs[order] < cost - 1e-12]
         moved = False
         for first in range(0, len(order), CHUNK):
-            if time.perf_counter() > deadline:
+            if clock() > deadline:
                 break
             chunk = order[first:first + CHUNK]
             _, violations = model.score(trials[chunk])
