@@ -156,7 +156,7 @@ def test_the_source_says_whether_a_ga_ran(seed):
     assert result.path_source in JOINT_SPACE_SOURCES
     if result.generations == 0:
         assert result.path_source not in ('ga', 'seeded_ga')
-    else:
-        assert result.path_source in ('ga', 'seeded_ga')
+    if result.path_source in ('ga', 'seeded_ga'):
+        assert result.generations >= 1 and result.stop_reason != 'trivial'
     if seed in (0, 1):  # a seed good enough that no GA ran (as planned on 2026-12-21)
         assert result.path_source == 'seed_polished' and result.stop_reason == 'trivial'

@@ -6,6 +6,8 @@ Modules: :mod:`~trajga_ros.planning.joint_space.problem` (the request),
 :mod:`~trajga_ros.planning.joint_space.model` (the Hermite path model and its score),
 :mod:`~trajga_ros.planning.joint_space.seeds` (seeds and the compass polish),
 :mod:`~trajga_ros.planning.joint_space.connect` (the RRT-Connect fallback and shortcuts),
+:mod:`~trajga_ros.planning.joint_space.budget` (the time budget kept on every phase),
+:mod:`~trajga_ros.planning.joint_space.report` (the result of a path found),
 :mod:`~trajga_ros.planning.joint_space.planner` (:func:`plan`). It talks to the arm only through
 :class:`trajga_ros.robot.Robot`.
 """

@@ -38,13 +38,11 @@ controller's interpolation between the points; at most half of the ends' spare c
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 from trajga_ros.core.outcome import Outcome
-from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ga import GAConfig, GAResult, PRESETS, rank_order, run_ga
 from trajga_ros.planning.joint_space.budget import Budget
 from trajga_ros.planning.joint_space.connect import (
@@ -57,6 +55,7 @@ from trajga_ros.planning.joint_space.connect import (
 from trajga_ros.planning.joint_space.ends import check_ends
 from trajga_ros.planning.joint_space.model import densify, HermiteJointModel
 from trajga_ros.planning.joint_space.problem import JointSpaceProblem
+from trajga_ros.planning.joint_space.report import finish, Found, report
 from trajga_ros.planning.joint_space.seeds import initial_seeds, polish
 from trajga_ros.planning.result import PlanResult
 
@@ -91,26 +90,6 @@ SMOOTH_PREMIUM = 1.5
 JOINT_SPACE_SOURCES = ('trivial', 'straight_joint_motion', 'seed_polished', 'ga',
                        'rrt_connect', 'rrt_connect_smoothed', 'seeded_ga')
 
-_NOTES = {
-    'straight_joint_motion': 'the straight joint motion is collision-free: no path has a '
-                             'lower T',
-    'seed_polished': "a seed within 0.5 % of the straight line's T, polished (no GA ran)",
-    'rrt_connect_smoothed': "the smooth path through a certified RRT-Connect path's "
-                            'waypoints, polished (no GA ran)',
-    'seeded_ga': 'the GA found this path once seeded with a certified RRT-Connect path',
-    'rrt_connect': 'this is a certified RRT-Connect path, shortcut (not a Hermite curve): the '
-                   'smooth model could not follow it',
-}
-
-
-@dataclass
-class _Found:
-    path: FloatArray
-    cost: float
-    source: str
-    interior: FloatArray
-    ga: GAResult | None = None
-
 
 class _Run:
     """The state one :func:`plan` call shares between its steps."""
@@ -134,7 +113,7 @@ class _Run:
         return self.budget.certify(model.certify, path)
 
     def finish(self, model: HermiteJointModel, values: FloatArray, source: str,
-               ga: GAResult | None) -> _Found | None:
+               ga: GAResult | None) -> Found | None:
         """
         Return the dense Hermite path of ``values`` if certified, else its densified polyline.
 
@@ -148,7 +127,7 @@ class _Run:
             if source == 'straight_joint_motion' else (model.dense(values), coarse)
         for path in paths:
             if self.certified(model, path):
-                return _Found(path, float(self.problem.cost(path)), source,
+                return Found(path, float(self.problem.cost(path)), source,
                               model.interior(values), ga)
         return None
 
@@ -176,7 +155,7 @@ class _Run:
         return cost, violation
 
     def evolve(self, model: HermiteJointModel, seeds: FloatArray, budget: float,
-               source: str) -> _Found | None:
+               source: str) -> Found | None:
         """GA from the best seeds within ``budget`` (s), then the polish of the best."""
         seeds = model.quantise(seeds, self.config.bits)
         cost, violation = self.score_seeds(model, seeds)
@@ -225,7 +204,7 @@ class _Run:
         return None
 
     def attempt(self, start: FloatArray, goal: FloatArray, margin: float,
-                budget: float) -> _Found | None:
+                budget: float) -> Found | None:
         """Straight line, else seeds, GA and polish, for one goal configuration."""
         model = HermiteJointModel(self.problem, start, goal, self.problem.clearance + margin)
         straight = model.straight
@@ -236,7 +215,7 @@ class _Run:
         return self.evolve(model, seeds, budget, 'ga')
 
     def fallback(self, start: FloatArray, goal: FloatArray, margin: float
-                 ) -> tuple[_Found | None, str]:
+                 ) -> tuple[Found | None, str]:
         """RRT-Connect, shortcut, then the smooth path through its waypoints (or itself)."""
         problem = self.problem
         clearance = problem.clearance + margin
@@ -262,7 +241,7 @@ class _Run:
         if smooth is not None and smooth.cost <= SMOOTH_PREMIUM * cost:
             return smooth, ''
         if self.certified(model, path):
-            return _Found(path, cost, 'rrt_connect', polyline[1:-1], smooth and smooth.ga), ''
+            return Found(path, cost, 'rrt_connect', polyline[1:-1], smooth and smooth.ga), ''
         if smooth is None and self.budget.refused:
             return None, 'time'
         return smooth, '' if smooth is not None else 'uncertified'
@@ -300,18 +279,18 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
     try:
         ends = check_ends(problem)
     except (NotImplementedError, ValueError) as error:
-        return _finish(result, Outcome.INVALID_INPUT, str(error), budget)
+        return finish(result, Outcome.INVALID_INPUT, str(error), budget)
     if ends.outcome is not Outcome.SUCCEEDED:
-        return _finish(result, ends.outcome, ends.reason, budget)
+        return finish(result, ends.outcome, ends.reason, budget)
     if not budget.affords(0.0):  # the inverse kinematics took the whole budget
-        return _finish(result, Outcome.TIMED_OUT, f"the ends' checks (inverse kinematics) "
+        return finish(result, Outcome.TIMED_OUT, f"the ends' checks (inverse kinematics) "
                        f'took the whole max_planning_time {config.max_planning_time:g} s', budget)
     start = problem.start
     margins = np.clip(0.5 * ends.spare, 0.0, problem.execution_margin)
     if np.max(np.abs(ends.goals[0] - start)) < 1e-12:
-        return _report(result, problem, _Found(start[None, :].copy(), 0.0, 'trivial',
+        return report(result, problem, Found(start[None, :].copy(), 0.0, 'trivial',
                                                np.zeros((0, n))), None, budget)
-    best: _Found | None = None
+    best: Found | None = None
     for index, (goal, margin) in enumerate(zip(ends.goals, margins)):
         bound = float(np.abs(goal - start) @ problem.weights)
         if best is not None and bound >= best.cost:
@@ -327,50 +306,19 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
     if best is None and not run.cancelled and not why:
         best, why = run.fallback(start, ends.goals[0], margins[0])
     if best is not None:
-        return _report(result, problem, best, run, budget)
+        return report(result, problem, best, run.ga, budget)
     result.ga = run.ga
     generations = run.ga.generations if run.ga else 0
     if run.cancelled or why == 'cancelled':
-        return _finish(result, Outcome.PREEMPTED,
+        return finish(result, Outcome.PREEMPTED,
                        'preempted before a collision-free path was found', budget)
     if why == 'time':
-        return _finish(result, Outcome.TIMED_OUT,
+        return finish(result, Outcome.TIMED_OUT,
                        f'no collision-free path within max_planning_time '
                        f'{config.max_planning_time:g} s ({generations} generations, then '
                        f'RRT-Connect)', budget)
     detail = {'nodes': 'RRT-Connect found none within its node budget',
               'uncertified': 'RRT-Connect found a path, but it could not be certified densely'}
-    return _finish(result, Outcome.NO_VALID_PATH,
+    return finish(result, Outcome.NO_VALID_PATH,
                    f'no collision-free path found: the GA found none in {generations} '
                    f'generations; {detail.get(why, why)}', budget)
-
-
-def _report(result: PlanResult, problem: JointSpaceProblem, found: _Found, run: _Run | None,
-            budget: Budget) -> PlanResult:
-    """Fill in a success: path, tip path, cost, trajectory and a note."""
-    result.path_source = found.source
-    result.joint_path = found.path
-    result.ee_path = np.asarray(problem.robot.tip_position(found.path), dtype=float)
-    result.cost = float(problem.cost(found.path)) if len(found.path) > 1 else 0.0
-    result.interior_points = found.interior
-    result.ga = found.ga or (run.ga if run is not None else None)
-    result.plan_time_s = budget.elapsed()
-    timing_started = budget.clock()
-    result.trajectory = time_parameterise(found.path, problem.max_velocity,
-                                          problem.max_acceleration)
-    result.timing_time_s = budget.clock() - timing_started
-    notes = [_NOTES.get(found.source, '')]
-    stop = result.ga.stop_reason if result.ga else ''
-    if stop in ('time', 'cancelled'):
-        why = 'time budget reached' if stop == 'time' else 'preempted'
-        notes.append(f'stopped early ({why}); this is the best collision-free path found so '
-                     f'far')
-    result.note = '; '.join(note for note in notes if note)
-    result.outcome, result.reason = Outcome.SUCCEEDED, ''
-    return result
-
-
-def _finish(result: PlanResult, outcome: Outcome, reason: str, budget: Budget) -> PlanResult:
-    result.outcome, result.reason = outcome, reason
-    result.plan_time_s = budget.elapsed()
-    return result
