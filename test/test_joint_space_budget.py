@@ -22,7 +22,9 @@ from trajga_ros.planning.joint_space import (
 )
 from trajga_ros.planning.joint_space import planner as planner_module
 from trajga_ros.planning.joint_space.budget import Budget, CHUNK
+from trajga_ros.planning.joint_space.planner import FINISH_SHARE
 from trajga_ros.robot import Obstacles, PoseGoal
+from trajga_ros.robot.chain import inverse
 
 #: Fake seconds per certified configuration, per inverse kinematics call, per clock reading.
 PER_CONFIGURATION, PER_INVERSE, TICK = 2e-5, 0.05, 1e-7
@@ -106,6 +108,32 @@ def test_inverse_kinematics_past_the_budget_times_out_before_any_search():
     result = _plan(problem, 1.0, 1)
     assert result.outcome is Outcome.TIMED_OUT and 'inverse kinematics' in result.reason
     assert arm.certificates == []
+
+
+class SlowInverseArm(ClockedArm):
+    """The clocked arm whose frames cost 10 ms each, with an inverse that takes a deadline."""
+
+    def joint_frames(self, q):
+        self.now += 0.01
+        return super().joint_frames(q)
+
+    def inverse(self, goal, seeds=None, deadline=None, clock=None):
+        self.deadline = deadline
+        return inverse.solve(self, goal, seeds=seeds, rng=np.random.default_rng(0),
+                             deadline=deadline, clock=clock)
+
+
+@pytest.mark.parametrize('budget', [0.1, 0.5])
+def test_inverse_kinematics_stops_at_the_deadline(budget):
+    arm = SlowInverseArm([1.0, 0.8, 0.5], link_radius=0.02, inverse_cost=0.0)
+    started = arm.now
+    problem = JointSpaceProblem(arm, Obstacles(), [0.0, 0.0, 0.0],
+                                PoseGoal(np.array([5.0, 0.0, 0.0]), tolerance=1e-4))
+    result = _plan(problem, budget, 1)
+    # Out of reach: without a deadline its 150 iterations would cost 1.5 s of frames.
+    assert result.outcome is Outcome.TIMED_OUT and 'inverse kinematics' in result.reason
+    assert arm.deadline == pytest.approx(started + budget * (1 - FINISH_SHARE), abs=1e-5)
+    assert result.plan_time_s <= budget * (1 - FINISH_SHARE) + 0.03  # one iteration's frames
 
 
 def test_a_certificate_that_would_end_past_the_limit_is_refused():

@@ -11,6 +11,9 @@ colliding ones GOAL_IN_COLLISION; the free ones are returned, least straight-lin
 from __future__ import annotations
 
 from dataclasses import dataclass
+import inspect
+import time
+from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,9 +69,22 @@ def collision_reason(problem: JointSpaceProblem, q: FloatArray, what: str,
     return text
 
 
-def check_ends(problem: JointSpaceProblem) -> Ends:
+def _takes_deadline(function: Callable[..., object]) -> bool:
+    """Tell whether ``function`` takes ``deadline`` and ``clock`` keywords."""
+    try:
+        names = inspect.signature(function).parameters
+    except (TypeError, ValueError):
+        return False
+    return 'deadline' in names and 'clock' in names
+
+
+def check_ends(problem: JointSpaceProblem, deadline: float | None = None,
+               clock: Callable[[], float] = time.perf_counter) -> Ends:
     """
     Judge the start and the goal (module docstring).
+
+    :param deadline: ``clock()`` value (s) the inverse kinematics should end by, passed to a
+        robot whose ``inverse`` takes a ``deadline`` (and ``clock``) keyword; None: none.
 
     :raises NotImplementedError: from a robot without inverse kinematics for a pose goal, or
         one that cannot check the obstacles (the caller turns it into INVALID_INPUT).
@@ -82,7 +98,9 @@ def check_ends(problem: JointSpaceProblem) -> Ends:
                     collision_reason(problem, start, 'start', start_distance))
     goal = problem.goal
     if isinstance(goal, PoseGoal):
-        found = robot.inverse(goal, seeds=start[None, :])
+        timed = {} if deadline is None or not _takes_deadline(robot.inverse) else {
+            'deadline': deadline, 'clock': clock}
+        found = robot.inverse(goal, seeds=start[None, :], **timed)
         goals = np.asarray(found.configurations, dtype=float).reshape(-1, problem.dof)
         if len(goals) == 0:
             angle = (f', the orientation within {np.degrees(found.angle_error):.2f} deg'

@@ -277,14 +277,18 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
     run = _Run(problem, config, np.random.default_rng(seed), budget, should_stop,
                on_generation)
     try:
-        ends = check_ends(problem)
+        ends = check_ends(problem, budget.deadline, budget.now)
     except (NotImplementedError, ValueError) as error:
         return finish(result, Outcome.INVALID_INPUT, str(error), budget)
+    if ends.outcome is Outcome.GOAL_UNREACHABLE and not budget.searching():
+        return finish(result, Outcome.TIMED_OUT, f'inverse kinematics was stopped by the '
+                      f'deadline of max_planning_time {config.max_planning_time:g} s: '
+                      f'{ends.reason}', budget)
     if ends.outcome is not Outcome.SUCCEEDED:
         return finish(result, ends.outcome, ends.reason, budget)
     if not budget.affords(0.0):  # the inverse kinematics took the whole budget
         return finish(result, Outcome.TIMED_OUT, f"the ends' checks (inverse kinematics) "
-                       f'took the whole max_planning_time {config.max_planning_time:g} s', budget)
+                      f'took the whole max_planning_time {config.max_planning_time:g} s', budget)
     start = problem.start
     margins = np.clip(0.5 * ends.spare, 0.0, problem.execution_margin)
     if np.max(np.abs(ends.goals[0] - start)) < 1e-12:

@@ -25,6 +25,9 @@ m) and ``tip_pose(q) -> (position (..., 3), quaternion (..., 4) as x, y, z, w)``
 
 from __future__ import annotations
 
+import time
+from typing import Callable
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from trajga_ros.robot.protocol import InverseResult, PoseGoal
@@ -120,7 +123,8 @@ def _rows(goal: PoseGoal, planar: bool) -> list[int]:
 
 def solve(robot: object, goal: PoseGoal, seeds: ArrayLike | None = None, count: int = 4,
           rng: np.random.Generator | None = None, *, starts: int = 32,
-          iterations: int = 150, distinct: float = 0.1) -> InverseResult:
+          iterations: int = 150, distinct: float = 0.1, deadline: float | None = None,
+          clock: Callable[[], float] = time.perf_counter) -> InverseResult:
     """
     Joint configurations that put ``robot``'s tip at ``goal`` (module docstring).
 
@@ -132,6 +136,9 @@ def solve(robot: object, goal: PoseGoal, seeds: ArrayLike | None = None, count: 
     :param starts: random starts besides the seeds.
     :param iterations: least-squares iterations of every start.
     :param distinct: least joint-space distance (L2, rad) between two configurations returned.
+    :param deadline: ``clock()`` value (s) after which no iteration starts (the configurations
+        converged by then are returned); None: no deadline.
+    :param clock: the clock of ``deadline`` (s).
     :return: up to ``count`` configurations inside the limits, seeds' solutions first; when none
         converged, ``position_error`` and ``angle_error`` of the attempt closest to the goal.
     :raises ValueError: on a goal position that is not 3 finite numbers or a bad quaternion.
@@ -172,7 +179,8 @@ def solve(robot: object, goal: PoseGoal, seeds: ArrayLike | None = None, count: 
         if dp[closest] + ORIENTATION_WEIGHT * angle[closest] \
                 < best_position + ORIENTATION_WEIGHT * best_angle:
             best_position, best_angle = float(dp[closest]), float(angle[closest])
-        if done.all() or done.sum() >= count + len(given):
+        if done.all() or done.sum() >= count + len(given) \
+                or (deadline is not None and clock() > deadline):
             break
         active = ~done
         axes, origins = robot.joint_frames(q[active])
