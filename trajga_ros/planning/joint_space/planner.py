@@ -151,7 +151,9 @@ class _Run:
             part = slice(first, first + size)
             began = self.budget.clock()
             cost[part], violation[part] = model.score(seeds[part])
-            self.budget.generation_done(self.budget.clock() - began)
+            # A generation of the GA costs as much as a full population of seeds.
+            self.budget.generation_done((self.budget.clock() - began) * size
+                                        / len(seeds[part]))
         return cost, violation
 
     def evolve(self, model: HermiteJointModel, seeds: FloatArray, budget: float,
@@ -168,12 +170,13 @@ class _Run:
                 and self.budget.another_generation():
             config = self.config.with_overrides(max_planning_time=budget,
                                                 seed=int(self.rng.integers(2 ** 31)))
-            barren, last = [0], [self.budget.clock()]
+            barren, last = [0], [-1.0]
 
             def progress(generation: int, best: float, feasible: bool, elapsed: float) -> None:
                 barren[0] = 0 if feasible else generation
                 now = self.budget.clock()
-                self.budget.generation_done(now - last[0])
+                if last[0] >= 0:  # the first generation is the seeds' (memoised, free)
+                    self.budget.generation_done(now - last[0])
                 last[0] = now
                 if self.on_generation is not None:
                     self.on_generation(generation, best, feasible, elapsed)

@@ -80,7 +80,8 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
 
     :param values: genes ``(k * n,)`` of a feasible candidate.
     :param cost: its ``T`` (rad).
-    :param deadline: ``clock()`` value (s) after which no round or chunk starts.
+    :param deadline: ``clock()`` value (s) by which the search ends: no round or chunk starts
+        that would end after it, were it as long as the last one.
     :param step: first step (rad) of every gene.
     :param min_step: the search ends when the step falls below this (rad).
     :return: the best genes and their ``T``; the input when nothing better was certified.
@@ -91,8 +92,10 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
     knot_masks = np.repeat(np.eye(model.k), model.n, axis=1)
     straight = model.straight
     floor = model.lower_bound
+    round_time = chunk_time = 0.0
     for _ in range(rounds):
-        if step < min_step or clock() > deadline or cost <= floor * (1 + 1e-4):
+        began = clock()
+        if step < min_step or began + round_time > deadline or cost <= floor * (1 + 1e-4):
             break
         pulls = x + np.array(PULLS)[:, None] * (straight - x)
         # Each interior point alone pulled half way to its place on the straight line.
@@ -106,10 +109,12 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
         order = order[costs[order] < cost - 1e-12]
         moved = False
         for first in range(0, len(order), CHUNK):
-            if clock() > deadline:
+            chunk_began = clock()
+            if chunk_began + chunk_time > deadline:
                 break
             chunk = order[first:first + CHUNK]
             _, violations = model.score(trials[chunk])
+            chunk_time = clock() - chunk_began
             ok = np.flatnonzero(violations == 0)
             if len(ok):
                 best = chunk[ok[0]]
@@ -117,4 +122,5 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
                 break
         if not moved:
             step *= 0.5
+        round_time = clock() - began
     return x, cost
