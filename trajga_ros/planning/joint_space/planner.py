@@ -128,7 +128,7 @@ class _Run:
         for path in paths:
             if self.certified(model, path):
                 return Found(path, float(self.problem.cost(path)), source,
-                              model.interior(values), ga)
+                             model.interior(values), ga)
         return None
 
     def score_seeds(self, model: HermiteJointModel, seeds: FloatArray
@@ -296,7 +296,7 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
     margins = np.clip(0.5 * ends.spare, 0.0, problem.execution_margin)
     if np.max(np.abs(ends.goals[0] - start)) < 1e-12:
         return report(result, problem, Found(start[None, :].copy(), 0.0, 'trivial',
-                                               np.zeros((0, n))), None, budget)
+                                              np.zeros((0, n))), None, budget)
     best: Found | None = None
     for index, (goal, margin) in enumerate(zip(ends.goals, margins)):
         bound = float(np.abs(goal - start) @ problem.weights)
