@@ -58,7 +58,7 @@ def _problem() -> PlanningProblem:
 
 def run_all() -> None:
     """Call every compiled entry point once (the module docstring)."""
-    from trajga_ros.fast import grid_kernel, timing_kernels
+    from trajga_ros.fast import chain_kernels, chain_mesh, grid_kernel, timing_kernels
     from trajga_ros.fast.ga_loop import rehash
 
     problem = _problem()
@@ -83,3 +83,6 @@ def run_all() -> None:
         refine(model, values[0], 10.0, box_or_none, iterations=2)
     timing_kernels.warm_up()
     grid_kernel.warm_up()
+    # The serial chains' kernels (trajga_ros.robot.chain): FK, covering, certificate.
+    chain_kernels.warm_up()
+    chain_mesh.warm_up()
