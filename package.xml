@@ -34,6 +34,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <!-- The compiled kernels (trajga_ros.fast); without numba the numpy reference runs. -->
   <exec_depend>python3-numba</exec_depend>
+  <!-- Collision meshes of the serial arms' URDFs (trajga_ros.robot.chain). -->
+  <exec_depend>python3-trimesh</exec_depend>
   <!--
     matplotlib (python3-matplotlib) is optional: only the plot option of `trajga plan`
     needs it. (No double hyphen may appear inside an XML comment.)

@@ -59,6 +59,8 @@ setup(
         'numba>=0.60',
         'pyyaml',
         'scipy',
+        # Collision meshes (STL, OBJ, DAE) of the serial arms' URDFs (trajga_ros.robot.chain).
+        'trimesh',
     ],
     extras_require={
         # ROS 2 Jazzy from PyPI wheels, for machines without a ROS install. Never a hard
@@ -66,7 +68,10 @@ setup(
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
         # Pinned ruff: its rule set changes between releases, and lint is part of `make test`.
         # toppra is the test oracle of the time parameterisation (trajga_ros.core.topp).
-        'test': ['pytest', 'pytest-timeout', 'hypothesis', 'ruff==0.17.7', 'toppra'],
+        # pin (Pinocchio, which brings coal) is the independent checker of the serial arms'
+        # paths (benchmarks/chain_check.py): exact distances on the URDF's own meshes.
+        'test': ['pytest', 'pytest-timeout', 'hypothesis', 'ruff==0.17.7', 'toppra', 'pin',
+                 'coal'],
         'plot': ['matplotlib'],
         # Peers of the comparison benchmark (benchmarks/compare.py), never run-time needs.
         # ompl 2.x: the 1.x Python bindings have another API.

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from support.kernels import COMPILED
 from trajga_ros.robot.chain import covering, meshes, urdf
 from trajga_ros.robot.chain.cache import cover_element, EDGE
 
@@ -156,8 +157,8 @@ def test_sphere_element_is_exact():
     assert cover.bound == 0.0 and np.allclose(cover.radii, [0.07])
 
 
+@COMPILED
 def test_signed_depth_compiled_matches_reference():
-    pytest.importorskip('numba')
     from trajga_ros.fast import chain_mesh
     triangles = meshes.element_triangles(CASES['panda_hand'])
     rng = np.random.default_rng(2)

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from scipy.spatial.transform import Rotation
+from support.kernels import COMPILED
 from trajga_ros.robot.chain import distance
 from trajga_ros.robot.obstacles import Obstacles
 
@@ -80,8 +80,8 @@ def test_points_and_spheres_exact():
     assert np.allclose(table, [[0.4, np.sqrt(2) - 0.4], [np.sqrt(1.25) - 0.2, 0.5]])
 
 
+@COMPILED
 def test_compiled_point_distance_matches_numpy():
-    pytest.importorskip('numba')
     from trajga_ros.fast import chain_kernels
     from trajga_ros.robot.chain.compiled import Packed
     rng = np.random.default_rng(8)
@@ -102,10 +102,10 @@ def test_compiled_point_distance_matches_numpy():
     assert np.allclose(reference, compiled, atol=1e-12)
 
 
+@COMPILED
 def test_kernel_warm_ups_run():
-    pytest.importorskip('numba')
     from trajga_ros import fast
     from trajga_ros.fast import chain_kernels, chain_mesh
     chain_kernels.warm_up()
     chain_mesh.warm_up()
-    assert {'chain_kernels', 'chain_mesh'} <= set(fast.OPTIONAL_MODULES)
+    assert {'chain_kernels', 'chain_mesh'} <= set(fast.KERNEL_MODULES)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
-import pytest
 from trajga_ros.fast.quintic import quintic_terms
 
 finite = st.floats(-5.0, 5.0, allow_nan=False)
@@ -41,7 +40,7 @@ def test_arrays_broadcast_like_scalars() -> None:
 
 
 def test_the_compiled_quintic_is_the_same_formula() -> None:
-    numba = pytest.importorskip('numba')
+    import numba
     compiled = numba.njit(quintic_terms)
     rng = np.random.default_rng(4)
     for _ in range(20):
