@@ -78,6 +78,8 @@ kernels: $(STAMP)
 		seconds = warm.warm_up(print); \
 		print(f"kernels: ready in {seconds:.1f} s" if fast.available() \
 		      else "kernels: TRAJGA_NO_COMPILE=1, the numpy reference runs")'
+	$(BIN)/python -m trajga_ros.cli.prepare_robots config/scenarios/arms/panda/box/0001.yaml \
+		config/scenarios/arms/ur5/box/0001.yaml
 
 # Lint first: it takes a second, the tests take minutes. pytest's thread timeout method is the
 # one that works with ROS executors; no cache so a CI clone stays clean. Two runs: first every
