@@ -16,7 +16,7 @@ bounds stand in for the exact distance: the bodies' enclosing spheres, then thei
 (a hull holds its mesh, so its distance is never larger).
 A distance at most ``clearance + TOLERANCE`` (``TOLERANCE = 1e-6`` m) is a failure: the
 checker never passes a path it could not advance along. The clearance is kept from the
-obstacles (INTERFACES.md: "between the robot's collision geometry and every obstacle"); two
+obstacles (docs/cli.md: "between the robot's collision geometry and every obstacle"); two
 links of the robot must keep ``self_clearance`` (default 0: not touch).
 
 Meshes are surfaces to coal: an obstacle entirely inside a link's mesh has a positive distance.

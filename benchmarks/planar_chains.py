@@ -62,7 +62,7 @@ class ChainScene:
     witness: np.ndarray | None
 
     def scenario(self, urdf: str) -> dict:
-        """Return the scenario file's data (INTERFACES.md, "Serial arms"), ``urdf`` as given."""
+        """Return the scenario file's data (docs/cli.md, "Serial arms"), ``urdf`` as given."""
         joints = [f'joint{i + 1}' for i in range(len(self.lengths))]
         return {'name': self.name,
                 'robot': {'urdf': urdf, 'base_link': 'base_link', 'tip_link': 'tool0',

@@ -18,7 +18,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / 'config' / 'scenarios' / 'planar_chains'
-#: The two-link arm's ``--json`` keys plus the chain's (INTERFACES.md, "Serial arms").
+#: The two-link arm's ``--json`` keys plus the chain's (docs/cli.md, "Serial arms").
 CHAIN_KEYS = {'feasible', 'reason', 'cost', 'cost_deg', 'joint_names', 'joint_path', 'ee_path',
               'interior_points', 'trajectory', 'generations', 'evaluations', 'plan_time_s',
               'seed', 'outcome', 'outcome_name'}

@@ -1,5 +1,5 @@
 """
-``trajga plan CHAIN.yaml``: plan a serial chain from a URDF offline (INTERFACES.md, "Serial arms").
+``trajga plan CHAIN.yaml``: plan a serial chain from a URDF offline (docs/cli.md, "Serial arms").
 
 :func:`plan_chain` is what ``trajga plan`` runs for a scenario with a ``robot:`` key: it loads
 the robot (:class:`trajga_ros.robot.chain.robot.ChainRobot`), builds a

@@ -1,5 +1,5 @@
 """
-Scenario files of serial chains from a URDF, validated strictly (INTERFACES.md, "Serial arms").
+Scenario files of serial chains from a URDF, validated strictly (docs/cli.md, "Serial arms").
 
 ::
 

@@ -1,5 +1,5 @@
 """
-A chain's plan as JSON and as text (``trajga plan CHAIN.yaml``; INTERFACES.md, "Serial arms").
+A chain's plan as JSON and as text (``trajga plan CHAIN.yaml``; docs/cli.md, "Serial arms").
 
 The JSON object is the two-link arm's (:func:`trajga_ros.io.serialize.plan_json`: ``feasible``,
 ``reason``, ``cost``, ``cost_deg``, ``joint_path``, ``ee_path``, ``interior_points``,

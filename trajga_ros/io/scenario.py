@@ -1,7 +1,7 @@
 """
 Scenario files: one planning problem and its GA settings, as YAML, validated strictly.
 
-The format (documented in ``docs/paper.md``, "The scenario format") is this; angles are in
+The format (documented in ``docs/cli.md``, "The scenario format") is this; angles are in
 radians, lengths in metres, times in seconds::
 
     name: paper_one_obstacle        # optional, default: the file name without .yaml

@@ -10,7 +10,7 @@ messages itself.
 API:
 
 - :func:`plan_json` ``(result, *, scenario, preset) -> dict``: the object ``trajga plan --json``
-  prints (the keys ``docs/paper.md`` lists, see the function); JSON-ready, finite floats
+  prints (the keys ``docs/cli.md`` lists, see the function); JSON-ready, finite floats
   only (inf and NaN become ``None``).
 - :func:`summary_line` ``(result) -> str``: one line, outcome by name:
   ``SUCCEEDED: cost 108.89 deg (1.9004 rad), 0.048 s, 48 generations, trajectory of 161
@@ -48,7 +48,7 @@ def finite_or_none(value: float) -> float | None:
 
 def plan_json(result: PlanResult, *, scenario: str, preset: str) -> dict[str, Any]:
     """
-    Convert a plan to the JSON object of ``trajga plan --json`` (rad, m, s; docs/paper.md).
+    Convert a plan to the JSON object of ``trajga plan --json`` (rad, m, s; docs/cli.md).
 
     Keys: ``scenario``, ``preset``, ``outcome`` (its value, e.g. ``succeeded``), ``feasible``,
     ``reason`` (empty on success), ``note``, ``cost`` (T, rad), ``cost_deg``, ``joint_path``
