@@ -40,6 +40,9 @@ SUBDIVISIONS = 3
 #: Samples within this distance (rad) of the nearest one count as equally near: the earliest
 #: of them is where the arm is (a path that comes back near itself is not skipped).
 LOCATE_SLACK = 1e-3
+#: The tracking error is measured to the polyline's segments within this many samples of the
+#: located one (the controller curve's dense samples: a short stretch of the motion).
+LOCATE_WINDOW = 3
 
 
 def quintic_coefficients(trajectory: Trajectory) -> FloatArray:
@@ -175,13 +178,14 @@ def locate(curve: ControllerCurve, q: ArrayLike, since: int = 0) -> tuple[int, f
     :param q: the arm's joint state (rad).
     :param since: where the arm was last found (progress never goes back).
     :return: ``(index, tracking error)``: the error is the arm's distance (rad, Euclidean in
-        joint space) from the polyline next to that sample.
+        joint space) from the polyline within :data:`LOCATE_WINDOW` samples of that one (the
+        nearest sample by the largest joint offset need not border the nearest segment).
     """
     q = np.asarray(q, float)
     since = min(max(int(since), 0), len(curve) - 1)
     distance = np.max(np.abs(curve.q[since:] - q), axis=1)
     index = since + int(np.flatnonzero(distance <= distance.min() + LOCATE_SLACK)[0])
-    around = curve.q[max(index - 1, 0):index + 2]
+    around = curve.q[max(index - LOCATE_WINDOW, 0):index + LOCATE_WINDOW + 1]
     if len(around) == 1:
         return index, float(np.linalg.norm(q - around[0]))
     a, ab = around[:-1], np.diff(around, axis=0)
