@@ -31,7 +31,8 @@ from trajga_ros.planning.joint_space import plan
 
 from benchmarks.chain_check import check_path
 
-SHARED = Path('/work/shared/scenarios')
+#: The shared problems: ``shared/scenarios`` beside the checkout (the steering repository's).
+SHARED = Path(__file__).resolve().parents[2] / 'shared' / 'scenarios'
 #: The problems run by default: the shared set where it exists, else the examples shipped.
 DEFAULT = SHARED if SHARED.is_dir() else Path(__file__).resolve().parents[1] / 'config' / \
     'scenarios'

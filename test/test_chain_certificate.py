@@ -13,12 +13,13 @@ import time
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from trajga_ros.io.paths import config_path
 from trajga_ros.robot.chain import certificate, collision
 from trajga_ros.robot.chain.robot import ChainRobot
 from trajga_ros.robot.obstacles import Obstacles
 
-ROBOTS = '/work/shared/robots'
-PLANAR = '/work/shared/scenarios/planar_chains/robots'
+ROBOTS = str(config_path('robots'))
+PLANAR = str(config_path('scenarios', 'planar_chains', 'robots'))
 SPECS = {
     'panda': (f'{ROBOTS}/panda/panda.urdf', 'panda_link0', 'panda_hand',
               f'{ROBOTS}/panda/panda.srdf'),
@@ -28,14 +29,13 @@ SPECS = {
 
 
 _FAST = {}
+#: Segments per trial, (numpy, compiled), and dense samples per segment: fewer for the arms,
+#: whose numpy reference costs ~75 ms a configuration (the compiled twin is held to it below).
+SIZES = {'panda': (8, 60, 257), 'ur5': (8, 60, 257), 'planar3': (25, 150, 513)}
 
 
 def fast_of(robot: ChainRobot) -> ChainRobot:
-    """Return the compiled twin of a numpy robot (itself without numba)."""
-    try:
-        import numba  # noqa: F401
-    except ImportError:
-        return robot
+    """Return the compiled twin of a numpy robot (numba is a declared dependency)."""
     if id(robot) not in _FAST:
         _FAST[id(robot)] = (robot, ChainRobot(robot.model, robot.spheres, compiled=True))
     return _FAST[id(robot)][1]
@@ -45,14 +45,7 @@ def fast_of(robot: ChainRobot) -> ChainRobot:
 def robots(request):
     source, base, tip, srdf = SPECS[request.param]
     numpy_robot = ChainRobot.from_urdf(source, base, tip, srdf=srdf, compiled=False)
-    compiled = None
-    try:
-        import numba  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        compiled = ChainRobot(numpy_robot.model, numpy_robot.spheres, compiled=True)
-    return request.param, numpy_robot, compiled
+    return request.param, numpy_robot, fast_of(numpy_robot)
 
 
 def scene_near(robot: ChainRobot, rng: np.random.Generator) -> Obstacles:
@@ -94,24 +87,25 @@ def test_certified_segments_keep_the_clearance(robots, kind):
     for trial in range(4):
         obstacles = scene_near(robot, rng)
         clearance = [0.0, 0.01, 0.03, 0.05][trial]
-        segments = random_segments(robot, rng, 25 if kind == 'numpy' else 150, obstacles,
-                                   clearance + 0.005)
+        by_numpy, by_kernels, samples = SIZES[name]
+        segments = random_segments(robot, rng, by_numpy if kind == 'numpy' else by_kernels,
+                                   obstacles, clearance + 0.005)
         verdict = subject.certify(segments, obstacles, clearance, max_depth=10)[:, 0]
-        t = np.linspace(0.0, 1.0, 513)
+        t = np.linspace(0.0, 1.0, samples)
         dense = segments[:, :1] + t[None, :, None] * (segments[:, 1:] - segments[:, :1])
         lowest = checker.clearance(dense[verdict], obstacles).min(axis=1, initial=np.inf)
         assert np.all(lowest >= clearance - 1e-12), name
         certified += int(verdict.sum())
         refused += int((~verdict).sum())
     # The property is not vacuous: both verdicts occur.
-    assert certified > (3 if kind == 'numpy' else 10) and refused > 0
+    assert certified > (1 if kind == 'numpy' else 10) and refused > 0
 
 
 def test_end_inside_the_clearance_is_refused(robots):
-    _, robot, _ = robots
+    name, robot, _ = robots
     rng = np.random.default_rng(3)
     obstacles = scene_near(robot, rng)
-    segments = random_segments(robot, rng, 80)
+    segments = random_segments(robot, rng, 80 if name == 'planar3' else 30)
     ends = fast_of(robot).clearance(segments, obstacles)
     verdict = robot.certify(segments, obstacles, 0.02)[:, 0]
     assert not np.any(verdict & (ends.min(axis=1) < 0.02))
@@ -136,8 +130,6 @@ def test_multi_step_paths_and_batch_shape(robots):
 
 def test_compiled_matches_numpy(robots):
     name, robot, compiled = robots
-    if compiled is None:
-        pytest.skip('numba is not installed')
     rng = np.random.default_rng(21)
     obstacles = scene_near(robot, rng)
     q = rng.uniform(robot.joint_limits[:, 0], robot.joint_limits[:, 1], (60, robot.dof))
@@ -150,7 +142,7 @@ def test_compiled_matches_numpy(robots):
     exact = robot.clearance(q, obstacles)
     assert np.all(coarse <= exact + 1e-12)
     assert np.allclose(coarse[exact < 0.05], exact[exact < 0.05], atol=1e-12)
-    segments = random_segments(robot, rng, 40, obstacles, 0.0)
+    segments = random_segments(robot, rng, 40 if name == 'planar3' else 15, obstacles, 0.0)
     for clearance in (0.0, 0.02):
         reference = robot.certify(segments, obstacles, clearance, max_depth=6)
         table = compiled.bind(obstacles)

@@ -12,10 +12,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from support.kernels import COMPILED
+from trajga_ros.io.paths import config_path
 from trajga_ros.robot.chain import covering, meshes, urdf
 from trajga_ros.robot.chain.cache import cover_element, EDGE
 
-ROBOTS = '/work/shared/robots'
+ROBOTS = str(config_path('robots'))
 IDENTITY = np.eye(4)
 
 

@@ -6,12 +6,13 @@ import os
 
 import numpy as np
 import pytest
+from trajga_ros.io.paths import config_path
 from trajga_ros.robot import Robot
 from trajga_ros.robot.chain import kinematics, model, urdf
 from trajga_ros.robot.chain.robot import ChainRobot
 
-ROBOTS = '/work/shared/robots'
-PLANAR = '/work/shared/scenarios/planar_chains/robots'
+ROBOTS = str(config_path('robots'))
+PLANAR = str(config_path('scenarios', 'planar_chains', 'robots'))
 PANDA = (f'{ROBOTS}/panda/panda.urdf', 'panda_link0', 'panda_hand')
 UR5 = (f'{ROBOTS}/ur5/ur5.urdf', 'offset_link', 'ee_link')
 PANDA_JOINTS = tuple(f'panda_joint{i}' for i in range(1, 8))

@@ -12,10 +12,11 @@ from trajga_ros.io.chain_scenario import (
     load_any_scenario,
     rotation_matrix,
 )
+from trajga_ros.io.paths import config_path
 from trajga_ros.io.scenario import load_scenario, Scenario, ScenarioError
 import yaml
 
-SHARED = Path('/work/shared/scenarios')
+SHARED = config_path('scenarios')
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 PANDA_BOX = CONFIG / 'arms' / 'panda' / 'box' / '0001.yaml'
 PLANAR = CONFIG / 'planar_chains' / 'example_planar3_000.yaml'

@@ -8,10 +8,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from support.toy_robots import PlanarArm
+from trajga_ros.io.paths import config_path
 from trajga_ros.robot import PoseGoal
 from trajga_ros.robot.chain import inverse
 
-PANDA_URDF = '/work/shared/robots/panda/panda.urdf'
+PANDA_URDF = str(config_path('robots', 'panda', 'panda.urdf'))
 
 
 class PinocchioChain:

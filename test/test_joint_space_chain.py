@@ -2,18 +2,17 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.io.chain_scenario import load_any_scenario
+from trajga_ros.io.paths import config_path
 from trajga_ros.planning.joint_space import JOINT_SPACE_CONFIG, JointSpaceProblem, plan
 from trajga_ros.robot import PoseGoal
 from trajga_ros.robot.chain import inverse
 from trajga_ros.robot.chain.robot import ChainRobot
 
-SCENES = Path('/work/shared/scenarios/arms/panda')
+SCENES = config_path('scenarios', 'arms', 'panda')
 check = pytest.importorskip('benchmarks.chain_check')
 
 
@@ -83,7 +82,7 @@ def test_a_pose_goal_on_the_panda_reports_how_far_inverse_kinematics_came(box_sc
     assert 'mm of the position' in result.reason
 
 
-PLANAR = Path('/work/shared/scenarios/planar_chains')
+PLANAR = config_path('scenarios', 'planar_chains')
 
 
 def chain_of(scenario) -> ChainRobot:
