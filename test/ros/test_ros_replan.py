@@ -15,7 +15,14 @@ import time
 from action_msgs.msg import GoalStatus
 import numpy as np
 import pytest
-from support.replanning import OBSTACLE, replanning_goal, start_goal, states_since, TARGET
+from support.replanning import (
+    OBSTACLE,
+    replanning_goal,
+    start_goal,
+    states_since,
+    STOP_START_TOLERANCE,
+    TARGET,
+)
 from support.ros_checks import independent_violations
 from support.ros_graph import RosGraph
 from support.typed_goals import ready_client
@@ -83,7 +90,7 @@ def test_an_obstacle_on_the_rest_of_the_path_stops_the_arm_which_replans_and_arr
 def test_an_obstacle_that_blocks_every_path_stops_the_arm_no_valid_path(
         ros_graph: RosGraph) -> None:
     ros_graph.planner(**PLANNER)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
+    arm = ros_graph.fake_arm(publish_rate=100.0, start_tolerance=STOP_START_TOLERANCE)
     client = ready_client(ros_graph, [OBSTACLE])
     record = client.send_goal(replanning_goal())
     wait_for_progress(client, 0.1)
@@ -191,7 +198,7 @@ def test_without_replan_an_arm_pushed_off_its_path_is_control_failed(
 def test_with_max_replans_zero_a_blocked_path_stops_the_arm_and_ends_the_goal(
         ros_graph: RosGraph) -> None:
     ros_graph.planner(**PLANNER, max_replans=0)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
+    arm = ros_graph.fake_arm(publish_rate=100.0, start_tolerance=STOP_START_TOLERANCE)
     client = ready_client(ros_graph, [OBSTACLE])
     record = client.send_goal(replanning_goal())
     plan = wait_for_progress(client, 0.25)

@@ -17,7 +17,14 @@ import time
 from action_msgs.msg import GoalStatus
 import numpy as np
 import pytest
-from support.replanning import OBSTACLE, replanning_goal, start_goal, states_since, TARGET
+from support.replanning import (
+    OBSTACLE,
+    replanning_goal,
+    start_goal,
+    states_since,
+    STOP_START_TOLERANCE,
+    TARGET,
+)
 from support.ros_checks import independent_violations
 from support.ros_graph import RosGraph
 from support.typed_goals import ready_client
@@ -100,7 +107,7 @@ def test_two_obstacles_one_after_the_other_make_two_replans_and_the_arm_arrives(
 def test_a_second_block_with_max_replans_used_up_stops_the_arm_no_valid_path(
         ros_graph: RosGraph) -> None:
     planner = ros_graph.planner(**PLANNER, max_replans=1)
-    arm = ros_graph.fake_arm(publish_rate=100.0)
+    arm = ros_graph.fake_arm(publish_rate=100.0, start_tolerance=STOP_START_TOLERANCE)
     client = ready_client(ros_graph, [OBSTACLE])
     record = client.send_goal(replanning_goal())
     obstacles, published = two_obstacles_one_after_the_other(client, record)
