@@ -7,7 +7,7 @@ The ``trajga`` command line: its parser and the dispatch to the subcommands.
 - ``trajga request`` asks a running planner node for a plan
   (:mod:`trajga_ros.ros.client.client`) and ``trajga demo`` starts both nodes, plans the paper's
   one-obstacle case and executes it on the fake arm (:mod:`trajga_ros.ros.client.demo`). Both
-  import rclpy only when they run, so the offline commands work without ROS.
+  load rclpy only when they run, so the offline commands work without ROS.
 
 Exit statuses: :mod:`trajga_ros.io.exit_codes`. A usage error is the one line
 ``trajga: error: ...`` on stderr (status 2). When stdout is closed early (``trajga plan ... |

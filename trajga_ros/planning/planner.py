@@ -38,7 +38,7 @@ from trajga_ros.planning.attempt import attempt, Candidate, Context, first_dense
 from trajga_ros.planning.fallback import JointSearch, search_joint_space
 from trajga_ros.planning.model import PathModel
 from trajga_ros.planning.problem import end_configurations, PlanningProblem
-from trajga_ros.planning.result import PlanResult
+from trajga_ros.planning.result import PlanResult, success_note
 
 __all__ = ['first_dense_feasible', 'plan']
 
@@ -176,13 +176,7 @@ def _report(result: PlanResult, problem: PlanningProblem, path: Candidate,
     result.trajectory = time_parameterise(path.q, problem.max_velocity,
                                           problem.max_acceleration)
     result.timing_time_s = time.perf_counter() - timing_started
-    notes = [_NOTES.get(path.source, '')]
-    stop = result.ga.stop_reason if result.ga else ''
-    if stop in ('time', 'cancelled'):
-        why = 'time budget reached' if stop == 'time' else 'preempted'
-        notes.append(f'stopped early ({why}); this is the best collision-free path found so '
-                     f'far')
-    result.note = '; '.join(note for note in notes if note)
+    result.note = success_note(_NOTES.get(path.source, ''), result.ga)
     result.outcome, result.reason = Outcome.SUCCEEDED, ''
     return result
 

@@ -124,3 +124,20 @@ class PlanResult:
         if self.ga:
             return self.ga.stop_reason
         return 'trivial' if self.outcome is Outcome.SUCCEEDED else ''
+
+
+def success_note(source_note: str, ga: GAResult | None) -> str:
+    """
+    Write a successful plan's note: what produced the path, and whether the search stopped early.
+
+    :param source_note: the words for the path's source ('' for none).
+    :param ga: the GA run that produced the path, if any (its ``stop_reason`` is read).
+    :return: the notes joined by ``'; '`` ('' when there is nothing to say).
+    """
+    notes = [source_note]
+    stop = ga.stop_reason if ga else ''
+    if stop in ('time', 'cancelled'):
+        why = 'time budget reached' if stop == 'time' else 'preempted'
+        notes.append(f'stopped early ({why}); this is the best collision-free path found so '
+                     f'far')
+    return '; '.join(note for note in notes if note)

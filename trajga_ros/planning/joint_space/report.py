@@ -11,7 +11,7 @@ from trajga_ros.core.timing import time_parameterise
 from trajga_ros.ga import GAResult
 from trajga_ros.planning.joint_space.budget import Budget
 from trajga_ros.planning.joint_space.problem import JointSpaceProblem
-from trajga_ros.planning.result import PlanResult
+from trajga_ros.planning.result import PlanResult, success_note
 
 FloatArray = NDArray[np.float64]
 
@@ -57,13 +57,7 @@ def report(result: PlanResult, problem: JointSpaceProblem, found: Found, ga: GAR
     result.trajectory = time_parameterise(found.path, problem.max_velocity,
                                           problem.max_acceleration)
     result.timing_time_s = budget.clock() - timing_started
-    notes = [NOTES.get(found.source, '')]
-    stop = result.ga.stop_reason if result.ga else ''
-    if stop in ('time', 'cancelled'):
-        why = 'time budget reached' if stop == 'time' else 'preempted'
-        notes.append(f'stopped early ({why}); this is the best collision-free path found so '
-                     f'far')
-    result.note = '; '.join(note for note in notes if note)
+    result.note = success_note(NOTES.get(found.source, ''), result.ga)
     result.outcome, result.reason = Outcome.SUCCEEDED, ''
     return result
 
