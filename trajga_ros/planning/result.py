@@ -26,8 +26,12 @@ FloatArray = NDArray[np.float64]
 #: (``'trivial'``). Chains only (:mod:`trajga_ros.planning.joint_space`): a seed polished without
 #: a GA run (``'seed_polished'``); the certified RRT-Connect polyline (``'rrt_connect'``); the
 #: Hermite path through its waypoints, polished without a GA run (``'rrt_connect_smoothed'``).
+#: Planar chains in task space (:mod:`trajga_ros.planning.task_space_chain`): the GA over the
+#: tip's Hermite path and the redundant link angles (``'task_space_ga'``), or one of its seeds
+#: polished without a GA run (``'task_space_seed_polished'``).
 PATH_SOURCES = ('ga', 'seeded_ga', 'straight_joint_motion', 'joint_space_grid', 'trivial',
-                'seed_polished', 'rrt_connect', 'rrt_connect_smoothed')
+                'seed_polished', 'rrt_connect', 'rrt_connect_smoothed', 'task_space_ga',
+                'task_space_seed_polished')
 
 
 @dataclass

@@ -119,6 +119,8 @@ class _Run:
     def search(self, model: TaskSpaceModel
                ) -> tuple[FloatArray, float, str, FloatArray] | None:
         """Seeds, GA, polish: the certified (dense or densified) best path, T, source, genes."""
+        if self.stop():
+            return None
         seeds = model.quantise(initial_seeds(model, self.rng), self.config.bits)
         seeds = seeds[:SEED_POPULATIONS * self.config.population_size]
         cost, violation = self.score_seeds(model, seeds)
