@@ -15,8 +15,8 @@ Per group and form: successes, how many of them the independent checker
 the median and p90 plan time (s), the median ``T`` (rad) and the median travel ratio
 ``sum |dq| / sum |q_goal - q_start|`` (joint targets only: a position target has no straight
 line), and per scene solved by both the form with the lower ``T`` ("wins on T", ties within
-0.1 % to neither). Exit status 1 when the checker refutes a reported path or an unsolvable scene
-is reported solved.
+0.1 % to neither; counted per run with several ``--seeds``). Exit status 1 when the checker
+refutes a reported path or an unsolvable scene is reported solved.
 """
 
 from __future__ import annotations
@@ -49,9 +49,14 @@ def verdict(scenario: ChainScenario, path: np.ndarray) -> bool:
                       scenario.obstacles, path, scenario.clearance).ok
 
 
-def run_scene(path: Path, group: str, budget: float, seed: int,
+def run_scene(path: Path, group: str, budget: float, seeds: list[int],
               solvable: bool | None) -> list[dict[str, Any]]:
-    """Plan one scene with both forms; one row per form."""
+    """Plan one scene with both forms and each seed; one row per form and seed."""
+    return [row for seed in seeds for row in _run_once(path, group, budget, seed, solvable)]
+
+
+def _run_once(path: Path, group: str, budget: float, seed: int,
+              solvable: bool | None) -> list[dict[str, Any]]:
     scenario = load_any_scenario(path)
     robot = load_robot(scenario)
     problem = chain_problem(scenario, robot)
@@ -59,7 +64,8 @@ def run_scene(path: Path, group: str, budget: float, seed: int,
     rows = []
     for form in FORMS:
         result = planned.results[form]
-        row = {'scene': scenario.name, 'group': group, 'form': form, 'dof': robot.dof,
+        row = {'scene': scenario.name, 'seed': seed, 'group': group, 'form': form,
+               'dof': robot.dof,
                'success': result.feasible, 'time': result.plan_time_s, 'solvable': solvable,
                'outcome': result.outcome.name, 'source': result.path_source,
                'joint_target': scenario.target_joints is not None}
@@ -73,7 +79,7 @@ def run_scene(path: Path, group: str, budget: float, seed: int,
         else:
             row['reason'] = result.reason
         rows.append(row)
-        print(f'{scenario.name:28s} {form:12s} {result.outcome.name:14s} '
+        print(f'{scenario.name:28s} {seed:2d} {form:12s} {result.outcome.name:14s} '
               f'{result.plan_time_s:6.3f} s  T {row.get("T", float("nan")):7.3f}  '
               f'{result.path_source or result.reason[:60]}', file=sys.stderr)
     return rows
@@ -92,15 +98,16 @@ def table(rows: list[dict[str, Any]]) -> str:
     for group in dict.fromkeys(row['group'] for row in rows):
         mine = [row for row in rows if row['group'] == group]
         scenes = list(dict.fromkeys(row['scene'] for row in mine))
-        by = {(row['scene'], row['form']): row for row in mine}
+        runs = list(dict.fromkeys((row['scene'], row['seed']) for row in mine))
+        by = {((row['scene'], row['seed']), row['form']): row for row in mine}
         wins = dict.fromkeys(FORMS, 0)
-        for scene in scenes:
+        for scene in runs:
             pair = [by[(scene, form)] for form in FORMS]
             if all(row['success'] for row in pair):
                 costs = [row['T'] for row in pair]
                 if abs(costs[0] - costs[1]) > 1e-3 * min(costs):
                     wins[FORMS[int(np.argmin(costs))]] += 1
-        lines += [f'### {group} ({len(scenes)} scenes)', '',
+        lines += [f'### {group} ({len(scenes)} scenes, {len(runs)} runs)', '',
                   '| form | solved | certified by the checker | time median (s) | p90 | '
                   'T median (rad) | travel ratio median | p90 | wins on T (both solved) |',
                   '|---|---|---|---|---|---|---|---|---|']
@@ -121,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run the comparison and print the tables (module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--budget', type=float, default=2.0, help='s per form and scene')
-    parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--seeds', type=int, nargs='+', default=[1])
     parser.add_argument('--families', type=int, default=6,
                         help='solvable scenes per link count (3, 4, 5)')
     parser.add_argument('--unsolvable', type=int, default=3)
@@ -129,17 +136,17 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     rows = []
     for path in sorted(args.shipped.glob('*.yaml')):
-        rows += run_scene(path, 'shipped planar chains', args.budget, args.seed, None)
+        rows += run_scene(path, 'shipped planar chains', args.budget, args.seeds, None)
     with tempfile.TemporaryDirectory() as folder:
         for links in (3, 4, 5):
             for index in range(args.families):
                 scene = solvable_scene(300 + 10 * links + index, links=links)
                 rows += run_scene(scene.write(folder), f'own families, {links} links, solvable',
-                                  args.budget, args.seed, True)
+                                  args.budget, args.seeds, True)
         for index in range(args.unsolvable):
             scene = unsolvable_scene(400 + index, links=3 + index % 3)
             rows += run_scene(scene.write(folder), 'own families, unsolvable', args.budget,
-                              args.seed, False)
+                              args.seeds, False)
     print(table(rows))
     refuted = [row for row in rows if row['success'] and not row['certified']]
     false = [row for row in rows if row['success'] and row['solvable'] is False]

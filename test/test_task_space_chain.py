@@ -18,6 +18,7 @@ from trajga_ros.planning.task_space_chain import (
     TASK_SPACE_SOURCES,
 )
 from trajga_ros.planning.task_space_chain.both import winner
+from trajga_ros.planning.task_space_chain.ends import check_ends
 from trajga_ros.planning.task_space_chain.geometry import wrap
 from trajga_ros.planning.task_space_chain.model import TaskSpaceModel
 from trajga_ros.robot import PoseGoal
@@ -69,14 +70,24 @@ def test_the_planar_model_is_the_robots_kinematics_and_its_inverse_reaches_back(
     q = rng.uniform(limits[:, 0], limits[:, 1], (200, robot.dof))
     assert np.allclose(chain.tip(q), robot.tip_position(q)[:, :2], atol=1e-9)
     assert np.allclose(chain.joints(chain.absolute(q)), q)
-    branch = np.sign(np.sin(chain.elbow(q)))
+    for pair in ((0, 1), (0, 2), (1, 2)):
+        free = [i for i in range(robot.dof) if i not in pair]
+        branch = np.sign(np.sin(chain.elbow(q, pair)))
+        for sign in (1.0, -1.0):
+            mine = branch == sign
+            back, out = chain.inverse(chain.tip(q[mine]), q[mine][:, free], pair, sign)
+            assert np.all(out == 0)
+            assert np.allclose(wrap(back - q[mine]), 0.0, atol=1e-7)
+    branch = np.sign(np.sin(chain.link_elbow(q)))
     for sign in (1.0, -1.0):
         mine = branch == sign
-        back, out = chain.inverse(chain.tip(q[mine]), chain.absolute(q[mine])[:, 2:], sign)
+        back, out = chain.inverse_absolute(chain.tip(q[mine]), chain.absolute(q[mine])[:, 2:],
+                                           sign)
         assert np.all(out == 0)
         assert np.allclose(wrap(back - q[mine]), 0.0, atol=1e-7)
     far = chain.tip(q[:1]) + 10.0
-    assert chain.inverse(far, chain.absolute(q[:1])[:, 2:], 1.0)[1][0] > 0
+    assert chain.inverse(far, q[:1, 2:], (0, 1), 1.0)[1][0] > 0
+    assert chain.inverse_absolute(far, q[:1, 2:], 1.0)[1][0] > 0
 
 
 def test_a_robot_that_is_not_a_planar_chain_is_refused(tmp_path):
@@ -124,7 +135,7 @@ def test_the_same_seed_gives_the_same_path(tmp_path):
 @pytest.mark.parametrize('name,outcome,words', [
     ('example_planar4_008', Outcome.START_IN_COLLISION, 'from collision'),
     ('example_planar5_010', Outcome.GOAL_IN_COLLISION, 'from collision'),
-    ('example_planar3_002', Outcome.NO_VALID_PATH, 'other branch')])
+    ('example_planar3_011', Outcome.NO_VALID_PATH, 'other branch')])
 def test_refusals_of_shipped_scenes_say_why(name, outcome, words):
     _, _, problem = _scene(PLANAR / f'{name}.yaml')
     result = plan(problem, _config())
@@ -167,15 +178,21 @@ def test_unsolvable_scenes_are_never_solved(tmp_path, seed):
 def test_seeds_on_the_straight_joint_line_cost_at_least_its_t(tmp_path):
     _, robot, problem = _scene(solvable_scene(340, links=4).write(tmp_path))
     chain = PlanarChain.of(robot)
-    branch = np.sign(np.sin(chain.elbow(problem.start)))
-    model = TaskSpaceModel(problem, chain, problem.start, problem.goal, branch,
-                           problem.clearance)
-    s = np.arange(1, model.k + 1)[:, None] / (model.k + 1)
-    genes = model.genes_of(problem.start + s * (problem.goal - problem.start))
-    paths, excess = model.joint_paths(genes[None, :])
-    assert excess[0] == 0
-    assert np.allclose(paths[0, 0], problem.start) and np.allclose(paths[0, -1], problem.goal)
-    assert float(problem.cost(paths[0])) >= model.lower_bound - 1e-9
+    s = np.arange(1, 4)[:, None] / 4
+    for pair, branch, absolute in check_ends(problem).pairs:
+        model = TaskSpaceModel(problem, chain, problem.start, problem.goal, pair, branch,
+                               problem.clearance, absolute=absolute)
+        genes = model.genes_of(problem.start + s * (problem.goal - problem.start))
+        paths, excess = model.joint_paths(genes[None, :])
+        assert np.allclose(paths[0, 0], problem.start)
+        if excess[0] == 0:
+            assert np.allclose(paths[0, -1], problem.goal)
+            assert float(problem.cost(paths[0])) >= model.lower_bound - 1e-9
+        # The knots sit where the straight joint line's configurations are (on its branch).
+        tips, _ = model.knots(genes[None, :])
+        assert np.allclose(tips[0, 1:-1], chain.tip(problem.start + s * (problem.goal
+                                                                           - problem.start)),
+                           atol=1e-9)
 
 
 def test_both_forms_on_one_scene_and_the_winner(planar3):

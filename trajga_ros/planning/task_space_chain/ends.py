@@ -5,15 +5,23 @@ A robot that is not a planar revolute chain, or a goal with an orientation, is I
 start outside the joint limits is START_UNREACHABLE, one nearer than the clearance to an
 obstacle or to the robot itself START_IN_COLLISION; a joint goal likewise (GOAL_UNREACHABLE,
 GOAL_IN_COLLISION). A position goal farther from joint 1 than ``sum L_i``, or nearer than
-``max(0, 2 max L_i - sum L_i)``, is GOAL_UNREACHABLE (no configuration reaches it). The elbow
-branch of links 1 and 2, ``sign(sin e)`` with ``e = a_2 - a_1``, is the start's; when the start's
-arm is stretched or folded (``|sin e|`` below :data:`STRETCHED`) the goal's, else ``+1``. A joint
-goal on the other branch is NO_VALID_PATH: a path that keeps one branch cannot reach it.
+``max(0, 2 max L_i - sum L_i)``, is GOAL_UNREACHABLE (no configuration reaches it).
+
+Then the *pairs*: every two joints ``u < v`` the inverse kinematics may solve in closed form
+(:meth:`~.geometry.PlanarChain.inverse`), each with its branch ``sign(sin e)``
+(:meth:`~.geometry.PlanarChain.elbow`), the start's, or the goal's where the start's is
+stretched or folded (``|sin e|`` below :data:`STRETCHED`), else ``+1``; and the pair of joints 1
+and 2 with the absolute angles of links 3 .. n as the redundancy, whose branch is that of
+:meth:`~.geometry.PlanarChain.link_elbow`. A path keeps the branch of its pair, so a pair on
+whose branch a joint goal differs from the start is left out; when none is left the request is
+NO_VALID_PATH. They are listed by how far from stretched or folded the ends are on them (the
+least ``|sin e|`` of the two ends), largest first.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from itertools import combinations
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,7 +43,8 @@ class Ends:
 
     :ivar chain: the planar chain.
     :ivar goal: the goal configuration ``(n,)`` (rad), or the goal tip ``(2,)`` (m).
-    :ivar branch: the elbow branch, +1 or -1.
+    :ivar pairs: ``[((u, v), branch, absolute), ...]`` the pairs a path may keep (module
+        docstring).
     :ivar spare: clearance (m) of the ends beyond the asked one (the start's for a position goal).
     """
 
@@ -43,7 +52,7 @@ class Ends:
     reason: str = ''
     chain: PlanarChain | None = None
     goal: FloatArray | None = None
-    branch: float = 1.0
+    pairs: list[tuple[tuple[int, int], float, bool]] = field(default_factory=list)
     spare: float = 0.0
 
 
@@ -88,7 +97,6 @@ def check_ends(problem: JointSpaceProblem) -> Ends:
     if start_distance < problem.clearance:
         return Ends(Outcome.START_IN_COLLISION,
                     _collision(problem, start, 'start', start_distance))
-    start_elbow = float(np.sin(chain.elbow(start)))
     if isinstance(goal, PoseGoal):
         tip = np.asarray(goal.position, dtype=float)[:2]
         distance = float(np.linalg.norm(tip - chain.origin))
@@ -97,24 +105,42 @@ def check_ends(problem: JointSpaceProblem) -> Ends:
             return Ends(Outcome.GOAL_UNREACHABLE,
                         f'the goal position is {distance:.4g} m from joint 1, outside the '
                         f"chain's reach [{inner:.4g}, {chain.reach:.4g}] m")
-        branch = 1.0 if abs(start_elbow) < STRETCHED else float(np.sign(start_elbow))
-        return Ends(Outcome.SUCCEEDED, chain=chain, goal=tip, branch=branch,
+        return Ends(Outcome.SUCCEEDED, chain=chain, goal=tip, pairs=pairs(chain, start, None),
                     spare=start_distance - problem.clearance)
     if not bool(robot.within_limits(goal)):
         return Ends(Outcome.GOAL_UNREACHABLE, _limits(problem, goal, 'goal'))
     goal_distance = float(robot.clearance(goal, problem.obstacles))
     if goal_distance < problem.clearance:
         return Ends(Outcome.GOAL_IN_COLLISION, _collision(problem, goal, 'goal', goal_distance))
-    goal_elbow = float(np.sin(chain.elbow(goal)))
-    if abs(start_elbow) >= STRETCHED:
-        branch = float(np.sign(start_elbow))
-        if abs(goal_elbow) >= STRETCHED and np.sign(goal_elbow) != branch:
-            return Ends(Outcome.NO_VALID_PATH,
-                        'the goal has its elbow (joints 1-2) on the other branch than the '
-                        "start's: the task-space form keeps one branch along the path (the "
-                        'joint-space form plans such motions)', chain=chain)
-    else:
-        branch = 1.0 if abs(goal_elbow) < STRETCHED else float(np.sign(goal_elbow))
-    spare = min(start_distance, goal_distance) - problem.clearance
-    return Ends(Outcome.SUCCEEDED, chain=chain, goal=np.asarray(goal, dtype=float),
-                branch=branch, spare=spare)
+    found = pairs(chain, start, np.asarray(goal, dtype=float))
+    if not found:
+        return Ends(Outcome.NO_VALID_PATH,
+                    'for every two joints the task-space form may solve in closed form, the '
+                    "goal is on the other branch than the start's (a path keeps that branch; "
+                    'the joint-space form plans such motions)', chain=chain)
+    return Ends(Outcome.SUCCEEDED, chain=chain, goal=np.asarray(goal, dtype=float), pairs=found,
+                spare=min(start_distance, goal_distance) - problem.clearance)
+
+
+def pairs(chain: PlanarChain, start: FloatArray, goal: FloatArray | None
+          ) -> list[tuple[tuple[int, int], float, bool]]:
+    """
+    List the pairs a path from ``start`` to a joint ``goal`` (or a position goal) may keep.
+
+    :return: ``[((u, v), branch, absolute), ...]``, best first (module docstring).
+    """
+    found = []
+    kinds = [(pair, False) for pair in combinations(range(chain.n), 2)]
+    for pair, absolute in kinds + ([((0, 1), True)] if chain.n > 2 else []):
+        def elbow(q: FloatArray) -> float:
+            return float(np.sin(chain.link_elbow(q) if absolute else chain.elbow(q, pair)))
+        at_start = elbow(start)
+        at_goal = at_start if goal is None else elbow(goal)
+        if abs(at_start) >= STRETCHED and abs(at_goal) >= STRETCHED \
+                and np.sign(at_start) != np.sign(at_goal):
+            continue
+        sine = at_start if abs(at_start) >= STRETCHED else at_goal
+        branch = 1.0 if abs(sine) < STRETCHED else float(np.sign(sine))
+        found.append((min(abs(at_start), abs(at_goal)), pair, branch, absolute))
+    found.sort(key=lambda entry: -entry[0])
+    return [(pair, branch, absolute) for _, pair, branch, absolute in found]

@@ -14,12 +14,17 @@ forward kinematics at random configurations on construction; a robot it does not
 prismatic joint, an axis off z, links off one plane) is refused with a ValueError.
 
 The inverse kinematics (:meth:`PlanarChain.inverse`) is the task-space form's: the tip position
-and the absolute angles ``a_3 .. a_n`` of the last ``n - 2`` links (the redundancy) give the
-wrist ``w = p - sum_(i >= 3) L_i (cos a_i, sin a_i)``; links 1 and 2 reach it in closed form
-(law of cosines, Craig 2005, sec. 4.4): ``cos e = (|w|^2 - L_1^2 - L_2^2) / (2 L_1 L_2)`` on
-the elbow branch ``sign(e)``, ``a_1 = atan2(w) - atan2(L_2 sin e, L_1 + L_2 cos e)``,
-``a_2 = a_1 + e``. The joint angles are defined up to turns; :func:`unwrap` picks along a path
-the representative nearest the previous sample's, from the start configuration.
+and the angles of every joint but two, ``u < v`` (the redundancy), give the other two in closed
+form. With those ``n - 2`` angles, joint ``u`` sits at a known ``P_u``, links ``u .. v - 1``
+form a rigid segment ``D_1`` from joint ``u`` to joint ``v`` and links ``v .. n`` a rigid
+segment ``D_2`` from joint ``v`` to the tip (both drawn with ``q_u = q_v = 0``); they reach
+``w = p - P_u`` as a two-link arm (law of cosines, Craig 2005, sec. 4.4):
+``cos e = (|w|^2 - d_1^2 - d_2^2) / (2 d_1 d_2)`` on the branch ``sign(e)``,
+``phi_1 = atan2(w) - atan2(d_2 sin e, d_1 + d_2 cos e)``; then ``s_u q_u = phi_1 - angle(D_1)``
+and ``s_u q_u + s_v q_v = phi_1 + e - angle(D_2)``. For ``(u, v) = (1, 2)`` this is the elbow of
+links 1 and 2. The branch is fixed along a path; choosing the pair chooses which elbow that is.
+The joint angles are defined up to turns; :func:`unwrap` picks along a path the representative
+nearest the previous sample's, from the start configuration.
 """
 
 from __future__ import annotations
@@ -115,39 +120,99 @@ class PlanarChain:
         a = self.absolute(q)
         return self.origin + np.stack([np.cos(a) @ self.lengths, np.sin(a) @ self.lengths], -1)
 
-    def elbow(self, q: FloatArray) -> FloatArray:
-        """Elbow angle ``e = a_2 - a_1`` (rad) wrapped to ``(-pi, pi]``, ``(...)``."""
+    def _segments(self, q: FloatArray, pair: tuple[int, int]
+                  ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Joint ``u``'s position and the vectors ``D_1``, ``D_2`` (m) of ``q`` (module doc)."""
+        u, v = pair
+        a = self.absolute(q)
+        vectors = self.lengths[:, None] * np.stack([np.cos(a), np.sin(a)], axis=-1)
+        return (self.origin + np.sum(vectors[..., :u, :], axis=-2),
+                np.sum(vectors[..., u:v, :], axis=-2), np.sum(vectors[..., v:, :], axis=-2))
+
+    def elbow(self, q: FloatArray, pair: tuple[int, int] = (0, 1)) -> FloatArray:
+        """
+        Angle (rad) from ``D_1`` to ``D_2`` of the pair at configurations ``(..., n)``.
+
+        Wrapped to ``(-pi, pi]``; its sine's sign is the pair's elbow branch. For the pair
+        ``(0, 1)`` it is ``a_2 - a_1``, the elbow of links 1 and 2.
+        """
+        _, first, second = self._segments(q, pair)
+        return wrap(np.arctan2(second[..., 1], second[..., 0])
+                    - np.arctan2(first[..., 1], first[..., 0]))
+
+    def link_elbow(self, q: FloatArray) -> FloatArray:
+        """Angle ``a_2 - a_1`` (rad) of links 1 and 2, wrapped to ``(-pi, pi]``, ``(...)``."""
         a = self.absolute(q)
         return wrap(a[..., 1] - a[..., 0])
 
-    def inverse(self, tip: FloatArray, redundant: FloatArray, branch: float
+    def inverse(self, tip: FloatArray, free: FloatArray, pair: tuple[int, int], branch: float
                 ) -> tuple[FloatArray, FloatArray]:
         """
-        Joint angles reaching ``tip`` with the last links at ``redundant`` (module docstring).
+        Joint angles reaching ``tip`` with the other joints at ``free`` (module docstring).
 
         :param tip: ``(..., 2)`` tip positions (m).
-        :param redundant: ``(..., n - 2)`` absolute angles ``a_3 .. a_n`` (rad).
-        :param branch: the elbow's sign, ``+1`` or ``-1``.
-        :return: joint angles ``(..., n)`` (rad, defined up to turns; where the wrist is out
-            of reach, those of the nearest reachable wrist on the same ray) and how far (m)
-            each wrist is outside links 1 and 2's annulus ``(...)`` (0 inside).
+        :param free: ``(..., n - 2)`` angles (rad) of the joints not in ``pair``, in order.
+        :param pair: the joints ``u < v`` (0-based) solved in closed form.
+        :param branch: the sign, ``+1`` or ``-1``, of the angle from ``D_1`` to ``D_2``.
+        :return: joint angles ``(..., n)`` (rad; ``q_u``, ``q_v`` defined up to turns; where
+            ``tip`` is out of reach, those of the nearest reachable point on the same ray from
+            joint ``u``) and how far (m) each tip is outside the annulus ``(...)`` (0 inside;
+            1 + that where ``D_1`` or ``D_2`` vanishes).
         """
-        redundant = np.asarray(redundant, dtype=float)
-        wrist = np.asarray(tip, dtype=float) - self.origin
+        u, v = pair
+        tip = np.asarray(tip, dtype=float)
+        free = np.asarray(free, dtype=float)
+        q = np.zeros(tip.shape[:-1] + (self.n,))
+        q[..., [i for i in range(self.n) if i not in pair]] = free
+        base, first, second = self._segments(q, pair)
+        wrist = tip - base
+        distance = np.hypot(wrist[..., 0], wrist[..., 1])
+        d1 = np.hypot(first[..., 0], first[..., 1])
+        d2 = np.hypot(second[..., 0], second[..., 1])
+        out = np.maximum(distance - d1 - d2, 0.0) + np.maximum(np.abs(d1 - d2) - distance, 0.0)
+        product = d1 * d2
+        out = np.where(product < SHORTEST_LINK ** 2, 1.0 + out, out)
+        cosine = np.clip((distance ** 2 - d1 ** 2 - d2 ** 2)
+                         / (2 * np.maximum(product, SHORTEST_LINK ** 2)), -1.0, 1.0)
+        e = branch * np.arccos(cosine)
+        phi1 = np.arctan2(wrist[..., 1], wrist[..., 0]) - np.arctan2(d2 * np.sin(e),
+                                                                      d1 + d2 * np.cos(e))
+        turn_u = phi1 - np.arctan2(first[..., 1], first[..., 0])
+        turn_uv = phi1 + e - np.arctan2(second[..., 1], second[..., 0])
+        q[..., u] = self.signs[u] * turn_u
+        q[..., v] = self.signs[v] * (turn_uv - turn_u)
+        return q, out
+
+    def inverse_absolute(self, tip: FloatArray, absolute: FloatArray, branch: float
+                         ) -> tuple[FloatArray, FloatArray]:
+        """
+        Joint angles reaching ``tip`` with links 3 .. n at absolute angles (module docstring).
+
+        The pair is ``(1, 2)``; the redundancy is the absolute angles ``a_3 .. a_n`` (rad)
+        instead of the joints' (the last link's orientation for three links): the wrist
+        ``w = p - sum_(i >= 3) L_i (cos a_i, sin a_i)`` is reached by links 1 and 2.
+
+        :param tip: ``(..., 2)`` tip positions (m).
+        :param absolute: ``(..., n - 2)`` absolute angles ``a_3 .. a_n`` (rad).
+        :param branch: the sign of :meth:`link_elbow`, ``+1`` or ``-1``.
+        :return: as :meth:`inverse`.
+        """
+        absolute = np.asarray(absolute, dtype=float)
+        wrist = np.asarray(tip, dtype=float)
         if self.n > 2:
             lengths = self.lengths[2:]
-            wrist = wrist - np.stack([np.cos(redundant) @ lengths,
-                                      np.sin(redundant) @ lengths], -1)
-        l1, l2 = self.lengths[:2]
-        distance = np.hypot(wrist[..., 0], wrist[..., 1])
-        outer, inner = l1 + l2, abs(l1 - l2)
-        out = np.maximum(distance - outer, 0.0) + np.maximum(inner - distance, 0.0)
-        cosine = np.clip((distance ** 2 - l1 ** 2 - l2 ** 2) / (2 * l1 * l2), -1.0, 1.0)
-        e = branch * np.arccos(cosine)
-        a1 = np.arctan2(wrist[..., 1], wrist[..., 0]) - np.arctan2(l2 * np.sin(e),
-                                                                    l1 + l2 * np.cos(e))
-        absolute = np.concatenate([a1[..., None], (a1 + e)[..., None], redundant], axis=-1)
-        return self.joints(absolute), out
+            wrist = wrist - np.stack([np.cos(absolute) @ lengths,
+                                      np.sin(absolute) @ lengths], -1)
+        q = np.zeros(wrist.shape[:-1] + (self.n,))
+        q[..., :2], out = self.inverse(wrist, q[..., 2:2], (0, 1), branch) if self.n == 2 \
+            else self._first_two(wrist, branch)
+        angles = np.concatenate([self.absolute(q)[..., :2], absolute], axis=-1)
+        return self.joints(angles), out
+
+    def _first_two(self, wrist: FloatArray, branch: float) -> tuple[FloatArray, FloatArray]:
+        """Joints 1 and 2 ``(..., 2)`` (rad) of links 1 and 2 alone reaching ``wrist`` (m)."""
+        two = PlanarChain(self.origin, self.lengths[:2], self.offsets[:2], self.signs[:2])
+        return two.inverse(wrist, np.zeros(wrist.shape[:-1] + (0,)), (0, 1), branch)
 
 
 def wrap(angle: FloatArray) -> FloatArray:

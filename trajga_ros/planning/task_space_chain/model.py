@@ -1,15 +1,18 @@
 """
 The task-space path model of a planar chain: a Hermite path of the tip, the redundancy as genes.
 
-This is Tian & Collins' (2004) own form, extended to ``n`` links. A candidate holds, for each of
-``k`` interior knots, the tip's position ``(x, y)`` (m) and the absolute angles ``a_3 .. a_n``
-(rad) of the last ``n - 2`` links (the redundancy); for a position goal also the goal's
-``a_3 .. a_n`` (its configuration is free). With the start's and the goal's tip and angles they
-are the knots of the parametric Hermite cubic of :mod:`trajga_ros.core.hermite` (eq. 2, 8, 9,
-Catmull-Rom tangents, knot ``i`` at ``t = i``): one curve for the tip and one for the angles,
-sampled at the same ``m + 1`` parameters (one matrix product for a population). At each sample
-the closed-form inverse kinematics of :class:`~.geometry.PlanarChain` gives the joints, on the
-start's elbow branch all along, unwrapped from the start (:func:`~.geometry.unwrap`).
+This is Tian & Collins' (2004) own form, extended to ``n`` links. Two joints ``u < v`` (the
+*pair*) are solved in closed form; the other ``n - 2`` joints are the redundancy. A candidate
+holds, for each of ``k`` interior knots, the tip's position ``(x, y)`` (m) and the angles (rad)
+of the ``n - 2`` free joints; for a position goal also the free joints' goal angles (its
+configuration is free). With the start's and the goal's they are the knots of the parametric
+Hermite cubic of :mod:`trajga_ros.core.hermite` (eq. 2, 8, 9, Catmull-Rom tangents, knot ``i`` at
+``t = i``): one curve for the tip and one for the free joints, sampled at the same ``m + 1``
+parameters (one matrix product for a population). At each sample the closed-form inverse
+kinematics of :class:`~.geometry.PlanarChain` gives the pair's joints, on one branch all along,
+unwrapped from the start (:func:`~.geometry.unwrap`). With ``absolute`` the pair is joints 1
+and 2 and the redundancy is the absolute angles ``a_3 .. a_n`` of links 3 .. n instead (the
+last link's orientation for three links; :meth:`~.geometry.PlanarChain.inverse_absolute`).
 
 Score (the GA's evaluator): ``T = sum_i w_i sum_j |dq_ij|`` (eq. 6, 7) of the joint samples.
 A candidate is infeasible with violation ``1 +`` the sum of how far (m) its wrists leave links
@@ -30,7 +33,7 @@ FloatArray = NDArray[np.float64]
 
 #: A last sample this close (rad) to a joint goal is the goal.
 GOAL_TOLERANCE = 1e-6
-#: Half-width (rad) beyond the ends' of the search range of a redundant angle.
+#: Half-width (rad) beyond the ends' of the search range of an absolute link angle.
 ANGLE_REACH = np.pi
 
 
@@ -43,15 +46,26 @@ class TaskSpaceModel:
     :param start: ``(n,)`` start configuration (rad).
     :param goal: ``(n,)`` goal configuration, or ``(2,)`` goal tip position (m) with the
         goal's redundancy free.
-    :param branch: the elbow branch (+1 or -1) of the whole path.
+    :param pair: the joints ``u < v`` (0-based) solved in closed form.
+    :param branch: their branch (+1 or -1) along the whole path
+        (:meth:`~.geometry.PlanarChain.elbow`).
     :param check_clearance: distance (m) certified: the clearance plus the margin.
     :param interior_points: ``k`` (default the problem's).
+    :param absolute: the redundancy is links 3 .. n's absolute angles (``pair`` must be
+        ``(0, 1)``; ``branch`` is then the sign of
+        :meth:`~.geometry.PlanarChain.link_elbow`).
     """
 
     def __init__(self, problem: JointSpaceProblem, chain: PlanarChain, start: FloatArray,
-                 goal: FloatArray, branch: float, check_clearance: float,
-                 interior_points: int | None = None) -> None:
+                 goal: FloatArray, pair: tuple[int, int], branch: float,
+                 check_clearance: float, interior_points: int | None = None,
+                 absolute: bool = False) -> None:
         self.problem, self.chain, self.branch = problem, chain, float(branch)
+        self.pair = (int(pair[0]), int(pair[1]))
+        self.absolute = bool(absolute)
+        if self.absolute and self.pair != (0, 1):
+            raise ValueError(f'absolute redundancy goes with the pair (0, 1), got {self.pair}')
+        self.free = np.array([i for i in range(chain.n) if i not in self.pair], dtype=int)
         self.robot = problem.robot
         self.start = np.asarray(start, dtype=float)
         goal = np.asarray(goal, dtype=float)
@@ -60,29 +74,44 @@ class TaskSpaceModel:
         self.check_clearance = float(check_clearance)
         self.goal_q = goal if goal.shape == (self.n,) else None
         self.start_tip = chain.tip(self.start)
-        self.start_angles = chain.absolute(self.start)[2:]
+        self.limits = np.asarray(self.robot.joint_limits, dtype=float)
+        self.start_angles = self.redundancy(self.start)
         if self.goal_q is not None:
-            self.goal_tip = chain.tip(self.goal_q)
-            self.goal_angles = chain.absolute(self.goal_q)[2:]
+            self.goal_tip, self.goal_angles = chain.tip(self.goal_q), self.redundancy(self.goal_q)
+        else:
+            self.goal_tip, self.goal_angles = goal[:2].copy(), None
+        if not self.absolute:
+            low, high = self.limits[self.free, 0], self.limits[self.free, 1]
+        elif self.goal_angles is not None:
             low = np.minimum(self.start_angles, self.goal_angles) - ANGLE_REACH
             high = np.maximum(self.start_angles, self.goal_angles) + ANGLE_REACH
         else:
-            self.goal_tip, self.goal_angles = goal[:2].copy(), None
             low = self.start_angles - 1.5 * ANGLE_REACH
             high = self.start_angles + 1.5 * ANGLE_REACH
+        self.free_low, self.free_high = low, high
         reach = chain.reach
         knot_low = np.concatenate([chain.origin - reach, low])
         knot_high = np.concatenate([chain.origin + reach, high])
         free = self.r if self.goal_q is None else 0
         self.lower = np.concatenate([np.tile(knot_low, self.k), low[:free]])
         self.upper = np.concatenate([np.tile(knot_high, self.k), high[:free]])
-        self.limits = np.asarray(self.robot.joint_limits, dtype=float)
         self.evaluations = 0
         self._memo: dict[bytes, tuple[float, float]] = {}
 
+    def redundancy(self, q: FloatArray) -> FloatArray:
+        """Return the redundancy ``(..., n - 2)`` (rad) of configurations ``(..., n)``."""
+        q = np.asarray(q, dtype=float)
+        return self.chain.absolute(q)[..., 2:] if self.absolute else q[..., self.free]
+
+    def solve(self, tip: FloatArray, redundancy: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Joints ``(..., n)`` (rad, up to turns) of tips ``(..., 2)`` and the excess (m)."""
+        if self.absolute:
+            return self.chain.inverse_absolute(tip, redundancy, self.branch)
+        return self.chain.inverse(tip, redundancy, self.pair, self.branch)
+
     @property
     def genes(self) -> int:
-        """Number of genes: ``k (2 + n - 2)``, plus ``n - 2`` for a position goal."""
+        """Number of genes: ``k n`` (tip and free joints), plus ``n - 2`` for a position goal."""
         return len(self.lower)
 
     @property
@@ -94,20 +123,20 @@ class TaskSpaceModel:
 
     def genes_of(self, configurations: FloatArray, goal: FloatArray | None = None) -> FloatArray:
         """
-        Genes of interior knots placed at configurations ``(k, n)`` (their tips and angles).
+        Genes of interior knots placed at configurations ``(k, n)`` (their tips, free joints).
 
-        :param goal: for a position goal, the goal configuration whose angles are the last
-            genes (default: the start's angles).
+        :param goal: for a position goal, the goal configuration whose free joints are the
+            last genes (default: the start's).
         """
         configurations = np.asarray(configurations, dtype=float).reshape(self.k, self.n)
         knots = np.concatenate([self.chain.tip(configurations),
-                                self.chain.absolute(configurations)[:, 2:]], axis=1)
+                                self.redundancy(configurations)], axis=1)
         tail = np.zeros(0) if self.goal_q is not None else (
-            self.start_angles if goal is None else self.chain.absolute(goal)[2:])
+            self.start_angles if goal is None else self.redundancy(goal))
         return np.clip(np.concatenate([knots.reshape(-1), tail]), self.lower, self.upper)
 
     def knots(self, values: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Tip knots ``(p, k + 2, 2)`` (m) and angle knots ``(p, k + 2, n - 2)`` (rad) of genes."""
+        """Tip knots ``(p, k + 2, 2)`` (m) and free-joint knots ``(p, k + 2, n - 2)`` (rad)."""
         values = np.asarray(values, dtype=float).reshape(-1, self.genes)
         p, width = len(values), 2 + self.r
         inner = values[:, :self.k * width].reshape(p, self.k, width)
@@ -132,7 +161,7 @@ class TaskSpaceModel:
         matrix = sampling_matrix(self.k + 2, steps)
         tip_samples = np.einsum('sk,pkd->psd', matrix, tips)
         angle_samples = np.einsum('sk,pkd->psd', matrix, angles)
-        raw, out = self.chain.inverse(tip_samples, angle_samples, self.branch)
+        raw, out = self.solve(tip_samples, angle_samples)
         paths = unwrap(raw, self.start)
         excess = np.sum(out, axis=1)
         if self.goal_q is not None:

@@ -6,12 +6,17 @@ The paper's task-space planner for planar chains: a GA over the tip's path and t
 
 1. the robot is read as a planar chain (:class:`~.geometry.PlanarChain`; INVALID_INPUT when it is
    not one, or for a goal with an orientation), the ends are judged (limits, clearance, a
-   position goal out of the chain's reach), and the elbow branch of links 1 and 2 is taken from
-   the start (from the goal when the start's arm is stretched or folded); a joint goal on the
-   other branch is NO_VALID_PATH (this form keeps one branch, the joint-space form does not);
-2. the seeds of :mod:`~.search` are scored a population at a time, and the GA
-   (:func:`trajga_ros.ga.run_ga`) runs from the best of them over the genes of
-   :class:`~.model.TaskSpaceModel` until a share :data:`GA_SHARE` of the search time;
+   position goal out of the chain's reach), and the pairs of joints the inverse kinematics may
+   solve are listed with their branches (:mod:`~.ends`: a path keeps its pair's branch, so a
+   pair on whose branch a joint goal differs from the start is left out; NO_VALID_PATH when
+   none is left, where the joint-space form is not so bound);
+2. for the first :data:`MAX_PAIRS` pairs a population of the seeds of :mod:`~.search` is
+   scored, and the pairs are taken best seed first; for each, until one gives a path: the
+   rest of its seeds are scored, and the GA (:func:`trajga_ros.ga.run_ga`) runs from the best
+   of them over the genes of :class:`~.model.TaskSpaceModel` until a share :data:`GA_SHARE` of
+   the search time left, or until :data:`BARREN_GENERATIONS` generations found nothing
+   feasible (then the next pair; round after round, each GA from a fresh random stream, until
+   the deadline);
 3. its best certified candidates (and the seeds') are polished by the compass search, and the
    first whose dense path (``m * dense_factor`` steps, the same inverse kinematics) is within
    the joint limits and certified by ``robot.certify`` with the clearance and the execution
@@ -56,6 +61,13 @@ GA_SHARE = 0.6
 GOOD_ENOUGH = 1.005
 #: Seeds scored before the GA, in populations.
 SEED_POPULATIONS = 3
+#: A GA that found nothing feasible in this many generations gives way to the next pair.
+BARREN_GENERATIONS = 150
+#: Search the absolute-angle redundancy first when it is on the start's branch.
+ABSOLUTE_FIRST = True
+#: Most pairs of joints (solved in closed form) tried, those with the ends farthest from
+#: stretched or folded first.
+MAX_PAIRS = 4
 #: What produced a task-space path (``PlanResult.path_source``).
 TASK_SPACE_SOURCES = ('trivial', 'task_space_ga', 'task_space_seed_polished')
 #: The note of a success, by the path's source.
@@ -88,6 +100,8 @@ class _Run:
         self.rng = np.random.default_rng(config.seed)
         self.cancelled = self.refused = False
         self.ga: GAResult | None = None
+        #: The GA of the last search, None when it ran none.
+        self.ran: GAResult | None = None
 
     def stop(self) -> bool:
         if self.should_stop is not None and self.should_stop():
@@ -101,14 +115,24 @@ class _Run:
             return False
         return bool(np.all(model.certify(path[None, :, :])))
 
-    def score_seeds(self, model: TaskSpaceModel, seeds: FloatArray
+    def seeds(self, model: TaskSpaceModel) -> FloatArray:
+        """Build the model's seeds ``(s, genes)`` on the GA's grid, most promising first."""
+        seeds = model.quantise(initial_seeds(model, self.rng), self.config.bits)
+        return seeds[:SEED_POPULATIONS * self.config.population_size]
+
+    def score_seeds(self, model: TaskSpaceModel, seeds: FloatArray, populations: int = 0
                     ) -> tuple[FloatArray, FloatArray]:
-        """Score seeds a population at a time until the deadline or a good enough one."""
+        """
+        Score seeds a population at a time until the deadline or a good enough one.
+
+        :param populations: at most this many populations (0: all); the rest count as
+            infeasible, unscored.
+        """
         cost = np.full(len(seeds), np.inf)
         violation = np.full(len(seeds), np.inf)
         size = self.config.population_size
         good = model.lower_bound * GOOD_ENOUGH
-        for first in range(0, len(seeds), size):
+        for first in range(0, len(seeds) if not populations else populations * size, size):
             if first and (self.clock() > self.deadline
                           or np.any((violation == 0) & (cost <= good))):
                 break
@@ -116,13 +140,12 @@ class _Run:
             cost[part], violation[part] = model.score(seeds[part])
         return cost, violation
 
-    def search(self, model: TaskSpaceModel
+    def search(self, model: TaskSpaceModel, seeds: FloatArray
                ) -> tuple[FloatArray, float, str, FloatArray] | None:
         """Seeds, GA, polish: the certified (dense or densified) best path, T, source, genes."""
+        self.ran = None
         if self.stop():
             return None
-        seeds = model.quantise(initial_seeds(model, self.rng), self.config.bits)
-        seeds = seeds[:SEED_POPULATIONS * self.config.population_size]
         cost, violation = self.score_seeds(model, seeds)
         order = rank_order(cost, violation)
         seeds, cost, violation = seeds[order], cost[order], violation[order]
@@ -132,10 +155,18 @@ class _Run:
             budget = GA_SHARE * max(0.0, self.deadline - self.clock())
             config = self.config.with_overrides(max_planning_time=max(budget, 1e-3),
                                                 seed=int(self.rng.integers(2 ** 31)))
+            barren = [0]
+
+            def progress(generation: int, best: float, feasible: bool, elapsed: float) -> None:
+                barren[0] = 0 if feasible else generation
+                if self.on_generation is not None:
+                    self.on_generation(generation, best, feasible, elapsed)
+
             self.ga = run_ga(model.score, model.lower, model.upper, config, self.rng,
-                             should_stop=lambda: self.stop() or self.clock() > self.deadline,
-                             on_generation=self.on_generation,
-                             seeds=seeds[:config.population_size])
+                             should_stop=lambda: self.stop() or self.clock() > self.deadline
+                             or barren[0] >= BARREN_GENERATIONS,
+                             on_generation=progress, seeds=seeds[:config.population_size])
+            self.ran = self.ga
             feasible = self.ga.candidate_violations == 0
             pool += list(zip(self.ga.candidate_costs[feasible].tolist(),
                              self.ga.candidates[feasible]))
@@ -210,12 +241,27 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
     if ends.goal.shape == start.shape and np.max(np.abs(ends.goal - start)) < 1e-12:
         return run.report(result, start[None, :].copy(), 'trivial', np.zeros((0, n)))
     margin = float(np.clip(0.5 * ends.spare, 0.0, problem.execution_margin))
-    model = TaskSpaceModel(problem, ends.chain, start, ends.goal, ends.branch,
-                           problem.clearance + margin)
-    found = run.search(model)
-    if found is not None:
-        path, _, source, values = found
-        return run.report(result, path, source, model.interior(values))
+    models = [TaskSpaceModel(problem, ends.chain, start, ends.goal, pair, branch,
+                             problem.clearance + margin, absolute=absolute)
+              for pair, branch, absolute in ends.pairs[:MAX_PAIRS]]
+    seeds = [run.seeds(model) for model in models]
+    # Each pair's first population of seeds decides the order the pairs are searched in.
+    firsts = [run.score_seeds(model, values, populations=1)
+              for model, values in zip(models, seeds)]
+    keys = [(float(np.min(v)), float(np.min(np.where(v == 0, c, np.inf)))) for c, v in firsts]
+    tried: list[TaskSpaceModel] = []
+    order = sorted(range(len(models)), key=lambda i: keys[i])
+    # Round after round over the pairs (a barren GA gives way), each GA from a fresh stream.
+    while not tried or (run.clock() <= run.deadline and not run.cancelled):
+        index = order[len(tried) % len(order)]
+        model = models[index]
+        tried.append(model)
+        found = run.search(model, seeds[index])
+        if found is not None:
+            path, _, source, values = found
+            return run.report(result, path, source, model.interior(values))
+        if run.ran is None or run.ran.generations >= run.config.generations:
+            break  # no GA ran (seeds only), or a full run found nothing: no round again
     if run.cancelled:
         return run.finish(result, Outcome.PREEMPTED,
                           'preempted before a collision-free path was found')
@@ -225,7 +271,9 @@ def plan(problem: JointSpaceProblem, config: GAConfig | str | None = None,
                           f'no collision-free path within max_planning_time '
                           f'{config.max_planning_time:g} s (task space, {generations} '
                           f'generations)')
+    names = ', '.join(dict.fromkeys(f'{m.pair[0] + 1}-{m.pair[1] + 1}'
+                                    + (' (absolute)' if m.absolute else '') for m in tried))
     return run.finish(result, Outcome.NO_VALID_PATH,
-                      f'no collision-free path found in task space: the GA found none in '
-                      f'{generations} generations on the elbow branch '
-                      f'{"+" if ends.branch > 0 else "-"}')
+                      f'no collision-free path found in task space: the GA found none '
+                      f'({generations} generations in the last search) with joints {names} '
+                      f'solved in closed form')

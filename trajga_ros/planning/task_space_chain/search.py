@@ -7,9 +7,9 @@ start to a goal configuration, so that the tip's Hermite path follows that joint
 The joint paths are the straight line, each joint leading or lagging the others
 (``q_i(s) = a_i + (b_i - a_i) s^gamma``, monotone, so with the straight line's ``T``), and
 detours (a sine bump along one joint or a random direction, largest half way); for a position
-goal the goal configuration is the inverse kinematics of the goal tip at a few redundant angles
-near the start's. Then the straight line of the tip with the angles interpolated, and random
-genes.
+goal the goal configurations are the inverse kinematics of the goal tip with the free joints
+at and near the start's. Then the straight line of the tip with the free joints interpolated,
+and random genes.
 
 :func:`polish` is a compass (pattern) search on the genes (Kolda, Lewis & Torczon 2003): each
 round every gene is moved by ``+-step`` (a share of its range), ``T`` of every trial is
@@ -34,7 +34,7 @@ FloatArray = NDArray[np.float64]
 TIMINGS = (0.35, 2.8)
 #: Size (rad) of the detours along one joint.
 DETOUR = 0.8
-#: Redundant angles (rad, added to the start's) of the goal configurations of a position goal.
+#: Free joints' angles (rad, added to the start's) of the goal configurations of a position goal.
 GOAL_TURNS = (0.0, 0.6, -0.6, 1.2, -1.2)
 #: Trials :func:`polish` certifies at once (the deadline is read between chunks).
 CHUNK = 8
@@ -46,17 +46,18 @@ def goal_configurations(model: TaskSpaceModel) -> list[FloatArray]:
     """
     Goal configurations to aim the seeds at (rad): the joint goal, or a position goal's.
 
-    For a position goal: the inverse kinematics of the goal tip on the model's branch with the
-    start's redundant angles turned by :data:`GOAL_TURNS`, each the representative nearest the
-    start, those within reach and the joint limits.
+    For a position goal: the inverse kinematics of the goal tip on the model's pair and branch
+    with the start's free joints turned by :data:`GOAL_TURNS` (within their limits), each the
+    representative nearest the start, those within reach and the joint limits.
     """
     if model.goal_q is not None:
         return [model.goal_q]
     found = []
     for turn in GOAL_TURNS:
-        q, out = model.chain.inverse(model.goal_tip, model.start_angles + turn, model.branch)
-        q = model.start + wrap(q - model.start)
         limits = model.limits
+        free = np.clip(model.start_angles + turn, model.free_low, model.free_high)
+        q, out = model.solve(model.goal_tip, free)
+        q = model.start + wrap(q - model.start)
         if out == 0 and np.all((q >= limits[:, 0]) & (q <= limits[:, 1])):
             found.append(q)
     return found
