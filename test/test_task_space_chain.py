@@ -204,3 +204,16 @@ def test_both_forms_on_one_scene_and_the_winner(planar3):
     assert planned.winner in solved
     assert planned.best.cost == min(results[form].cost for form in solved)
     assert winner({form: results[form] for form in results}) == planned.winner
+
+
+def test_a_goal_with_the_elbow_on_the_other_branch_is_reached_through_another_pair():
+    scenario, robot, problem = _scene(PLANAR / 'example_planar3_002.yaml')
+    chain = PlanarChain.of(robot)
+    # Links 1 and 2 bend the other way at the goal: the pair (1, 2) cannot keep its branch.
+    assert np.sign(np.sin(chain.link_elbow(problem.start))) \
+        != np.sign(np.sin(chain.link_elbow(problem.goal)))
+    assert all(pair != (0, 1) for pair, _, _ in check_ends(problem).pairs)
+    result = plan(problem, _config(budget=5.0))
+    assert result.outcome is Outcome.SUCCEEDED, result.reason
+    _assert_certified(scenario, robot, problem, result)
+    assert np.allclose(result.joint_path[-1], problem.goal)
