@@ -15,7 +15,8 @@ Per group and form: successes, how many of them the independent checker
 the median and p90 plan time (s), the median ``T`` (rad) and the median travel ratio
 ``sum |dq| / sum |q_goal - q_start|`` (joint targets only: a position target has no straight
 line), and per scene solved by both the form with the lower ``T`` ("wins on T", ties within
-0.1 % to neither; counted per run with several ``--seeds``). Exit status 1 when the checker
+0.1 % to neither; counted per run with several ``--seeds``). :func:`plan_scene` plans one
+scene file with both forms. Exit status 1 when the checker
 refutes a reported path or an unsolvable scene is reported solved.
 """
 
@@ -31,7 +32,7 @@ from typing import Any
 import numpy as np
 from trajga_ros.cli.plan_chain import chain_problem, load_robot
 from trajga_ros.io.chain_scenario import ChainScenario, load_any_scenario
-from trajga_ros.planning.task_space_chain import FORMS, plan_both
+from trajga_ros.planning.task_space_chain import FORMS, plan_both, PlannedForms
 
 from benchmarks.chain_check import check_path
 from benchmarks.planar_chains import solvable_scene, unsolvable_scene
@@ -55,12 +56,26 @@ def run_scene(path: Path, group: str, budget: float, seeds: list[int],
     return [row for seed in seeds for row in _run_once(path, group, budget, seed, solvable)]
 
 
-def _run_once(path: Path, group: str, budget: float, seed: int,
-              solvable: bool | None) -> list[dict[str, Any]]:
+def plan_scene(path: str | Path, budget: float = 2.0, seed: int = 1
+               ) -> tuple[ChainScenario, Any, Any, PlannedForms]:
+    """
+    Plan a planar-chain scene file with both forms (:func:`plan_both`).
+
+    :param budget: ``max_planning_time`` (s) of each form.
+    :return: the scenario, its robot, the request and both forms' results with the winner.
+    :raises ValueError: for a scene that is not a chain's, or one the request refuses.
+    """
     scenario = load_any_scenario(path)
+    if not isinstance(scenario, ChainScenario):
+        raise ValueError(f'{path}: not a serial-arm scenario (no robot: key)')
     robot = load_robot(scenario)
     problem = chain_problem(scenario, robot)
-    planned = plan_both(problem, budget, seed)
+    return scenario, robot, problem, plan_both(problem, budget, seed)
+
+
+def _run_once(path: Path, group: str, budget: float, seed: int,
+              solvable: bool | None) -> list[dict[str, Any]]:
+    scenario, robot, problem, planned = plan_scene(path, budget, seed)
     rows = []
     for form in FORMS:
         result = planned.results[form]

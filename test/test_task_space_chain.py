@@ -217,3 +217,14 @@ def test_a_goal_with_the_elbow_on_the_other_branch_is_reached_through_another_pa
     assert result.outcome is Outcome.SUCCEEDED, result.reason
     _assert_certified(scenario, robot, problem, result)
     assert np.allclose(result.joint_path[-1], problem.goal)
+
+
+def test_a_scene_file_planned_with_both_forms():
+    from benchmarks.planar_forms import plan_scene
+    scenario, robot, problem, planned = plan_scene(PLANAR / 'example_planar4_009.yaml', 2.0, 1)
+    for result in planned.results.values():
+        if result.feasible:
+            spec = scenario.robot
+            assert check_path(str(spec.urdf), None, list(spec.joints), {}, spec.base_link,
+                              scenario.obstacles, result.joint_path, scenario.clearance).ok
+    assert planned.winner == winner(planned.results)

@@ -15,7 +15,8 @@ and random genes.
 round every gene is moved by ``+-step`` (a share of its range), ``T`` of every trial is
 computed without a certificate, only trials that would lower it are certified (cheapest first,
 a chunk at a time) and the first certified one is taken; the step halves when none is. Only
-certified trials are ever accepted.
+certified trials are ever accepted. It ends when the step is below :data:`MIN_SHARE` of the
+ranges or when :data:`STALL_ROUNDS` rounds gained less than :data:`STALL_GAIN` of ``T``.
 """
 
 from __future__ import annotations
@@ -40,6 +41,12 @@ GOAL_TURNS = (0.0, 0.6, -0.6, 1.2, -1.2)
 CHUNK = 8
 #: First step of :func:`polish` as a share of each gene's range.
 FIRST_STEP = 0.02
+#: :func:`polish` ends when its step falls below this share of each gene's range.
+MIN_SHARE = 1.0 / 1024
+#: :func:`polish` ends when this many rounds together gained less than :data:`STALL_GAIN`.
+STALL_ROUNDS = 6
+#: Relative gain of ``T`` (see :data:`STALL_ROUNDS`).
+STALL_GAIN = 5e-4
 
 
 def goal_configurations(model: TaskSpaceModel) -> list[FloatArray]:
@@ -95,7 +102,7 @@ def initial_seeds(model: TaskSpaceModel, rng: np.random.Generator,
 
 
 def polish(model: TaskSpaceModel, values: FloatArray, cost: float, deadline: float,
-           min_share: float = 1.0 / 1024, rounds: int = 60,
+           min_share: float = MIN_SHARE, rounds: int = 60,
            clock: Callable[[], float] = time.perf_counter) -> tuple[FloatArray, float]:
     """
     Lower the ``T`` of a certified candidate by a compass search (module docstring).
@@ -105,6 +112,8 @@ def polish(model: TaskSpaceModel, values: FloatArray, cost: float, deadline: flo
     :param deadline: ``clock()`` value (s) by which the search ends: no round or chunk starts
         that would end after it, were it as long as the last one.
     :param min_share: the search ends when the step falls below this share of the ranges.
+    :param rounds: at most this many rounds; it also ends when :data:`STALL_ROUNDS` rounds
+        together lowered ``T`` by less than :data:`STALL_GAIN`.
     :return: the best genes and their ``T``; the input when nothing better was certified.
     """
     x = np.asarray(values, dtype=float).copy()
@@ -113,9 +122,13 @@ def polish(model: TaskSpaceModel, values: FloatArray, cost: float, deadline: flo
     eye = np.eye(model.genes)
     floor = model.lower_bound
     round_time = chunk_time = 0.0
+    history = [cost]
     for _ in range(rounds):
         began = clock()
-        if share < min_share or began + round_time > deadline or cost <= floor * (1 + 1e-4):
+        stalled = len(history) > STALL_ROUNDS \
+            and history[-1 - STALL_ROUNDS] - cost < STALL_GAIN * cost
+        if share < min_share or began + round_time > deadline or cost <= floor * (1 + 1e-4) \
+                or stalled:
             break
         step = share * span
         trials = np.clip(np.concatenate([x + step * eye, x - step * eye]), model.lower,
@@ -138,5 +151,6 @@ def polish(model: TaskSpaceModel, values: FloatArray, cost: float, deadline: flo
                 break
         if not moved:
             share *= 0.5
+        history.append(cost)
         round_time = clock() - began
     return x, cost
