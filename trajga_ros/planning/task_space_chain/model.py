@@ -15,8 +15,8 @@ and 2 and the redundancy is the absolute angles ``a_3 .. a_n`` of links 3 .. n i
 last link's orientation for three links; :meth:`~.geometry.PlanarChain.inverse_absolute`).
 
 Score (the GA's evaluator): ``T = sum_i w_i sum_j |dq_ij|`` (eq. 6, 7) of the joint samples.
-A candidate is infeasible with violation ``1 +`` the sum of how far (m) its wrists leave links
-1 and 2's annulus, how far (rad) its samples leave the joint limits and how far its last sample
+A candidate is infeasible with violation ``1 +`` the sum of how far (m) its samples leave the
+annulus the pair reaches, how far (rad) they leave the joint limits and how far its last sample
 is from a joint goal (other turns of a joint); otherwise the fraction of its straight joint
 segments that ``robot.certify`` does not prove free with the clearance and margin.
 """
@@ -153,7 +153,7 @@ class TaskSpaceModel:
         """
         Joint samples ``(p, steps + 1, n)`` (rad) of genes ``(p, genes)``, and their excess.
 
-        :return: the paths and, per candidate, the sum (m + rad) of how far its wrists are out
+        :return: the paths and, per candidate, the sum (m + rad) of how far its samples are out
             of reach, its samples outside the joint limits and its end from a joint goal.
         """
         steps = self.problem.steps if steps is None else int(steps)
