@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from itertools import combinations
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 from trajga_ros.cli.plan_chain import chain_problem, load_robot
@@ -19,7 +23,7 @@ from trajga_ros.planning.task_space_chain import (
 )
 from trajga_ros.planning.task_space_chain.both import winner
 from trajga_ros.planning.task_space_chain.ends import check_ends
-from trajga_ros.planning.task_space_chain.geometry import wrap
+from trajga_ros.planning.task_space_chain.geometry import unwrap, wrap
 from trajga_ros.planning.task_space_chain.model import TaskSpaceModel
 from trajga_ros.robot import PoseGoal
 from trajga_ros.robot.chain.robot import ChainRobot
@@ -228,3 +232,24 @@ def test_a_scene_file_planned_with_both_forms():
             assert check_path(str(spec.urdf), None, list(spec.joints), {}, spec.base_link,
                               scenario.obstacles, result.joint_path, scenario.clearance).ok
     assert planned.winner == winner(planned.results)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(2, 6), st.integers(0, 2 ** 31 - 1))
+def test_every_pair_inverts_the_kinematics_of_random_chains(n, seed):
+    rng = np.random.default_rng(seed)
+    chain = PlanarChain(rng.uniform(-1, 1, 2), rng.uniform(0.1, 1.0, n),
+                        rng.uniform(-np.pi, np.pi, n), rng.choice([-1.0, 1.0], n))
+    q = rng.uniform(-np.pi, np.pi, (50, n))
+    for u, v in combinations(range(n), 2):
+        free = [i for i in range(n) if i not in (u, v)]
+        sine = np.sin(chain.elbow(q, (u, v)))
+        for sign in (1.0, -1.0):
+            mine = (np.sign(sine) == sign) & (np.abs(sine) > 1e-3)
+            back, out = chain.inverse(chain.tip(q[mine]), q[mine][:, free], (u, v), sign)
+            assert np.all(out == 0)
+            assert np.allclose(wrap(back - q[mine]), 0.0, atol=1e-6)
+    # A path of small steps comes back continuous from the start, whatever the turns.
+    path = q[0] + np.cumsum(rng.uniform(-0.3, 0.3, (30, n)), axis=0)
+    assert np.allclose(unwrap(path + 2 * np.pi * rng.integers(-2, 3, path.shape), path[0]),
+                       path)
