@@ -139,7 +139,8 @@ def reduce_cloud(points: ArrayLike, resolution: float = DEFAULT_RESOLUTION, *,
     :param points: ``(n, 3)`` positions (m) in the planning frame, float32 or float64; NaN or
         infinite rows are dropped.
     :param resolution: the voxel edge ``h`` (m), > 0.
-    :param max_spheres: at most this many spheres (>= 1): ``h`` is doubled until it holds.
+    :param max_spheres: at most this many spheres (>= 8, the octants about the origin): ``h``
+        is doubled until it holds.
     :param region: ``(centre (3,) m, radius m)``: only the points within this ball are kept.
     :return: the spheres; every kept point lies within :attr:`CloudSpheres.radius` of the
         centre of its cell.
@@ -148,8 +149,9 @@ def reduce_cloud(points: ArrayLike, resolution: float = DEFAULT_RESOLUTION, *,
     """
     if not (math.isfinite(resolution) and resolution > 0.0):
         raise ValueError(f'the cloud resolution must be a positive number (m), got {resolution}')
-    if int(max_spheres) < 1:
-        raise ValueError(f'max_spheres must be at least 1, got {max_spheres}')
+    if int(max_spheres) < 8:
+        # A cloud about the origin keeps one cell per octant at any edge (cells -1 and 0).
+        raise ValueError(f'max_spheres must be at least 8, got {max_spheres}')
     x, y, z = _columns(points)
     finite = np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
     dropped = len(x) - int(np.count_nonzero(finite))

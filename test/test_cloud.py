@@ -1,0 +1,188 @@
+"""
+The point cloud's reduction (trajga_ros.robot.cloud) and the scene's merge (robot.scene).
+
+The reduction's promise is containment: every finite point kept lies inside the sphere of its
+cell, so a path clear of the spheres is clear of the cloud. It is checked for random clouds
+(hypothesis), with points on cell faces, negative coordinates, float32 input and coarsening.
+"""
+
+from __future__ import annotations
+
+import math
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+from trajga_ros.robot.cloud import (
+    DEFAULT_RESOLUTION,
+    MAX_COORDINATE,
+    RADIUS_MARGIN,
+    reduce_cloud,
+    sphere_radius,
+)
+from trajga_ros.robot.obstacles import Obstacles
+from trajga_ros.robot.scene import merge_obstacles, scene_obstacles
+
+
+def contained(points: np.ndarray, centers: np.ndarray, radius: float) -> np.ndarray:
+    """Tell for every point whether some sphere (all of ``radius``) contains it."""
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    # The nearest centre of a point is the centre of its own cell or of a neighbour: the
+    # brute-force check here stands apart from the grid arithmetic it tests.
+    distances = np.linalg.norm(points[:, None, :] - centers[None, :, :], axis=2)
+    return distances.min(axis=1) <= radius
+
+
+def random_cloud(seed: int, n: int, spread: float, dtype: type) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    points = rng.normal(0.0, spread, (n, 3)) + rng.uniform(-3.0, 3.0, 3)
+    # Points exactly on cell faces and corners, where floor() decides.
+    points[: n // 4] = np.round(points[: n // 4] / 0.05) * 0.05
+    return points.astype(dtype)
+
+
+@settings(max_examples=150, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 400),
+       resolution=st.sampled_from([0.01, 0.05, 0.1, 0.37]),
+       spread=st.sampled_from([0.01, 0.3, 2.0]),
+       max_spheres=st.sampled_from([8, 9, 64, 4096]),
+       dtype=st.sampled_from([np.float32, np.float64]))
+def test_every_kept_point_lies_in_a_sphere(seed: int, n: int, resolution: float, spread: float,
+                                           max_spheres: int, dtype: type) -> None:
+    points = random_cloud(seed, n, spread, dtype)
+    reduced = reduce_cloud(points, resolution, max_spheres=max_spheres)
+    assert reduced.kept == n and reduced.dropped == 0
+    assert (1 if n else 0) <= reduced.count <= min(n, max_spheres)
+    # The edge is the one asked for times a power of two; the radius its half diagonal.
+    ratio = reduced.resolution / resolution
+    assert ratio >= 1.0 and math.log2(ratio) == int(math.log2(ratio))
+    assert reduced.radius == pytest.approx(reduced.resolution * math.sqrt(3.0) / 2.0,
+                                           abs=2 * RADIUS_MARGIN)
+    assert np.all(contained(points.astype(float), reduced.centers, reduced.radius))
+    # Every sphere holds a point: nothing is invented.
+    cells = np.floor(points.astype(float) / reduced.resolution).astype(np.int64)
+    assert {tuple(c) for c in cells} == {tuple(c) for c in reduced.cells}
+
+
+def test_each_point_lies_in_its_own_cell_sphere_within_the_margin() -> None:
+    # A point in a cell's far corner is at the half diagonal from the centre: the radius.
+    h = 0.04
+    corner = np.array([[h * (1 - 1e-12), h * (1 - 1e-12), h * (1 - 1e-12)], [0.0, 0.0, 0.0]])
+    reduced = reduce_cloud(corner, h)
+    assert reduced.count == 1
+    assert np.linalg.norm(corner - reduced.centers[0], axis=1).max() <= reduced.radius
+    assert reduced.radius == pytest.approx(sphere_radius(h))
+
+
+def test_non_finite_points_are_dropped_and_counted() -> None:
+    points = np.array([[0.1, 0.2, 0.3], [np.nan, 0.0, 0.0], [0.0, np.inf, 0.0],
+                       [0.0, 0.0, -np.inf], [1.0, 1.0, 1.0]], dtype=np.float32)
+    reduced = reduce_cloud(points, 0.1)
+    assert (reduced.kept, reduced.dropped, reduced.count) == (2, 3, 2)
+    assert np.all(contained(points[[0, 4]].astype(float), reduced.centers, reduced.radius))
+
+
+def test_only_nan_gives_no_spheres() -> None:
+    reduced = reduce_cloud(np.full((10, 3), np.nan))
+    assert reduced.count == 0 and reduced.dropped == 10
+    assert reduced.obstacles().count == 0
+
+
+def test_the_grid_is_anchored_so_a_noisy_static_scene_keeps_its_cells() -> None:
+    rng = np.random.default_rng(3)
+    # A wall at x = 0.62, in the middle of its cells (0.60 .. 0.64): sensor noise of 2 mm.
+    wall = np.stack([np.full(5000, 0.62), rng.uniform(-0.5, 0.5, 5000),
+                     rng.uniform(0.0, 1.0, 5000)], axis=1)
+    first = reduce_cloud(wall + rng.normal(0.0, 0.002, wall.shape) * [1, 0, 0])
+    second = reduce_cloud(wall + rng.normal(0.0, 0.002, wall.shape) * [1, 0, 0])
+    assert first.resolution == DEFAULT_RESOLUTION
+    assert second.same_as(first) and not second.same_as(None)
+    moved = reduce_cloud(wall + [0.1, 0.0, 0.0])
+    assert not moved.same_as(first)
+
+
+def test_coarsening_doubles_the_edge_until_the_cap_holds() -> None:
+    rng = np.random.default_rng(4)
+    points = rng.uniform(-1.0, 1.0, (20000, 3))
+    fine = reduce_cloud(points, 0.05, max_spheres=10**6)
+    capped = reduce_cloud(points, 0.05, max_spheres=500)
+    assert fine.resolution == 0.05 and fine.count > 500
+    assert capped.count <= 500 and capped.resolution in (0.1, 0.2, 0.4, 0.8)
+    # One level finer would have been above the cap.
+    finer = reduce_cloud(points, capped.resolution / 2, max_spheres=10**6)
+    assert finer.count > 500
+    # The coarse cells are exactly the parents of the fine ones.
+    assert np.array_equal(capped.cells,
+                          reduce_cloud(points, capped.resolution, max_spheres=10**6).cells)
+
+
+def test_a_region_drops_the_points_outside_it() -> None:
+    points = np.array([[0.0, 0.0, 0.5], [0.0, 0.0, 2.0], [3.0, 0.0, 0.0]])
+    reduced = reduce_cloud(points, 0.1, region=([0.0, 0.0, 0.0], 1.0))
+    assert (reduced.kept, reduced.outside, reduced.count) == (1, 2, 1)
+    assert contained(points[:1], reduced.centers, reduced.radius).all()
+
+
+def test_a_sparse_cloud_far_apart_is_sorted_not_marked_densely() -> None:
+    # Two points 100 m apart at 1 cm: a dense grid would have 10^12 cells.
+    points = np.array([[-50.0, -50.0, -50.0], [50.0, 50.0, 50.0], [50.0, 50.0, 50.001]])
+    reduced = reduce_cloud(points, 0.01)
+    assert reduced.count == 2
+    assert contained(points, reduced.centers, reduced.radius).all()
+
+
+@pytest.mark.parametrize('points, resolution, kwargs, message', [
+    (np.zeros((3, 2)), 0.1, {}, 'shape'),
+    (np.zeros((3, 3)), 0.0, {}, 'resolution'),
+    (np.zeros((3, 3)), float('nan'), {}, 'resolution'),
+    (np.zeros((3, 3)), 0.1, {'max_spheres': 7}, 'max_spheres'),
+    (np.zeros((3, 3)), 0.1, {'region': ([0, 0, 0], -1.0)}, 'region'),
+    (np.array([[2 * MAX_COORDINATE, 0.0, 0.0]]), 0.1, {}, 'beyond'),
+])
+def test_bad_input_is_refused_with_a_reason(points: np.ndarray, resolution: float,
+                                            kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        reduce_cloud(points, resolution, **kwargs)
+
+
+def test_a_300k_cloud_reduces_to_a_few_thousand_spheres() -> None:
+    rng = np.random.default_rng(5)
+    n = 300_000
+    cloud = np.stack([0.6 + 0.003 * rng.standard_normal(n), rng.uniform(-1.0, 1.0, n),
+                      rng.uniform(0.0, 1.5, n)], axis=1).astype(np.float32)
+    reduced = reduce_cloud(cloud)
+    assert reduced.kept == n and 0 < reduced.count <= 4096
+    obstacles = reduced.obstacles()
+    assert obstacles.sphere_centers.shape == (reduced.count, 3)
+    assert np.all(obstacles.sphere_radii == reduced.radius)
+
+
+def box(center: list[float]) -> Obstacles:
+    return Obstacles(box_centers=np.array([center]), box_half_sizes=np.full((1, 3), 0.1),
+                     box_rotations=np.eye(3)[None])
+
+
+def test_merge_concatenates_every_kind_in_order() -> None:
+    a = Obstacles(points=np.array([[1.0, 0.0, 0.0]]), sphere_centers=np.zeros((1, 3)),
+                  sphere_radii=np.array([0.2]))
+    b = Obstacles(cylinder_centers=np.ones((2, 3)), cylinder_radii=np.array([0.1, 0.2]),
+                  cylinder_half_lengths=np.array([0.3, 0.4]),
+                  cylinder_rotations=np.stack([np.eye(3)] * 2))
+    merged = merge_obstacles([a, box([0.5, 0.5, 0.5]), b, box([1.0, 0.0, 0.0])])
+    assert merged.count == 1 + 1 + 2 + 2
+    assert merged.box_centers.tolist() == [[0.5, 0.5, 0.5], [1.0, 0.0, 0.0]]
+    assert merged.cylinder_half_lengths.tolist() == [0.3, 0.4]
+    assert merge_obstacles([]).count == 0
+    assert merge_obstacles([]).box_rotations.shape == (0, 3, 3)
+
+
+def test_scene_puts_objects_in_id_order_then_cloud_then_extra() -> None:
+    cloud = reduce_cloud(np.array([[0.01, 0.01, 0.01]]), 0.1)
+    extra = Obstacles(points=np.array([[9.0, 9.0, 9.0]]))
+    scene = scene_obstacles({'b': box([2.0, 0, 0]), 'a': box([1.0, 0, 0])}, cloud, [extra])
+    assert scene.box_centers[:, 0].tolist() == [1.0, 2.0]
+    assert scene.sphere_centers.tolist() == [[0.05, 0.05, 0.05]]
+    assert scene.points.tolist() == [[9.0, 9.0, 9.0]]
+    assert scene_obstacles({}).count == 0
