@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Callable, Sequence
+import dataclasses
 import threading
 import time
 from typing import Any
@@ -203,10 +204,11 @@ class SceneInputs:
         """
         received = self._clock()
         try:
-            points = point_cloud_points(msg, self._frame_id()).points
+            read = point_cloud_points(msg, self._frame_id())
             region = self._region() if self._region is not None else None
-            cloud = reduce_cloud(points, self.resolution, max_spheres=self.max_spheres,
+            cloud = reduce_cloud(read.points, self.resolution, max_spheres=self.max_spheres,
                                  region=region)
+            cloud = dataclasses.replace(cloud, dropped=cloud.dropped + read.dropped)
         except ValueError as exc:
             self._refuse(f'obstacle_cloud refused: {exc}; the previous cloud is kept')
             return False
