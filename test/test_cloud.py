@@ -1,9 +1,10 @@
 """
 The point cloud's reduction (trajga_ros.robot.cloud) and the scene's merge (robot.scene).
 
-The reduction's promise is containment: every finite point kept lies inside the sphere of its
-cell, so a path clear of the spheres is clear of the cloud. It is checked for random clouds
-(hypothesis), with points on cell faces, negative coordinates, float32 input and coarsening.
+The reduction's promise is containment: every finite point kept lies inside one of the boxes
+(and inside the sphere of its cell), so a path clear of them is clear of the cloud; and the
+boxes tile exactly the occupied cells. Both are checked for random clouds (hypothesis), with
+points on cell faces, negative coordinates, float32 input and coarsening.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import pytest
 from trajga_ros.robot.cloud import (
     DEFAULT_RESOLUTION,
     MAX_COORDINATE,
+    merge_cells,
     RADIUS_MARGIN,
     reduce_cloud,
     sphere_radius,
@@ -35,6 +37,23 @@ def contained(points: np.ndarray, centers: np.ndarray, radius: float) -> np.ndar
     return distances.min(axis=1) <= radius
 
 
+def in_boxes(points: np.ndarray, obstacles: Obstacles) -> np.ndarray:
+    """Tell for every point whether some (axis-aligned) box of ``obstacles`` contains it."""
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    offset = np.abs(points[:, None, :] - obstacles.box_centers[None, :, :])
+    return np.any(np.all(offset <= obstacles.box_half_sizes[None, :, :], axis=2), axis=1)
+
+
+def check_tiling(cells: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+    """Check that the boxes cover every cell once and nothing else."""
+    covered = [tuple(c) for low, up in zip(lower, upper)
+               for c in np.stack(np.meshgrid(*[np.arange(a, b + 1) for a, b in zip(low, up)],
+                                             indexing='ij'), axis=-1).reshape(-1, 3)]
+    assert len(covered) == len(set(covered)) == len(cells)
+    assert set(covered) == {tuple(c) for c in cells}
+
+
 def random_cloud(seed: int, n: int, spread: float, dtype: type) -> np.ndarray:
     rng = np.random.default_rng(seed)
     points = rng.normal(0.0, spread, (n, 3)) + rng.uniform(-3.0, 3.0, 3)
@@ -47,23 +66,39 @@ def random_cloud(seed: int, n: int, spread: float, dtype: type) -> np.ndarray:
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 400),
        resolution=st.sampled_from([0.01, 0.05, 0.1, 0.37]),
        spread=st.sampled_from([0.01, 0.3, 2.0]),
-       max_spheres=st.sampled_from([8, 9, 64, 4096]),
+       max_boxes=st.sampled_from([8, 9, 64, 4096]),
        dtype=st.sampled_from([np.float32, np.float64]))
-def test_every_kept_point_lies_in_a_sphere(seed: int, n: int, resolution: float, spread: float,
-                                           max_spheres: int, dtype: type) -> None:
+def test_every_kept_point_lies_in_a_box_and_a_sphere(seed: int, n: int, resolution: float,
+                                                     spread: float, max_boxes: int,
+                                                     dtype: type) -> None:
     points = random_cloud(seed, n, spread, dtype)
-    reduced = reduce_cloud(points, resolution, max_spheres=max_spheres)
+    reduced = reduce_cloud(points, resolution, max_boxes=max_boxes)
     assert reduced.kept == n and reduced.dropped == 0
-    assert (1 if n else 0) <= reduced.count <= min(n, max_spheres)
+    assert (1 if n else 0) <= reduced.count <= min(len(reduced.cells), max_boxes)
     # The edge is the one asked for times a power of two; the radius its half diagonal.
     ratio = reduced.resolution / resolution
     assert ratio >= 1.0 and math.log2(ratio) == int(math.log2(ratio))
     assert reduced.radius == pytest.approx(reduced.resolution * math.sqrt(3.0) / 2.0,
                                            abs=2 * RADIUS_MARGIN)
-    assert np.all(contained(points.astype(float), reduced.centers, reduced.radius))
-    # Every sphere holds a point: nothing is invented.
+    spheres = reduced.spheres()
+    assert np.all(contained(points.astype(float), spheres.sphere_centers, reduced.radius))
+    assert np.all(in_boxes(points.astype(float), reduced.obstacles()))
+    # Every cell holds a point (nothing is invented), and the boxes tile the cells.
     cells = np.floor(points.astype(float) / reduced.resolution).astype(np.int64)
     assert {tuple(c) for c in cells} == {tuple(c) for c in reduced.cells}
+    check_tiling(reduced.cells, reduced.box_lower, reduced.box_upper)
+
+
+@settings(max_examples=100, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), fill=st.sampled_from([0.1, 0.5, 0.9, 1.0]))
+def test_merged_boxes_tile_the_cells(seed: int, fill: float) -> None:
+    rng = np.random.default_rng(seed)
+    grid = np.stack(np.meshgrid(*[np.arange(-3, 4)] * 3, indexing='ij'), axis=-1).reshape(-1, 3)
+    cells = grid[rng.random(len(grid)) < fill]
+    lower, upper = merge_cells(cells)
+    check_tiling(cells, lower, upper)
+    if fill == 1.0:
+        assert len(lower) == 1
 
 
 def test_each_point_lies_in_its_own_cell_sphere_within_the_margin() -> None:
@@ -72,7 +107,8 @@ def test_each_point_lies_in_its_own_cell_sphere_within_the_margin() -> None:
     corner = np.array([[h * (1 - 1e-12), h * (1 - 1e-12), h * (1 - 1e-12)], [0.0, 0.0, 0.0]])
     reduced = reduce_cloud(corner, h)
     assert reduced.count == 1
-    assert np.linalg.norm(corner - reduced.centers[0], axis=1).max() <= reduced.radius
+    assert np.linalg.norm(corner - reduced.spheres().sphere_centers[0], axis=1).max() \
+        <= reduced.radius
     assert reduced.radius == pytest.approx(sphere_radius(h))
 
 
@@ -81,10 +117,10 @@ def test_non_finite_points_are_dropped_and_counted() -> None:
                        [0.0, 0.0, -np.inf], [1.0, 1.0, 1.0]], dtype=np.float32)
     reduced = reduce_cloud(points, 0.1)
     assert (reduced.kept, reduced.dropped, reduced.count) == (2, 3, 2)
-    assert np.all(contained(points[[0, 4]].astype(float), reduced.centers, reduced.radius))
+    assert np.all(in_boxes(points[[0, 4]].astype(float), reduced.obstacles()))
 
 
-def test_only_nan_gives_no_spheres() -> None:
+def test_only_nan_gives_no_boxes() -> None:
     reduced = reduce_cloud(np.full((10, 3), np.nan))
     assert reduced.count == 0 and reduced.dropped == 10
     assert reduced.obstacles().count == 0
@@ -106,23 +142,37 @@ def test_the_grid_is_anchored_so_a_noisy_static_scene_keeps_its_cells() -> None:
 def test_coarsening_doubles_the_edge_until_the_cap_holds() -> None:
     rng = np.random.default_rng(4)
     points = rng.uniform(-1.0, 1.0, (20000, 3))
-    fine = reduce_cloud(points, 0.05, max_spheres=10**6)
-    capped = reduce_cloud(points, 0.05, max_spheres=500)
+    fine = reduce_cloud(points, 0.05, max_boxes=10**6)
+    capped = reduce_cloud(points, 0.05, max_boxes=500)
     assert fine.resolution == 0.05 and fine.count > 500
     assert capped.count <= 500 and capped.resolution in (0.1, 0.2, 0.4, 0.8)
     # One level finer would have been above the cap.
-    finer = reduce_cloud(points, capped.resolution / 2, max_spheres=10**6)
+    finer = reduce_cloud(points, capped.resolution / 2, max_boxes=10**6)
     assert finer.count > 500
     # The coarse cells are exactly the parents of the fine ones.
     assert np.array_equal(capped.cells,
-                          reduce_cloud(points, capped.resolution, max_spheres=10**6).cells)
+                          reduce_cloud(points, capped.resolution, max_boxes=10**6).cells)
+    assert np.array_equal(capped.source_cells, fine.cells)
+
+
+def test_the_previous_reduction_is_reused_for_the_same_cells() -> None:
+    rng = np.random.default_rng(6)
+    points = rng.uniform(0.01, 0.39, (3000, 3))  # well inside the cells of 0.1 m
+    first = reduce_cloud(points, 0.1)
+    again = reduce_cloud(points + rng.normal(0.0, 0.001, points.shape), 0.1, previous=first)
+    assert again.same_as(first) and again.box_lower is first.box_lower
+    other = reduce_cloud(points + 0.5, 0.1, previous=first)
+    assert not other.same_as(first)
+    # A different cap is a different reduction, even with the same cells.
+    capped = reduce_cloud(points, 0.1, max_boxes=8, previous=first)
+    assert capped.max_boxes == 8 and capped.box_lower is not first.box_lower
 
 
 def test_a_region_drops_the_points_outside_it() -> None:
     points = np.array([[0.0, 0.0, 0.5], [0.0, 0.0, 2.0], [3.0, 0.0, 0.0]])
     reduced = reduce_cloud(points, 0.1, region=([0.0, 0.0, 0.0], 1.0))
     assert (reduced.kept, reduced.outside, reduced.count) == (1, 2, 1)
-    assert contained(points[:1], reduced.centers, reduced.radius).all()
+    assert in_boxes(points[:1], reduced.obstacles()).all()
 
 
 def test_a_sparse_cloud_far_apart_is_sorted_not_marked_densely() -> None:
@@ -130,14 +180,14 @@ def test_a_sparse_cloud_far_apart_is_sorted_not_marked_densely() -> None:
     points = np.array([[-50.0, -50.0, -50.0], [50.0, 50.0, 50.0], [50.0, 50.0, 50.001]])
     reduced = reduce_cloud(points, 0.01)
     assert reduced.count == 2
-    assert contained(points, reduced.centers, reduced.radius).all()
+    assert in_boxes(points, reduced.obstacles()).all()
 
 
 @pytest.mark.parametrize('points, resolution, kwargs, message', [
     (np.zeros((3, 2)), 0.1, {}, 'shape'),
     (np.zeros((3, 3)), 0.0, {}, 'resolution'),
     (np.zeros((3, 3)), float('nan'), {}, 'resolution'),
-    (np.zeros((3, 3)), 0.1, {'max_spheres': 7}, 'max_spheres'),
+    (np.zeros((3, 3)), 0.1, {'max_boxes': 7}, 'max_boxes'),
     (np.zeros((3, 3)), 0.1, {'region': ([0, 0, 0], -1.0)}, 'region'),
     (np.array([[2 * MAX_COORDINATE, 0.0, 0.0]]), 0.1, {}, 'beyond'),
 ])
@@ -147,16 +197,18 @@ def test_bad_input_is_refused_with_a_reason(points: np.ndarray, resolution: floa
         reduce_cloud(points, resolution, **kwargs)
 
 
-def test_a_300k_cloud_reduces_to_a_few_thousand_spheres() -> None:
+def test_a_300k_point_wall_becomes_a_few_boxes() -> None:
     rng = np.random.default_rng(5)
     n = 300_000
-    cloud = np.stack([0.6 + 0.003 * rng.standard_normal(n), rng.uniform(-1.0, 1.0, n),
-                      rng.uniform(0.0, 1.5, n)], axis=1).astype(np.float32)
+    # A wall 3 mm thick in the middle of its cells (0.60 .. 0.64 m), 2 m x 1.5 m.
+    cloud = np.stack([0.62 + 0.003 * rng.standard_normal(n), rng.uniform(-1.01, 0.99, n),
+                      rng.uniform(0.01, 1.49, n)], axis=1).astype(np.float32)
     reduced = reduce_cloud(cloud)
-    assert reduced.kept == n and 0 < reduced.count <= 4096
+    assert reduced.kept == n and reduced.resolution == DEFAULT_RESOLUTION
+    assert len(reduced.cells) > 1000 and reduced.count <= 4
     obstacles = reduced.obstacles()
-    assert obstacles.sphere_centers.shape == (reduced.count, 3)
-    assert np.all(obstacles.sphere_radii == reduced.radius)
+    assert obstacles.box_centers.shape == (reduced.count, 3) and obstacles.count == reduced.count
+    assert np.all(in_boxes(cloud[::97].astype(float), obstacles))
 
 
 def box(center: list[float]) -> Obstacles:
@@ -182,7 +234,6 @@ def test_scene_puts_objects_in_id_order_then_cloud_then_extra() -> None:
     cloud = reduce_cloud(np.array([[0.01, 0.01, 0.01]]), 0.1)
     extra = Obstacles(points=np.array([[9.0, 9.0, 9.0]]))
     scene = scene_obstacles({'b': box([2.0, 0, 0]), 'a': box([1.0, 0, 0])}, cloud, [extra])
-    assert scene.box_centers[:, 0].tolist() == [1.0, 2.0]
-    assert scene.sphere_centers.tolist() == [[0.05, 0.05, 0.05]]
+    np.testing.assert_allclose(scene.box_centers, [[1.0, 0, 0], [2.0, 0, 0], [0.05, 0.05, 0.05]])
     assert scene.points.tolist() == [[9.0, 9.0, 9.0]]
     assert scene_obstacles({}).count == 0

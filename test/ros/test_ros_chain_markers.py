@@ -46,7 +46,8 @@ def scene() -> Obstacles:
         cylinder_half_lengths=np.array([0.25]), cylinder_rotations=np.eye(3)[None])
     rng = np.random.default_rng(1)
     cloud = reduce_cloud(rng.uniform([0.8, -0.5, 0.0], [0.82, 0.5, 1.0], (5000, 3)))
-    return merge_obstacles([objects, cloud.obstacles()])
+    # The cloud as one sphere per cell (drawn as a SPHERE_LIST) and as its boxes.
+    return merge_obstacles([objects, cloud.spheres(), cloud.obstacles()])
 
 
 def by_namespace(msg: MarkerArray) -> dict[str, list[Marker]]:
@@ -75,8 +76,8 @@ def test_a_success_draws_scene_coverings_and_path(robot: ChainRobot) -> None:
                                            clearance=0.03, title='request 7')
     check_common(msg)
     grouped = by_namespace(msg)
-    [box] = grouped['boxes']
-    assert box.type == Marker.CUBE
+    box, *cloud_boxes = grouped['boxes']
+    assert box.type == Marker.CUBE and len(cloud_boxes) >= 1
     assert_allclose([box.scale.x, box.scale.y, box.scale.z], [0.2, 0.4, 0.6])
     assert_allclose([box.pose.orientation.z, box.pose.orientation.w],
                     [np.sin(0.15), np.cos(0.15)])

@@ -118,9 +118,12 @@ def test_the_latest_cloud_replaces_the_previous_one(scene) -> None:
     assert inputs.cloud.count == 1 and inputs.cloud.dropped == 1
     # Other points in the same cells: the same obstacle, no change.
     assert not inputs.set_cloud(cloud([[0.02, 0.03, 0.04]]))
-    assert inputs.set_cloud(cloud([[0.51, 0.0, 0.0], [0.52, 0.21, 0.0]]))
+    assert inputs.set_cloud(cloud([[0.51, 0.01, 0.01], [0.52, 0.11, 0.01]]))
     snapshot = inputs.snapshot()
-    assert snapshot.sphere_centers[:, 0].tolist() == [5.0, 0.55, 0.55]  # object, then cloud
+    assert snapshot.sphere_centers[:, 0].tolist() == [5.0]  # the object
+    # The cloud's two cells, one above the other along y, are one box.
+    np.testing.assert_allclose(snapshot.box_centers, [[0.55, 0.1, 0.05]])
+    np.testing.assert_allclose(snapshot.box_half_sizes, [[0.05, 0.1, 0.05]], atol=1e-8)
     # A bad cloud keeps the previous one.
     assert not inputs.set_cloud(cloud([[0.0, 0.0, 0.0]], names='xyw'))
     assert not inputs.set_cloud(cloud([[0.0, 0.0, 0.0]], frame='camera'))
@@ -144,11 +147,12 @@ def test_goal_objects_are_added_or_replace_the_topics(scene) -> None:
     inputs.apply(sphere('table', 0.5))
     inputs.set_cloud(cloud([[2.01, 0.0, 0.0]]))
     added = inputs.with_goal([sphere('cup', 1.0), sphere('table', 0.6)])
-    assert sorted(added.sphere_centers[:, 0].tolist()) == pytest.approx([0.6, 1.0, 2.05])
+    assert sorted(added.sphere_centers[:, 0].tolist()) == [0.6, 1.0]
+    assert added.box_centers[:, 0].tolist() == pytest.approx([2.05])  # the cloud
     assert inputs.object_ids() == ['table']  # the topics' scene is untouched
     alone = inputs.with_goal([sphere('cup', 1.0)], ignore_obstacles_topic=True)
     assert alone.sphere_centers[:, 0].tolist() == [1.0]
-    assert inputs.with_goal([remove('table')]).count == 1  # the cloud's sphere
+    assert inputs.with_goal([remove('table')]).count == 1  # the cloud's box
     with pytest.raises(ValueError, match=r'collision_objects\[1\].*CONE'):
         bad = sphere('cone')
         bad.primitives[0].type = SolidPrimitive.CONE

@@ -1,30 +1,34 @@
 """
-A point cloud reduced to what the clearance can resolve: occupied voxels as covering spheres.
+A point cloud reduced to what the clearance can resolve: occupied voxels, merged into boxes.
 
 A depth camera or a lidar gives 10^5 to 10^6 points; the chain's collision check costs one
-sphere-obstacle distance per covering sphere and obstacle, so the planner is handed the cloud's
-occupied cells instead. The grid has edge ``h`` (m), is anchored at the planning frame's origin
-(cell ``c = floor(p / h)``, per axis) so that a static scene seen by a noisy sensor keeps the
-same cells from cloud to cloud, and each occupied cell becomes the sphere circumscribing it:
-centre ``(c + 1/2) h``, radius ``r = h sqrt(3) / 2`` (+ :data:`RADIUS_MARGIN` for rounding).
-Every point of a cell lies within ``h sqrt(3) / 2`` of its centre (the half diagonal of the
-cube), so the spheres contain every kept point: a path clear of the spheres by ``d`` is clear of
-the cloud by at least ``d``; the price is an inflation of at most ``r`` (3.5 cm at the default
-``h`` of :data:`DEFAULT_RESOLUTION`), the cloud's own resolution limit at that edge.
+distance per covering sphere and obstacle, so the planner is handed the cloud's occupied cells
+instead, tiled by few boxes. The grid has edge ``h`` (m), is anchored at the planning frame's
+origin (cell ``c = floor(p / h)`` per axis) so that a static scene seen by a noisy sensor keeps
+the same cells from cloud to cloud. Every point lies in its cell ``[c h, (c + 1) h]``, so the
+union of the occupied cells contains the cloud: a path clear of it by ``d`` is clear of the
+cloud by at least ``d``; the price is an inflation of at most one cell edge per axis (``h``, 4 cm
+at :data:`DEFAULT_RESOLUTION`), the cloud's resolution at that edge. The cells are tiled exactly
+by axis-aligned boxes (:func:`merge_cells`: runs along an axis merged along the others), so a dense
+wall, floor or table top costs the planner a handful of boxes, not thousands of cells; one
+sphere per cell (centre ``(c + 1/2) h``, radius ``h sqrt(3) / 2``) is offered too
+(:meth:`ReducedCloud.spheres`). Half sizes and radii grow by :data:`RADIUS_MARGIN` for rounding.
 
-When more than ``max_spheres`` cells are occupied, the edge is doubled (``h, 2h, 4h, ...``, the
-coarser cells nesting the finer ones, still anchored at the origin) until they are few enough:
-the planning time stays bounded whatever the sensor sees, at the price of a coarser inflation
-(reported in :attr:`CloudSpheres.resolution`). An optional ball ``region`` (e.g. the arm's reach
-about its base) drops the points outside it first: no part of the robot can touch them.
+When the boxes are more than ``max_boxes``, the edge is doubled (``h, 2h, 4h, ...``, the coarser
+cells nesting the finer ones, still anchored at the origin) until they are few enough: the
+planning time stays bounded whatever the sensor sees, at the price of a coarser inflation
+(:attr:`ReducedCloud.resolution` says which edge was used). An optional ball ``region`` (e.g.
+the arm's reach about its base) drops the points outside it first: no part of the robot can
+touch them.
 
 NaN and infinite points are dropped (a depth camera marks pixels without a return that way);
 a finite coordinate beyond :data:`MAX_COORDINATE` is refused (it is not a measurement).
-Vectorised numpy: a 300,000-point cloud takes about 10 to 20 ms (``benchmarks/cloud.py``).
+Vectorised numpy: a 300,000-point cloud takes 5 to 20 ms (``python -m benchmarks.cloud``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 import math
 
@@ -35,11 +39,12 @@ from trajga_ros.robot.obstacles import Obstacles
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-#: Default voxel edge h (m): MoveIt's usual octomap resolution is 2.5 cm; 4 cm keeps a room-sized
-#: cloud to a few thousand spheres, inflating obstacles by at most h sqrt(3) / 2 = 3.5 cm.
+#: Default voxel edge h (m): MoveIt's usual octomap resolution is 2.5 cm; at 4 cm an obstacle
+#: grows by at most 4 cm per axis, below a Panda's finger width, and a room stays a few thousand
+#: cells (a few hundred boxes).
 DEFAULT_RESOLUTION = 0.04
-#: Default cap on the spheres handed to the planner (the edge is doubled until it holds).
-DEFAULT_MAX_SPHERES = 4096
+#: Default cap on the boxes handed to the planner (the edge is doubled until it holds).
+DEFAULT_MAX_BOXES = 128
 #: Added to every sphere's radius (m): covers the rounding of ``p / h`` and of the centre for
 #: coordinates up to :data:`MAX_COORDINATE` (relative error 1e-16 there: 1e-12 m).
 RADIUS_MARGIN = 1e-9
@@ -50,45 +55,65 @@ _DENSE_CELLS = 1 << 22
 
 
 @dataclass(frozen=True)
-class CloudSpheres:
+class ReducedCloud:
     """
-    A reduced cloud: one sphere per occupied cell of a grid of edge :attr:`resolution`.
+    A reduced cloud: the occupied cells of a grid of edge :attr:`resolution`, merged into boxes.
 
     :ivar cells: ``(m, 3)`` integer cell indices, sorted lexicographically (the cell of a point
         ``p`` is ``floor(p / resolution)``); two reductions with equal ``cells`` and
         ``resolution`` are the same obstacle.
     :ivar resolution: the edge used (m): the one asked for, or a power-of-two multiple of it.
-    :ivar radius: every sphere's radius (m), ``resolution * sqrt(3) / 2 + RADIUS_MARGIN``.
+    :ivar box_lower: ``(b, 3)``, :ivar box_upper: ``(b, 3)`` the first and last cell of each
+        box, per axis (:func:`merge_cells`): the boxes tile the cells exactly.
+    :ivar source_cells: the cells at :attr:`source_resolution`, the edge asked for (before any
+        doubling); :ivar max_boxes: the cap (both for :func:`reduce_cloud`'s ``previous``).
     :ivar kept: points that went into the cells; :ivar dropped: NaN or infinite points;
         :ivar outside: finite points outside the region.
     """
 
     cells: IntArray
     resolution: float
-    radius: float
+    box_lower: IntArray
+    box_upper: IntArray
+    source_cells: IntArray
+    source_resolution: float
+    max_boxes: int
     kept: int = 0
     dropped: int = 0
     outside: int = 0
 
     @property
-    def centers(self) -> FloatArray:
-        """The spheres' centres ``(m, 3)`` (m): the cells' centres."""
-        return (self.cells + 0.5) * self.resolution
+    def count(self) -> int:
+        """How many boxes (the obstacles handed to the planner)."""
+        return len(self.box_lower)
 
     @property
-    def count(self) -> int:
-        """How many spheres."""
-        return len(self.cells)
+    def radius(self) -> float:
+        """The radius (m) of a cell's circumscribed sphere (:meth:`spheres`)."""
+        return sphere_radius(self.resolution)
 
-    def same_as(self, other: CloudSpheres | None) -> bool:
+    def same_as(self, other: ReducedCloud | None) -> bool:
         """Tell whether ``other`` is the same obstacle (same edge, same cells)."""
         return (other is not None and other.resolution == self.resolution
                 and np.array_equal(other.cells, self.cells))
 
     def obstacles(self) -> Obstacles:
-        """Return the spheres as :class:`Obstacles` (no points, boxes or cylinders)."""
-        return Obstacles(sphere_centers=self.centers,
-                         sphere_radii=np.full(self.count, self.radius))
+        """
+        Return the boxes as :class:`Obstacles` (m), axis-aligned in the planning frame.
+
+        Box ``[lower h, (upper + 1) h]`` per axis, its half sizes grown by
+        :data:`RADIUS_MARGIN`: every kept point lies inside one.
+        """
+        h = self.resolution
+        return Obstacles(box_centers=(self.box_lower + self.box_upper + 1) * (h / 2.0),
+                         box_half_sizes=(self.box_upper - self.box_lower + 1) * (h / 2.0)
+                         + RADIUS_MARGIN,
+                         box_rotations=np.broadcast_to(np.eye(3), (self.count, 3, 3)).copy())
+
+    def spheres(self) -> Obstacles:
+        """Return one sphere per cell (centre ``(c + 1/2) h``, radius :attr:`radius`)."""
+        return Obstacles(sphere_centers=(self.cells + 0.5) * self.resolution,
+                         sphere_radii=np.full(len(self.cells), self.radius))
 
 
 def sphere_radius(resolution: float) -> float:
@@ -130,28 +155,94 @@ def _unique_cells(cx: IntArray, cy: IntArray, cz: IntArray) -> IntArray:
     return np.stack([x + low[0], y + low[1], z + low[2]], axis=1)
 
 
-def reduce_cloud(points: ArrayLike, resolution: float = DEFAULT_RESOLUTION, *,
-                 max_spheres: int = DEFAULT_MAX_SPHERES,
-                 region: tuple[ArrayLike, float] | None = None) -> CloudSpheres:
+def _sort_order(keys: list[IntArray]) -> IntArray:
     """
-    Reduce a point cloud to the spheres of its occupied voxels (see the module docstring).
+    Return the order sorting rows by ``keys``, the last key first (as :func:`numpy.lexsort`).
+
+    The keys are packed into one int64 (each offset by its least value) when their spans fit
+    in 62 bits, which sorts several times faster; the rows' keys are distinct here.
+    """
+    lows = [int(key.min()) for key in keys]
+    bits = [int(key.max()) - low for key, low in zip(keys, lows)]
+    bits = [span.bit_length() for span in bits]
+    if sum(bits) > 62:
+        return np.lexsort(keys)
+    packed = np.zeros(len(keys[0]), dtype=np.int64)
+    shift = 0
+    for key, low, width in zip(keys, lows, bits):
+        packed |= (key - low) << shift
+        shift += width
+    return np.argsort(packed)
+
+
+def _merge_along(lower: IntArray, upper: IntArray, axis: int) -> tuple[IntArray, IntArray]:
+    """Merge boxes with equal extents on the other axes that touch along ``axis``."""
+    if len(lower) == 0:
+        return lower, upper
+    others = [a for a in range(3) if a != axis]
+    keys = [lower[:, axis]] + [v[:, a] for a in reversed(others) for v in (upper, lower)]
+    order = _sort_order(keys)
+    lower, upper = lower[order], upper[order]
+    same = np.all(lower[1:, others] == lower[:-1, others], axis=1) & np.all(
+        upper[1:, others] == upper[:-1, others], axis=1)
+    touching = lower[1:, axis] == upper[:-1, axis] + 1
+    starts = np.flatnonzero(np.concatenate([[True], ~(same & touching)]))
+    ends = np.append(starts[1:], len(lower)) - 1
+    merged_upper = upper[starts].copy()
+    merged_upper[:, axis] = upper[ends, axis]
+    return lower[starts], merged_upper
+
+
+def merge_cells(cells: ArrayLike) -> tuple[IntArray, IntArray]:
+    """
+    Tile occupied cells with axis-aligned boxes: runs along one axis, merged along the others.
+
+    Greedy, not the fewest boxes, but exact: every cell lies in exactly one box and every
+    cell of a box is occupied. Of the six axis orders the one giving the fewest boxes is kept
+    (a wall, a floor and a table top seen densely become a few boxes in one order or another).
+
+    :param cells: ``(m, 3)`` distinct integer cell indices.
+    :return: ``(lower, upper)``, ``(b, 3)`` each: the first and last cell of each box per axis.
+    """
+    cells = np.asarray(cells, dtype=np.int64).reshape(-1, 3)
+    best = (cells, cells.copy())
+    # The orders share their first merges: 3 + 6 + 6 merges rather than 18.
+    for first in range(3):
+        once = _merge_along(cells, cells.copy(), first)
+        for second in (a for a in range(3) if a != first):
+            twice = _merge_along(*once, second)
+            lower, upper = _merge_along(*twice, 3 - first - second)
+            if len(lower) < len(best[0]):
+                best = (lower, upper)
+    return best
+
+
+def reduce_cloud(points: ArrayLike, resolution: float = DEFAULT_RESOLUTION, *,
+                 max_boxes: int = DEFAULT_MAX_BOXES,
+                 region: tuple[ArrayLike, float] | None = None,
+                 previous: ReducedCloud | None = None) -> ReducedCloud:
+    """
+    Reduce a point cloud to its occupied voxels, tiled by boxes (see the module docstring).
 
     :param points: ``(n, 3)`` positions (m) in the planning frame, float32 or float64; NaN or
         infinite rows are dropped.
     :param resolution: the voxel edge ``h`` (m), > 0.
-    :param max_spheres: at most this many spheres (>= 8, the octants about the origin): ``h``
-        is doubled until it holds.
+    :param max_boxes: at most this many boxes (>= 8, the octants about the origin): ``h`` is
+        doubled until it holds.
     :param region: ``(centre (3,) m, radius m)``: only the points within this ball are kept.
-    :return: the spheres; every kept point lies within :attr:`CloudSpheres.radius` of the
-        centre of its cell.
+    :param previous: the previous cloud's reduction: when the new points occupy the same cells
+        (at ``resolution``, with the same cap), its cells and boxes are reused rather than
+        merged again (a static scene seen at 10 Hz).
+    :return: the cells and boxes; every kept point lies in a box of
+        :meth:`ReducedCloud.obstacles` and in a sphere of :meth:`ReducedCloud.spheres`.
     :raises ValueError: for a bad shape, resolution, cap or region, or a finite coordinate
         beyond :data:`MAX_COORDINATE`.
     """
     if not (math.isfinite(resolution) and resolution > 0.0):
         raise ValueError(f'the cloud resolution must be a positive number (m), got {resolution}')
-    if int(max_spheres) < 8:
+    if int(max_boxes) < 8:
         # A cloud about the origin keeps one cell per octant at any edge (cells -1 and 0).
-        raise ValueError(f'max_spheres must be at least 8, got {max_spheres}')
+        raise ValueError(f'max_boxes must be at least 8, got {max_boxes}')
     x, y, z = _columns(points)
     finite = np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
     dropped = len(x) - int(np.count_nonzero(finite))
@@ -173,10 +264,18 @@ def reduce_cloud(points: ArrayLike, resolution: float = DEFAULT_RESOLUTION, *,
         raise ValueError(f'the cloud has a coordinate beyond {MAX_COORDINATE:g} m in the '
                          f'planning frame')
     cells = _unique_cells(*(_cell_index(column, resolution) for column in (x, y, z)))
+    counts = {'kept': len(x), 'dropped': dropped, 'outside': outside}
+    if (previous is not None and previous.source_resolution == resolution
+            and previous.max_boxes == max_boxes
+            and np.array_equal(previous.source_cells, cells)):
+        return dataclasses.replace(previous, **counts)
+    source = cells
     edge = float(resolution)
-    while len(cells) > max_spheres:
+    lower, upper = merge_cells(cells)
+    while len(lower) > max_boxes:
         # Cells of edge 2h nest those of edge h (floor division rounds towards -inf).
         edge *= 2.0
         cells = _unique_cells(*(cells // 2).T)
-    return CloudSpheres(cells, edge, sphere_radius(edge), kept=len(x), dropped=dropped,
-                        outside=outside)
+        lower, upper = merge_cells(cells)
+    return ReducedCloud(cells, edge, lower, upper, source_cells=source,
+                        source_resolution=float(resolution), max_boxes=int(max_boxes), **counts)

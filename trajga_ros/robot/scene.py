@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 
 import numpy as np
-from trajga_ros.robot.cloud import CloudSpheres
+from trajga_ros.robot.cloud import ReducedCloud
 from trajga_ros.robot.obstacles import Obstacles
 
 #: The fields of :class:`Obstacles` with their row shapes, in declaration order.
@@ -35,10 +35,10 @@ def merge_obstacles(parts: Iterable[Obstacles]) -> Obstacles:
         for name, shape in _FIELDS.items()})
 
 
-def scene_obstacles(objects: Mapping[str, Obstacles], cloud: CloudSpheres | None = None,
+def scene_obstacles(objects: Mapping[str, Obstacles], cloud: ReducedCloud | None = None,
                     extra: Iterable[Obstacles] = ()) -> Obstacles:
     """
-    Build a scene's obstacles: its objects (in id order), the cloud's spheres, then ``extra``.
+    Build a scene's obstacles: its objects (in id order), the cloud's boxes, then ``extra``.
 
     :param objects: each collision object's obstacles (m, planning frame) by id.
     :param cloud: the latest reduced cloud (None: no cloud).

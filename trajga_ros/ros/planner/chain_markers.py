@@ -2,10 +2,11 @@
 The RViz picture of a serial arm's plan: a ``visualization_msgs/MarkerArray`` in 3-D.
 
 What :mod:`~trajga_ros.ros.planner.markers` draws for the two-link arm, for any chain, one
-namespace per kind (:data:`NAMESPACES`), after a ``DELETEALL``: the scene's boxes, cylinders
-and spheres (each its own marker, red and see-through like the two-link arm's obstacles), a
-reduced point cloud's spheres (many spheres of one radius: one ``SPHERE_LIST`` per radius, so
-that 4,000 cells stay one marker), point obstacles (one ``SPHERE_LIST``, diameter twice the
+namespace per kind (:data:`NAMESPACES`), after a ``DELETEALL``: the scene's boxes (a reduced
+point cloud's among them), cylinders and spheres (each its own marker, red and see-through like
+the two-link arm's obstacles), many spheres of one radius (a cloud's cells as spheres,
+:meth:`trajga_ros.robot.cloud.ReducedCloud.spheres`: one ``SPHERE_LIST`` per radius, so that
+4,000 cells stay one marker), point obstacles (one ``SPHERE_LIST``, diameter twice the
 clearance, at least :data:`MIN_POINT_DIAMETER`), the robot's collision covering at the start
 (green) and at the goal (blue), the end effector at both ends and its path (cyan) on a success,
 and a text with the outcome and, on a failure, its reason (red).

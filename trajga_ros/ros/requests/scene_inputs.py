@@ -13,9 +13,10 @@ ADD replaces the object of its id, REMOVE removes it (id ``''``: every object); 
 read into the planning frame on receipt (:mod:`trajga_ros.ros.messages.scene`).
 
 ``obstacle_cloud`` (sensor_msgs/PointCloud2) is subscribed with the sensor-data profile (best
-effort, depth 1: only the newest cloud matters); each cloud is converted and reduced
-(:func:`trajga_ros.robot.cloud.reduce_cloud`) in the callback and replaces the previous one; a
-cloud that occupies the same cells as the previous one is not a change.
+effort, depth 1: only the newest cloud matters); each cloud is converted and reduced to the
+boxes tiling its occupied voxels (:func:`trajga_ros.robot.cloud.reduce_cloud`) in the callback
+and replaces the previous one; a cloud that occupies the same cells as the previous one is not
+a change (and its boxes are not merged again).
 
 Malformed input is refused with a logged reason and the previous scene is kept. Every change
 increments :attr:`SceneInputs.version` and calls ``on_change``; :meth:`SceneInputs.snapshot`
@@ -40,10 +41,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2
 from trajga_interfaces.msg import CollisionObject
 from trajga_ros.robot.cloud import (
-    CloudSpheres,
-    DEFAULT_MAX_SPHERES,
+    DEFAULT_MAX_BOXES,
     DEFAULT_RESOLUTION,
     reduce_cloud,
+    ReducedCloud,
 )
 from trajga_ros.robot.obstacles import Obstacles
 from trajga_ros.robot.scene import scene_obstacles
@@ -104,7 +105,7 @@ class SceneInputs:
 
     :param frame_id: returns the planning frame (the node's ``frame_id`` parameter).
     :param resolution: the cloud's voxel edge (m), :func:`~trajga_ros.robot.cloud.reduce_cloud`.
-    :param max_spheres: at most this many cloud spheres.
+    :param max_boxes: at most this many boxes for the cloud (the edge is doubled until so).
     :param region: returns ``(centre (3,), radius)`` (m) of the ball outside of which cloud
         points are dropped (the arm's reach), or None for none; None: never crop.
     :param logger: where refusals are logged (``warning``, ``debug``); None: nowhere.
@@ -115,13 +116,13 @@ class SceneInputs:
 
     def __init__(self, frame_id: Callable[[], str], *,
                  resolution: float = DEFAULT_RESOLUTION,
-                 max_spheres: int = DEFAULT_MAX_SPHERES,
+                 max_boxes: int = DEFAULT_MAX_BOXES,
                  region: Callable[[], Region | None] | None = None, logger: Any = None,
                  on_change: Callable[[int, float], None] | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
-        reduce_cloud(np.zeros((0, 3)), resolution, max_spheres=max_spheres)  # validates
+        reduce_cloud(np.zeros((0, 3)), resolution, max_boxes=max_boxes)  # validates
         self._frame_id = frame_id
-        self.resolution, self.max_spheres = float(resolution), int(max_spheres)
+        self.resolution, self.max_boxes = float(resolution), int(max_boxes)
         self._region = region
         self._logger = logger
         self._on_change = on_change
@@ -129,7 +130,7 @@ class SceneInputs:
         self._lock = threading.Lock()  # the state, held briefly
         self._update_lock = threading.Lock()  # one update at a time (read, modify, swap)
         self._objects: dict[str, Obstacles] = {}
-        self._cloud: CloudSpheres | None = None
+        self._cloud: ReducedCloud | None = None
         self._version = 0
         self._snapshot: Obstacles | None = Obstacles()
         self._seen: deque[tuple] = deque(maxlen=SEEN_KEYS)
@@ -206,8 +207,8 @@ class SceneInputs:
         try:
             read = point_cloud_points(msg, self._frame_id())
             region = self._region() if self._region is not None else None
-            cloud = reduce_cloud(read.points, self.resolution, max_spheres=self.max_spheres,
-                                 region=region)
+            cloud = reduce_cloud(read.points, self.resolution, max_boxes=self.max_boxes,
+                                 region=region, previous=self.cloud)
             cloud = dataclasses.replace(cloud, dropped=cloud.dropped + read.dropped)
         except ValueError as exc:
             self._refuse(f'obstacle_cloud refused: {exc}; the previous cloud is kept')
@@ -224,7 +225,7 @@ class SceneInputs:
         return self._notify(version, self._clock())
 
     def _commit(self, changed: bool, objects: dict[str, Obstacles] | None = None,
-                cloud: CloudSpheres | None = None, clear_cloud: bool = False) -> int | None:
+                cloud: ReducedCloud | None = None, clear_cloud: bool = False) -> int | None:
         """Swap in the new state and count the change, atomically; None when unchanged."""
         if not changed:
             return None
@@ -264,7 +265,7 @@ class SceneInputs:
             return self._version
 
     @property
-    def cloud(self) -> CloudSpheres | None:
+    def cloud(self) -> ReducedCloud | None:
         """The latest reduced cloud (None: none received)."""
         with self._lock:
             return self._cloud
