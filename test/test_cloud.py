@@ -237,3 +237,39 @@ def test_scene_puts_objects_in_id_order_then_cloud_then_extra() -> None:
     np.testing.assert_allclose(scene.box_centers, [[1.0, 0, 0], [2.0, 0, 0], [0.05, 0.05, 0.05]])
     assert scene.points.tolist() == [[9.0, 9.0, 9.0]]
     assert scene_obstacles({}).count == 0
+
+
+@pytest.mark.parametrize('robot_name', ['tiny', 'panda'])
+def test_the_reach_bounds_the_covering_at_any_configuration(robot_name: str) -> None:
+    from trajga_ros.io.paths import config_path
+    from trajga_ros.robot.chain.reach import reach_region
+    from trajga_ros.robot.chain.robot import ChainRobot
+    if robot_name == 'panda':
+        robots = config_path('robots', 'panda')
+        robot = ChainRobot.from_urdf(str(robots / 'panda.urdf'), 'panda_link0', 'panda_hand',
+                                     fixed_joints={'panda_finger_joint1': 0.04,
+                                                   'panda_finger_joint2': 0.04},
+                                     compiled=False)
+    else:
+        robot = ChainRobot.from_urdf(TINY, 'base', 'b', compiled=False)
+    centre, radius = reach_region(robot, margin=0.05)
+    rng = np.random.default_rng(7)
+    limits = robot.joint_limits
+    q = rng.uniform(limits[:, 0], limits[:, 1], (500, robot.dof))
+    centers, radii, _ = robot.covering(q)
+    farthest = np.linalg.norm(centers - centre, axis=-1) + radii
+    assert farthest.max() <= radius - 0.05
+    # Not a vacuous bound: within a factor of two of what the samples reach.
+    assert radius - 0.05 <= 2.0 * farthest.max()
+
+
+#: Two revolute joints, a box link and a prismatic-free chain: a covering in milliseconds.
+TINY = """<robot name="tiny">
+  <link name="base"/>
+  <link name="a"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+  <link name="b"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+    <origin xyz="0.1 0 0.2"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0 0.5"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="1"/></joint>
+</robot>"""
