@@ -222,3 +222,51 @@ def test_latched_and_volatile_publishers_reach_the_scene(ros_graph: RosGraph) ->
     with lock:
         # table, shelf, cup, table again, shelf removed, the cloud: every change counted once.
         assert changes == list(range(1, 7)) and inputs.version == 6
+
+
+def test_a_300k_point_cloud_arrives_over_the_sensor_qos(ros_graph: RosGraph) -> None:
+    # 9.6 MB per message at 10 Hz, best effort: the transport's fragments must all arrive.
+    rng = np.random.default_rng(2)
+    n = 300_000
+    wall = np.stack([np.full(n, 0.62), rng.uniform(-1.01, 0.99, n), rng.uniform(0.01, 1.49, n)],
+                    axis=1) + rng.normal(0.0, 0.003, (n, 3)) * [1, 0, 0]
+    records = np.zeros(n, dtype={'names': ['x', 'y', 'z'], 'formats': ['<f4'] * 3,
+                                 'offsets': [0, 4, 8], 'itemsize': 32})
+    for column, name in enumerate('xyz'):
+        records[name] = wall[:, column]
+    msg = PointCloud2(height=1, width=n, point_step=32, row_step=32 * n)
+    msg.header.frame_id = FRAME
+    msg.fields = [PointField(name=name, offset=4 * i, datatype=PointField.FLOAT32, count=1)
+                  for i, name in enumerate('xyz')]
+    msg.data = array.array('B', records.tobytes())
+    inputs = SceneInputs(lambda: FRAME, logger=Log())
+    inputs.subscribe(ros_graph.add(Node('cloud_planner', context=ros_graph.context)))
+    publisher = ros_graph.add(Node('camera', context=ros_graph.context)).create_publisher(
+        PointCloud2, 'obstacle_cloud', CLOUD_QOS)
+    assert wait_for(lambda: publisher.get_subscription_count() >= 1)
+    assert wait_for(lambda: publisher.publish(msg) or inputs.cloud is not None, period=0.1)
+    reduced = inputs.cloud
+    assert reduced.kept == n and reduced.count <= 4
+    assert inputs.snapshot().box_centers.shape == (reduced.count, 3)
+
+
+def test_the_transient_local_subscription_exists_only_with_a_latched_publisher(
+        ros_graph: RosGraph) -> None:
+    inputs = SceneInputs(lambda: FRAME, logger=Log())
+    planner = ros_graph.add(Node('latch_planner', context=ros_graph.context))
+    inputs.subscribe(planner)
+    publishers = ros_graph.add(Node('latch_publishers', context=ros_graph.context))
+    volatile = publishers.create_publisher(CollisionObject, 'collision_objects', 10)
+    assert wait_for(lambda: volatile.get_subscription_count() >= 1)
+    # A volatile publisher alone meets no transient_local subscription (no QoS warning).
+    durabilities = {info.qos_profile.durability
+                    for info in publishers.get_subscriptions_info_by_topic('collision_objects')}
+    assert durabilities == {DurabilityPolicy.VOLATILE} and not inputs.latched_subscription
+    latched = publishers.create_publisher(CollisionObject, 'collision_objects', LATCHED)
+    latched.publish(sphere('table'))
+    assert wait_for(lambda: inputs.object_ids() == ['table'])
+    assert wait_for(lambda: inputs.latched_subscription)  # the graph is looked at periodically
+    publishers.destroy_publisher(latched)
+    assert wait_for(lambda: not inputs.latched_subscription)
+    volatile.publish(sphere('cup'))
+    assert wait_for(lambda: inputs.object_ids() == ['cup', 'table'])

@@ -136,6 +136,39 @@ def collision_object_obstacles(msg: CollisionObject, planning_frame: str) -> Obs
         cylinder_rotations=stack(SolidPrimitive.CYLINDER, 1, (3, 3)))
 
 
+def same_obstacles(a: Obstacles, b: Obstacles) -> bool:
+    """Tell whether two obstacle sets have equal arrays."""
+    return all(np.array_equal(getattr(a, name), getattr(b, name))
+               for name in a.__dataclass_fields__)
+
+
+def apply_collision_object(objects: dict[str, Obstacles], msg: CollisionObject,
+                           planning_frame: str) -> bool:
+    """
+    Apply one ADD or REMOVE to ``objects`` (by id, in place).
+
+    :return: whether ``objects`` changed (an ADD equal to the stored object, a REMOVE of an
+        unknown id are no change).
+    :raises ValueError: for a malformed ADD or an unknown operation; ``objects`` is untouched.
+    """
+    operation = msg.operation
+    if operation == CollisionObject.REMOVE:
+        if msg.id == '':
+            changed = bool(objects)
+            objects.clear()
+            return changed
+        return objects.pop(msg.id, None) is not None
+    if operation != CollisionObject.ADD:
+        raise ValueError(f'collision object {msg.id!r} has operation {operation!r}: ADD (0) '
+                         f'and REMOVE (1) are supported')
+    if msg.id == '':
+        raise ValueError('a collision object to ADD needs a non-empty id')
+    obstacles = collision_object_obstacles(msg, planning_frame)
+    previous = objects.get(msg.id)
+    objects[msg.id] = obstacles
+    return previous is None or not same_obstacles(previous, obstacles)
+
+
 @dataclass(frozen=True)
 class CloudPoints:
     """

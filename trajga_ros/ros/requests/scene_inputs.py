@@ -1,14 +1,16 @@
 """
 The planner's scene topics: ``collision_objects`` by id and the latest ``obstacle_cloud``.
 
-``collision_objects`` (trajga_interfaces/msg/CollisionObject) is subscribed twice, reliable,
-with the same callback: once transient_local, so that the objects a latched publisher (a scene
-loader, ``trajga request --scene``) sent before the planner started arrive, and once volatile,
-so that a default publisher matches too (a volatile subscription cannot ask a publisher for
-history, a transient_local one does not match a volatile publisher). A latched publisher's
-messages so arrive twice; each is applied once, recognised by its source timestamp and
-publication sequence number. The price: a volatile publisher's process logs once that the
-transient_local subscription requested an incompatible durability (here it is logged at debug).
+``collision_objects`` (trajga_interfaces/msg/CollisionObject) is subscribed reliable and
+volatile, which every publisher matches; a volatile subscription gets no history, though, so
+while a transient_local (latched) publisher is on the topic (the graph is looked at every
+:data:`LATCHED_CHECK_PERIOD`) a second, transient_local subscription with the same callback
+exists too: the objects a scene loader (``trajga request --scene``) latched before the planner
+started arrive through it. It is dropped when no latched publisher is left, because while it
+exists every volatile publisher's process logs that it requested an incompatible durability
+(the reason the ``obstacles`` topic has one subscription only). A latched publisher's messages
+arrive through both; each is applied once, recognised by its source timestamp and publication
+sequence number, so a late second copy never undoes a newer message.
 ADD replaces the object of its id, REMOVE removes it (id ``''``: every object); an object is
 read into the planning frame on receipt (:mod:`trajga_ros.ros.messages.scene`).
 
@@ -48,7 +50,7 @@ from trajga_ros.robot.cloud import (
 )
 from trajga_ros.robot.obstacles import Obstacles
 from trajga_ros.robot.scene import scene_obstacles
-from trajga_ros.ros.messages.scene import collision_object_obstacles, point_cloud_points
+from trajga_ros.ros.messages.scene import apply_collision_object, point_cloud_points
 
 #: collision_objects: reliable, deep enough for a scene's objects latched at once.
 OBJECTS_LATCHED_QOS = QoSProfile(depth=256, reliability=ReliabilityPolicy.RELIABLE,
@@ -60,43 +62,12 @@ CLOUD_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
                        durability=DurabilityPolicy.VOLATILE)
 #: How many message keys are remembered to recognise the second copy of a latched message.
 SEEN_KEYS = 1024
+#: How often (s) the graph is looked at for latched collision_objects publishers.
+LATCHED_CHECK_PERIOD = 0.5
 #: A refusal repeated with the same reason is logged at most this often (s).
 REFUSAL_LOG_PERIOD = 5.0
 
 Region = tuple[Any, float]
-
-
-def _same(a: Obstacles, b: Obstacles) -> bool:
-    """Tell whether two obstacle sets have equal arrays."""
-    return all(np.array_equal(getattr(a, name), getattr(b, name))
-               for name in a.__dataclass_fields__)
-
-
-def apply_collision_object(objects: dict[str, Obstacles], msg: CollisionObject,
-                           planning_frame: str) -> bool:
-    """
-    Apply one ADD or REMOVE to ``objects`` (by id, in place).
-
-    :return: whether ``objects`` changed (an ADD equal to the stored object, a REMOVE of an
-        unknown id are no change).
-    :raises ValueError: for a malformed ADD or an unknown operation; ``objects`` is untouched.
-    """
-    operation = msg.operation
-    if operation == CollisionObject.REMOVE:
-        if msg.id == '':
-            changed = bool(objects)
-            objects.clear()
-            return changed
-        return objects.pop(msg.id, None) is not None
-    if operation != CollisionObject.ADD:
-        raise ValueError(f'collision object {msg.id!r} has operation {operation!r}: ADD (0) '
-                         f'and REMOVE (1) are supported')
-    if msg.id == '':
-        raise ValueError('a collision object to ADD needs a non-empty id')
-    obstacles = collision_object_obstacles(msg, planning_frame)
-    previous = objects.get(msg.id)
-    objects[msg.id] = obstacles
-    return previous is None or not _same(previous, obstacles)
 
 
 class SceneInputs:
@@ -136,6 +107,9 @@ class SceneInputs:
         self._seen: deque[tuple] = deque(maxlen=SEEN_KEYS)
         self._seen_set: set[tuple] = set()
         self._logged: tuple[str, float] = ('', -float('inf'))
+        self._node: Node | None = None
+        self._group: CallbackGroup | None = None
+        self._latched: Any = None
         #: The latest refusal's reason ('' when none yet).
         self.last_refusal = ''
 
@@ -145,24 +119,45 @@ class SceneInputs:
         """
         Create the subscriptions (see the module docstring) on ``node``.
 
-        :param group: their callback group; None: a mutually exclusive group of their own, so
-            that a cloud's conversion does not hold other callbacks of a multi-threaded
-            executor, while the two copies of a latched message are still applied in order.
+        :param group: their callback group (and the graph check's); None: a mutually exclusive
+            group of their own, so that a cloud's conversion does not hold other callbacks of
+            a multi-threaded executor, while the two copies of a latched message are still
+            applied in order.
         """
         group = group if group is not None else MutuallyExclusiveCallbackGroup()
-
-        def incompatible(event: Any) -> None:
-            if self._logger is not None:
-                self._logger.debug(f'collision_objects: a publisher does not match the '
-                                   f'transient_local subscription ({event.last_policy_kind}); '
-                                   f'the volatile one receives it')
-
-        quiet = SubscriptionEventCallbacks(incompatible_qos=incompatible)
-        for qos, events in ((OBJECTS_LATCHED_QOS, quiet), (OBJECTS_QOS, None)):
-            node.create_subscription(CollisionObject, 'collision_objects', self._object_message,
-                                     qos, callback_group=group, event_callbacks=events)
+        self._node, self._group = node, group
+        node.create_subscription(CollisionObject, 'collision_objects', self._object_message,
+                                 OBJECTS_QOS, callback_group=group)
         node.create_subscription(PointCloud2, 'obstacle_cloud', self.set_cloud, CLOUD_QOS,
                                  callback_group=group)
+        self._check_latched_publishers()
+        node.create_timer(LATCHED_CHECK_PERIOD, self._check_latched_publishers,
+                          callback_group=group)
+
+    @property
+    def latched_subscription(self) -> bool:
+        """Tell whether the transient_local subscription exists (a latched publisher does)."""
+        return self._latched is not None
+
+    def _check_latched_publishers(self) -> None:
+        """Create or drop the transient_local subscription as latched publishers come and go."""
+        node = self._node
+        latched = any(info.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                      for info in node.get_publishers_info_by_topic('collision_objects'))
+        if latched and self._latched is None:
+            self._latched = node.create_subscription(
+                CollisionObject, 'collision_objects', self._object_message, OBJECTS_LATCHED_QOS,
+                callback_group=self._group,
+                event_callbacks=SubscriptionEventCallbacks(incompatible_qos=self._incompatible))
+        elif not latched and self._latched is not None:
+            node.destroy_subscription(self._latched)
+            self._latched = None
+
+    def _incompatible(self, event: Any) -> None:
+        if self._logger is not None:
+            self._logger.debug(f'collision_objects: a volatile publisher does not match the '
+                               f'transient_local subscription ({event.last_policy_kind}); '
+                               f'the volatile one receives it')
 
     def _object_message(self, msg: CollisionObject, info: dict | None = None) -> None:
         """Apply a collision object unless it is the second copy of one already applied."""
