@@ -174,8 +174,8 @@ class CloudPoints:
     """
     A cloud's finite points in the planning frame.
 
-    :ivar points: ``(n, 3)`` (m), float64; :ivar dropped: points with a NaN or infinite
-        coordinate.
+    :ivar points: ``(n, 3)`` (m), float64 (a transposed view of ``(3, n)`` rows: each
+        coordinate contiguous); :ivar dropped: points with a NaN or infinite coordinate.
     """
 
     points: FloatArray
@@ -231,11 +231,18 @@ def point_cloud_points(msg: PointCloud2, planning_frame: str) -> CloudPoints:
     # A view with the cloud's own strides: no copy until the columns are gathered below.
     view = np.ndarray((height, width), dtype=dtype, buffer=data,
                       strides=(msg.row_step, msg.point_step))
-    points = np.empty((height * width, 3))
-    for column, name in enumerate('xyz'):
-        points[:, column] = view[name].reshape(-1)
-    finite = np.isfinite(points[:, 0]) & np.isfinite(points[:, 1]) & np.isfinite(points[:, 2])
+    # One strided read per coordinate into contiguous rows; the points are their transpose.
+    rows = np.empty((3, height, width))
+    for row, name in zip(rows, 'xyz'):
+        row[...] = view[name]
+    rows = rows.reshape(3, height * width)
+    finite = np.isfinite(rows[0]) & np.isfinite(rows[1]) & np.isfinite(rows[2])
     kept = int(np.count_nonzero(finite))
-    if kept < len(points):
-        points = points[finite]
+    if kept < height * width:
+        # Row by row: a 2-D boolean index is four times slower.
+        finite_rows = np.empty((3, kept))
+        for row, out in zip(rows, finite_rows):
+            np.compress(finite, row, out=out)
+        rows = finite_rows
+    points = rows.T
     return CloudPoints(points, height * width - kept)
