@@ -175,22 +175,27 @@ def _sort_order(keys: list[IntArray]) -> IntArray:
     return np.argsort(packed)
 
 
-def _merge_along(lower: IntArray, upper: IntArray, axis: int) -> tuple[IntArray, IntArray]:
-    """Merge boxes with equal extents on the other axes that touch along ``axis``."""
-    if len(lower) == 0:
-        return lower, upper
-    others = [a for a in range(3) if a != axis]
-    keys = [lower[:, axis]] + [v[:, a] for a in reversed(others) for v in (upper, lower)]
-    order = _sort_order(keys)
-    lower, upper = lower[order], upper[order]
-    same = np.all(lower[1:, others] == lower[:-1, others], axis=1) & np.all(
-        upper[1:, others] == upper[:-1, others], axis=1)
-    touching = lower[1:, axis] == upper[:-1, axis] + 1
-    starts = np.flatnonzero(np.concatenate([[True], ~(same & touching)]))
-    ends = np.append(starts[1:], len(lower)) - 1
-    merged_upper = upper[starts].copy()
-    merged_upper[:, axis] = upper[ends, axis]
-    return lower[starts], merged_upper
+def _merge_along(boxes: IntArray, axis: int) -> IntArray:
+    """
+    Merge boxes with equal extents on the other axes that touch along ``axis``.
+
+    :param boxes: ``(b, 6)``: each box's first cell (3) then last cell (3), per axis.
+    """
+    if len(boxes) == 0:
+        return boxes
+    o1, o2 = (a for a in range(3) if a != axis)
+    order = _sort_order([boxes[:, axis], boxes[:, o2 + 3], boxes[:, o2], boxes[:, o1 + 3],
+                         boxes[:, o1]])
+    boxes = boxes[order]
+    head, tail = boxes[1:], boxes[:-1]
+    joins = ((head[:, axis] == tail[:, axis + 3] + 1) & (head[:, o1] == tail[:, o1])
+             & (head[:, o2] == tail[:, o2]) & (head[:, o1 + 3] == tail[:, o1 + 3])
+             & (head[:, o2 + 3] == tail[:, o2 + 3]))
+    starts = np.flatnonzero(np.concatenate([[True], ~joins]))
+    ends = np.append(starts[1:], len(boxes)) - 1
+    merged = boxes[starts]
+    merged[:, axis + 3] = boxes[ends, axis + 3]
+    return merged
 
 
 def merge_cells(cells: ArrayLike) -> tuple[IntArray, IntArray]:
@@ -205,16 +210,15 @@ def merge_cells(cells: ArrayLike) -> tuple[IntArray, IntArray]:
     :return: ``(lower, upper)``, ``(b, 3)`` each: the first and last cell of each box per axis.
     """
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, 3)
-    best = (cells, cells.copy())
+    best = np.concatenate([cells, cells], axis=1)
     # The orders share their first merges: 3 + 6 + 6 merges rather than 18.
     for first in range(3):
-        once = _merge_along(cells, cells.copy(), first)
+        once = _merge_along(np.concatenate([cells, cells], axis=1), first)
         for second in (a for a in range(3) if a != first):
-            twice = _merge_along(*once, second)
-            lower, upper = _merge_along(*twice, 3 - first - second)
-            if len(lower) < len(best[0]):
-                best = (lower, upper)
-    return best
+            boxes = _merge_along(_merge_along(once, second), 3 - first - second)
+            if len(boxes) < len(best):
+                best = boxes
+    return best[:, :3].copy(), best[:, 3:].copy()
 
 
 def reduce_cloud(points: ArrayLike, resolution: float = DEFAULT_RESOLUTION, *,
