@@ -6,16 +6,17 @@ A synthetic depth-camera cloud in the planning frame (organised, 640 x 469 = 300
 wall, a floor and a table in front of the arm, with 3 mm of sensor noise. Medians of ``--runs``
 runs of:
 
-- **deserialise**: rclpy's ``deserialize_message`` of the CDR bytes (what the subscription pays
-  before the callback; not ours, shown for scale);
+- **deserialise**: rclpy's ``deserialize_message`` of the CDR bytes (what a subscription that
+  is not raw pays before its callback), against
+  :func:`trajga_ros.ros.messages.cloud_cdr.read_point_cloud` (what the raw one pays);
 - **convert**: :func:`trajga_ros.ros.messages.scene.point_cloud_points` (x, y, z to float64, NaN
   dropped);
 - **reduce**: :func:`trajga_ros.robot.cloud.reduce_cloud` at ``--resolution``, the cells merged
   into boxes; and the same points with their previous reduction given (the cells are compared
   and the boxes reused: what a static scene costs while its cells do not change);
-- **callback**: :meth:`SceneInputs.set_cloud` (convert + reduce + the comparison with the
-  previous cloud) alternating between two noise samples of the static scene, and its share of
-  one core at 10 Hz.
+- **callback**: :meth:`SceneInputs.set_serialized_cloud` on the CDR bytes (read + convert +
+  reduce + the comparison with the previous cloud) alternating between two noise samples of the
+  static scene, and its share of one core at 10 Hz.
 
 With ``--robot panda`` also the planner's side: the Panda's clearance of 2,000 random
 configurations (the compiled kernels, warm) without and with the cloud's boxes, i.e. what
@@ -116,6 +117,7 @@ def main(argv: list[str] | None = None) -> int:
     from rclpy.serialization import deserialize_message, serialize_message
     from sensor_msgs.msg import PointCloud2
     from trajga_ros.robot.cloud import DEFAULT_RESOLUTION, reduce_cloud
+    from trajga_ros.ros.messages.cloud_cdr import read_point_cloud
     from trajga_ros.ros.messages.scene import point_cloud_points
     from trajga_ros.ros.requests.scene_inputs import SceneInputs
 
@@ -129,27 +131,28 @@ def main(argv: list[str] | None = None) -> int:
     other_points = point_cloud_points(other, 'panda_link0').points
     same = reduce_cloud(other_points, resolution, previous=reduced).same_as(reduced)
     inputs = SceneInputs(lambda: 'panda_link0', resolution=resolution)
-    messages = [msg, other]
+    messages = [cdr, serialize_message(other)]
     flip = iter(range(10**9))
 
     figures = {
         'deserialise (rclpy)': median_ms(lambda: deserialize_message(cdr, PointCloud2),
                                          args.runs),
+        'read in place (raw subscription)': median_ms(lambda: read_point_cloud(cdr), args.runs),
         'convert': median_ms(lambda: point_cloud_points(msg, 'panda_link0'), args.runs),
         'reduce (cells merged into boxes)': median_ms(
             lambda: reduce_cloud(read.points, resolution), args.runs),
         "reduce (the previous cloud's cells again)": median_ms(
             lambda: reduce_cloud(read.points, resolution, previous=reduced), args.runs),
-        'callback (convert + reduce + compare)': median_ms(
-            lambda: inputs.set_cloud(messages[next(flip) % 2]), args.runs),
+        'callback (read + convert + reduce + compare)': median_ms(
+            lambda: inputs.set_serialized_cloud(messages[next(flip) % 2]), args.runs),
     }
     print(f'cloud: {WIDTH} x {HEIGHT} = {WIDTH * HEIGHT} points, {len(cdr) / 1e6:.1f} MB, '
           f'{read.dropped} NaN; reduced at {resolution:g} m to {len(reduced.cells)} cells, '
           f'{reduced.count} boxes (edge {reduced.resolution:g} m); another noise sample '
           f'{"occupies the same cells" if same else "occupies other cells"}')
     for name, value in figures.items():
-        print(f'  {name:42s} {value:7.2f} ms (median of {args.runs})')
-    callback = figures['callback (convert + reduce + compare)']
+        print(f'  {name:46s} {value:7.2f} ms (median of {args.runs})')
+    callback = figures['callback (read + convert + reduce + compare)']
     print(f'  at 10 Hz the callback takes {callback * 10 / 10:.1f} % of one core')
     if args.robot == 'panda':
         alone, with_cloud, covering = panda_clearance(reduced.obstacles(), args.runs)

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import PointCloud2, PointField
 from shape_msgs.msg import SolidPrimitive
 from support.ros_graph import RosGraph
@@ -129,6 +130,15 @@ def test_the_latest_cloud_replaces_the_previous_one(scene) -> None:
     assert not inputs.set_cloud(cloud([[0.0, 0.0, 0.0]], frame='camera'))
     assert inputs.snapshot() is snapshot and changes == [1, 2, 3]
     assert 'obstacle_cloud refused' in log.warnings[0] and "['z']" in log.warnings[0]
+
+
+def test_a_serialised_cloud_is_read_in_place_and_garbage_refused(scene) -> None:
+    inputs, log, changes = scene
+    data = serialize_message(cloud([[0.01, 0.01, 0.01], [0.31, 0.01, 0.01]]))
+    assert inputs.set_serialized_cloud(data) and inputs.cloud.kept == 2
+    assert not inputs.set_serialized_cloud(b'\x00\x07\x00\x00' + data[4:20])
+    assert inputs.cloud.kept == 2 and changes == [1]
+    assert 'could not read it either' in log.warnings[-1]
 
 
 def test_a_repeated_refusal_is_logged_once_per_period() -> None:

@@ -16,9 +16,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import PointCloud2, PointField
 from shape_msgs.msg import SolidPrimitive
 from trajga_interfaces.msg import CollisionObject
+from trajga_ros.ros.messages.cloud_cdr import read_point_cloud
 from trajga_ros.ros.messages.scene import collision_object_obstacles, point_cloud_points
 
 FRAME = 'base_link'
@@ -207,3 +209,42 @@ def test_a_leading_slash_frame_is_the_planning_frame() -> None:
     msg = collision_object([primitive(SolidPrimitive.SPHERE, [0.1])], [pose()],
                            frame='/base_link')
     assert collision_object_obstacles(msg, FRAME).count == 1
+
+
+# --- clouds read from their CDR bytes ---------------------------------------------------------
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), frame=st.sampled_from(['', 'b', 'base_link', 'abcdefg']),
+       height=st.sampled_from([1, 3]), width=st.integers(0, 9),
+       layout=st.sampled_from([((0, 4, 8), 12), ((1, 5, 9), 13), ((3, 11, 17), 32)]),
+       big_endian=st.booleans(), dense=st.booleans())
+def test_the_cdr_reader_matches_rclpys_deserialisation(seed: int, frame: str, height: int,
+                                                       width: int, layout: tuple,
+                                                       big_endian: bool, dense: bool) -> None:
+    rng = np.random.default_rng(seed)
+    offsets, point_step = layout
+    xyz = rng.uniform(-5.0, 5.0, (height * width, 3)).astype(np.float32)
+    msg = cloud_message(xyz, height=height, offsets=offsets, point_step=point_step,
+                        row_padding=seed % 3, big_endian=big_endian, frame=frame or FRAME)
+    msg.header.frame_id = frame
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 12, 345
+    msg.is_dense = dense
+    layout_read = read_point_cloud(serialize_message(msg))
+    expected = deserialize_message(serialize_message(msg), PointCloud2)
+    assert layout_read.header.frame_id == expected.header.frame_id
+    for name in ('height', 'width', 'is_bigendian', 'point_step', 'row_step', 'is_dense'):
+        assert getattr(layout_read, name) == getattr(expected, name), name
+    assert [(f.name, f.offset, f.datatype, f.count) for f in layout_read.fields] == \
+        [(f.name, f.offset, f.datatype, f.count) for f in expected.fields]
+    assert bytes(layout_read.data) == bytes(expected.data)
+    planning_frame = frame or FRAME
+    np.testing.assert_array_equal(point_cloud_points(layout_read, planning_frame).points,
+                                  point_cloud_points(expected, planning_frame).points)
+
+
+def test_the_cdr_reader_refuses_what_it_cannot_read() -> None:
+    data = serialize_message(cloud_message(np.zeros((4, 3))))
+    with pytest.raises(ValueError, match='encapsulation'):
+        read_point_cloud(b'\x00\x07\x00\x00' + data[4:])
+    with pytest.raises(ValueError, match='ends at byte'):
+        read_point_cloud(data[:-20])

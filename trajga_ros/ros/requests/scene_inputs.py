@@ -15,10 +15,11 @@ ADD replaces the object of its id, REMOVE removes it (id ``''``: every object); 
 read into the planning frame on receipt (:mod:`trajga_ros.ros.messages.scene`).
 
 ``obstacle_cloud`` (sensor_msgs/PointCloud2) is subscribed with the sensor-data profile (best
-effort, depth 1: only the newest cloud matters); each cloud is converted and reduced to the
-boxes tiling its occupied voxels (:func:`trajga_ros.robot.cloud.reduce_cloud`) in the callback
-and replaces the previous one; a cloud that occupies the same cells as the previous one is not
-a change (and its boxes are not merged again).
+effort, depth 1: only the newest cloud matters), raw: its bytes are read in place
+(:mod:`trajga_ros.ros.messages.cloud_cdr`) rather than deserialised. Each cloud is converted
+and reduced to the boxes tiling its occupied voxels (:func:`trajga_ros.robot.cloud.reduce_cloud`)
+in the callback and replaces the previous one; a cloud that occupies the same cells as the
+previous one is not a change (and its boxes are not merged again).
 
 Malformed input is refused with a logged reason and the previous scene is kept. Every change
 increments :attr:`SceneInputs.version` and calls ``on_change``; :meth:`SceneInputs.snapshot`
@@ -40,6 +41,7 @@ from rclpy.callback_groups import CallbackGroup, MutuallyExclusiveCallbackGroup
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import PointCloud2
 from trajga_interfaces.msg import CollisionObject
 from trajga_ros.robot.cloud import (
@@ -50,6 +52,7 @@ from trajga_ros.robot.cloud import (
 )
 from trajga_ros.robot.obstacles import Obstacles
 from trajga_ros.robot.scene import scene_obstacles
+from trajga_ros.ros.messages.cloud_cdr import CloudLayout, read_point_cloud
 from trajga_ros.ros.messages.scene import apply_collision_object, point_cloud_points
 
 #: collision_objects: reliable, deep enough for a scene's objects latched at once.
@@ -128,8 +131,10 @@ class SceneInputs:
         self._node, self._group = node, group
         node.create_subscription(CollisionObject, 'collision_objects', self._object_message,
                                  OBJECTS_QOS, callback_group=group)
-        node.create_subscription(PointCloud2, 'obstacle_cloud', self.set_cloud, CLOUD_QOS,
-                                 callback_group=group)
+        # Raw: the serialised bytes, read in place (deserialising 9.6 MB costs more than the
+        # conversion and reduction together).
+        node.create_subscription(PointCloud2, 'obstacle_cloud', self.set_serialized_cloud,
+                                 CLOUD_QOS, callback_group=group, raw=True)
         self._check_latched_publishers()
         node.create_timer(LATCHED_CHECK_PERIOD, self._check_latched_publishers,
                           callback_group=group)
@@ -192,7 +197,26 @@ class SceneInputs:
             version = self._commit(changed, objects=objects)
         return self._notify(version, received)
 
-    def set_cloud(self, msg: PointCloud2) -> bool:
+    def set_serialized_cloud(self, data: bytes) -> bool:
+        """
+        Store a cloud from its CDR bytes, read in place (:mod:`trajga_ros.ros.messages.cloud_cdr`).
+
+        An encoding that reader does not know is deserialised by rclpy instead.
+
+        :return: whether the scene changed.
+        """
+        try:
+            msg: Any = read_point_cloud(data)
+        except ValueError as exc:
+            try:
+                msg = deserialize_message(data, PointCloud2)
+            except RuntimeError as error:  # rclpy's RMWError
+                self._refuse(f'obstacle_cloud refused: {exc}; rclpy could not read it either '
+                             f'({error}); the previous cloud is kept')
+                return False
+        return self.set_cloud(msg)
+
+    def set_cloud(self, msg: PointCloud2 | CloudLayout) -> bool:
         """
         Convert, reduce and store a cloud (it replaces the previous one); refuse a bad one.
 
