@@ -2,6 +2,7 @@
 A planning request and its job: read from the latest inputs, planned by the worker thread.
 
 :mod:`~trajga_ros.ros.requests.inputs` keeps the latest start, goal and obstacles,
+:mod:`~trajga_ros.ros.requests.scene_inputs` the collision objects by id and the latest cloud,
 :mod:`~trajga_ros.ros.requests.request` reads one request from them (and from a ``GetPlan`` call),
 :mod:`~trajga_ros.ros.requests.typed_messages` from the typed interface's messages;
 :mod:`~trajga_ros.ros.requests.job` is one plan in flight, :mod:`~trajga_ros.ros.requests.worker`
