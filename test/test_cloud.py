@@ -15,10 +15,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+from trajga_ros.robot import voxels
 from trajga_ros.robot.cloud import (
+    DEFAULT_PADDING,
     DEFAULT_RESOLUTION,
     MAX_COORDINATE,
-    merge_cells,
     RADIUS_MARGIN,
     reduce_cloud,
     sphere_radius,
@@ -83,6 +84,13 @@ def test_every_kept_point_lies_in_a_box_and_a_sphere(seed: int, n: int, resoluti
     spheres = reduced.spheres()
     assert np.all(contained(points.astype(float), spheres.sphere_centers, reduced.radius))
     assert np.all(in_boxes(points.astype(float), reduced.obstacles()))
+    # Each box lies within its cells and reaches at most the padding beyond its points.
+    h = reduced.resolution
+    assert np.all(reduced.box_min >= reduced.box_lower * h - 1e-12)
+    assert np.all(reduced.box_max <= (reduced.box_upper + 1) * h + 1e-12)
+    if n:
+        assert np.all(reduced.box_max - reduced.box_min
+                      <= (reduced.box_upper - reduced.box_lower + 1) * h + 1e-12)
     # Every cell holds a point (nothing is invented), and the boxes tile the cells.
     cells = np.floor(points.astype(float) / reduced.resolution).astype(np.int64)
     assert {tuple(c) for c in cells} == {tuple(c) for c in reduced.cells}
@@ -95,10 +103,15 @@ def test_merged_boxes_tile_the_cells(seed: int, fill: float) -> None:
     rng = np.random.default_rng(seed)
     grid = np.stack(np.meshgrid(*[np.arange(-3, 4)] * 3, indexing='ij'), axis=-1).reshape(-1, 3)
     cells = grid[rng.random(len(grid)) < fill]
-    lower, upper = merge_cells(cells)
-    check_tiling(cells, lower, upper)
+    low = cells * 0.1 + rng.uniform(0.0, 0.05, cells.shape)
+    high = low + 0.05
+    boxes, bounds, cell_box = voxels.merge_boxes(cells, low, high)
+    check_tiling(cells, boxes[:, :3], boxes[:, 3:])
+    # Each cell's box holds the cell and its bounds.
+    assert np.all((boxes[cell_box, :3] <= cells) & (cells <= boxes[cell_box, 3:]))
+    assert np.all(bounds[cell_box, :3] <= low) and np.all(bounds[cell_box, 3:] >= high)
     if fill == 1.0:
-        assert len(lower) == 1
+        assert len(boxes) == 1
 
 
 def test_each_point_lies_in_its_own_cell_sphere_within_the_margin() -> None:
@@ -126,16 +139,22 @@ def test_only_nan_gives_no_boxes() -> None:
     assert reduced.obstacles().count == 0
 
 
-def test_the_grid_is_anchored_so_a_noisy_static_scene_keeps_its_cells() -> None:
+def test_a_noisy_static_scene_keeps_its_boxes() -> None:
     rng = np.random.default_rng(3)
     # A wall at x = 0.62, in the middle of its cells (0.60 .. 0.64): sensor noise of 2 mm.
     wall = np.stack([np.full(5000, 0.62), rng.uniform(-0.5, 0.5, 5000),
                      rng.uniform(0.0, 1.0, 5000)], axis=1)
     first = reduce_cloud(wall + rng.normal(0.0, 0.002, wall.shape) * [1, 0, 0])
-    second = reduce_cloud(wall + rng.normal(0.0, 0.002, wall.shape) * [1, 0, 0])
-    assert first.resolution == DEFAULT_RESOLUTION
+    assert first.resolution == DEFAULT_RESOLUTION and first.padding == DEFAULT_PADDING
+    # The wall's box is about its points, not its cells: 2 mm noise and the padding.
+    thickness = first.box_max[:, 0] - first.box_min[:, 0]
+    assert np.all(thickness <= 2 * DEFAULT_PADDING + 0.02)
+    second = reduce_cloud(wall + rng.normal(0.0, 0.002, wall.shape) * [1, 0, 0],
+                          previous=first)
     assert second.same_as(first) and not second.same_as(None)
-    moved = reduce_cloud(wall + [0.1, 0.0, 0.0])
+    assert not reduce_cloud(wall + rng.normal(0.0, 0.002, wall.shape) * [1, 0, 0]).same_as(
+        first)  # fresh bounds differ: only the previous reduction keeps them
+    moved = reduce_cloud(wall + [0.1, 0.0, 0.0], previous=first)
     assert not moved.same_as(first)
 
 
@@ -188,6 +207,7 @@ def test_a_sparse_cloud_far_apart_is_sorted_not_marked_densely() -> None:
     (np.zeros((3, 3)), 0.0, {}, 'resolution'),
     (np.zeros((3, 3)), float('nan'), {}, 'resolution'),
     (np.zeros((3, 3)), 0.1, {'max_boxes': 7}, 'max_boxes'),
+    (np.zeros((3, 3)), 0.1, {'padding': -0.1}, 'padding'),
     (np.zeros((3, 3)), 0.1, {'region': ([0, 0, 0], -1.0)}, 'region'),
     (np.array([[2 * MAX_COORDINATE, 0.0, 0.0]]), 0.1, {}, 'beyond'),
 ])
@@ -234,7 +254,7 @@ def test_scene_puts_objects_in_id_order_then_cloud_then_extra() -> None:
     cloud = reduce_cloud(np.array([[0.01, 0.01, 0.01]]), 0.1)
     extra = Obstacles(points=np.array([[9.0, 9.0, 9.0]]))
     scene = scene_obstacles({'b': box([2.0, 0, 0]), 'a': box([1.0, 0, 0])}, cloud, [extra])
-    np.testing.assert_allclose(scene.box_centers, [[1.0, 0, 0], [2.0, 0, 0], [0.05, 0.05, 0.05]])
+    np.testing.assert_allclose(scene.box_centers, [[1.0, 0, 0], [2.0, 0, 0], [0.01, 0.01, 0.01]])
     assert scene.points.tolist() == [[9.0, 9.0, 9.0]]
     assert scene_obstacles({}).count == 0
 

@@ -117,18 +117,21 @@ def test_the_latest_cloud_replaces_the_previous_one(scene) -> None:
     inputs.apply(sphere('a', 5.0))
     assert inputs.set_cloud(cloud([[0.01, 0.01, 0.01], [np.nan, 0.0, 0.0]]))
     assert inputs.cloud.count == 1 and inputs.cloud.dropped == 1
-    # Other points in the same cells: the same obstacle, no change.
-    assert not inputs.set_cloud(cloud([[0.02, 0.03, 0.04]]))
+    # Another point in the same cell and within the box (the point's 1 cm padding): no change;
+    # one in the same cell beyond the box: a change.
+    assert not inputs.set_cloud(cloud([[0.015, 0.012, 0.018]]))
+    assert inputs.set_cloud(cloud([[0.02, 0.03, 0.04]]))
     assert inputs.set_cloud(cloud([[0.51, 0.01, 0.01], [0.52, 0.11, 0.01]]))
     snapshot = inputs.snapshot()
     assert snapshot.sphere_centers[:, 0].tolist() == [5.0]  # the object
-    # The cloud's two cells, one above the other along y, are one box.
-    np.testing.assert_allclose(snapshot.box_centers, [[0.55, 0.1, 0.05]])
-    np.testing.assert_allclose(snapshot.box_half_sizes, [[0.05, 0.1, 0.05]], atol=1e-8)
+    # The cloud's two cells, one above the other along y, are one box: about its points
+    # (grown by the padding, 1 cm), within its cells (0.5 .. 0.6, 0 .. 0.2, 0 .. 0.1).
+    np.testing.assert_allclose(snapshot.box_centers, [[0.515, 0.06, 0.01]])
+    np.testing.assert_allclose(snapshot.box_half_sizes, [[0.015, 0.06, 0.01]], atol=1e-8)
     # A bad cloud keeps the previous one.
     assert not inputs.set_cloud(cloud([[0.0, 0.0, 0.0]], names='xyw'))
     assert not inputs.set_cloud(cloud([[0.0, 0.0, 0.0]], frame='camera'))
-    assert inputs.snapshot() is snapshot and changes == [1, 2, 3]
+    assert inputs.snapshot() is snapshot and changes == [1, 2, 3, 4]
     assert 'obstacle_cloud refused' in log.warnings[0] and "['z']" in log.warnings[0]
 
 
@@ -158,7 +161,7 @@ def test_goal_objects_are_added_or_replace_the_topics(scene) -> None:
     inputs.set_cloud(cloud([[2.01, 0.0, 0.0]]))
     added = inputs.with_goal([sphere('cup', 1.0), sphere('table', 0.6)])
     assert sorted(added.sphere_centers[:, 0].tolist()) == [0.6, 1.0]
-    assert added.box_centers[:, 0].tolist() == pytest.approx([2.05])  # the cloud
+    assert added.box_centers[:, 0].tolist() == pytest.approx([2.01])  # the cloud
     assert inputs.object_ids() == ['table']  # the topics' scene is untouched
     alone = inputs.with_goal([sphere('cup', 1.0)], ignore_obstacles_topic=True)
     assert alone.sphere_centers[:, 0].tolist() == [1.0]
