@@ -1,13 +1,18 @@
 """
-``python -m benchmarks.cloud_plan SCENARIO.yaml``: a chain plan among a scene seen as a cloud.
+``python -m benchmarks.cloud_plan SCENARIO.yaml``: a chain plan with a 300,000-point cloud.
 
-The scenario's boxes and cylinders are sampled on their surfaces (``--points`` points, as a
-depth camera that saw every face would give them, with ``--noise`` m of noise), the cloud is
-reduced (:func:`trajga_ros.robot.cloud.reduce_cloud`) and the chain is planned ``--seeds``
-times among the cloud's boxes instead of the solids, and among the solids, with the same
-seeds: the outcomes, the median plan times and their ratio (issue 19's target: the plan's time
-with the cloud within twice that without). The cloud inflates every solid by up to one cell
-edge, so a tight passage may close; that shows as an outcome, not as a time. No ROS graph.
+The chain is planned ``--seeds`` times (the same seeds each time) among
+
+- **solids**: the scenario's own obstacles;
+- **solids + room**: those and the cloud of :mod:`benchmarks.cloud`'s room (wall, floor, table)
+  mirrored behind the robot, reduced (:func:`trajga_ros.robot.cloud.reduce_cloud`): what a
+  cloud costs a plan it does not block (issue 19's target: within twice the time without);
+- **seen**: the scenario's boxes and cylinders sampled on their surfaces instead (``--points``
+  points with ``--noise`` m of noise, as a depth camera seeing every face), reduced: a solid
+  grows by the padding and noise, a tilted face by up to one cell (its staircase), so a goal
+  that touches an obstacle (MotionBenchMaker's grasps) becomes GOAL_IN_COLLISION.
+
+It prints each outcome and plan time and the medians. No ROS graph.
 """
 
 from __future__ import annotations
@@ -23,6 +28,9 @@ from trajga_ros.io.chain_scenario import load_any_scenario
 from trajga_ros.planning.joint_space import plan
 from trajga_ros.robot.cloud import DEFAULT_MAX_BOXES, DEFAULT_RESOLUTION, reduce_cloud
 from trajga_ros.robot.obstacles import Obstacles
+from trajga_ros.robot.scene import merge_obstacles
+
+from benchmarks.cloud import synthetic_points
 
 
 def surface_points(obstacles: Obstacles, n: int, noise: float,
@@ -69,21 +77,30 @@ def main(argv: list[str] | None = None) -> int:
     robot = load_robot(scenario)
     solids = chain_problem(scenario, robot)
     rng = np.random.default_rng(0)
-    start = time.perf_counter()
-    cloud = reduce_cloud(surface_points(solids.obstacles, args.points, args.noise, rng),
-                         args.resolution, max_boxes=args.max_boxes)
-    reduce_ms = 1e3 * (time.perf_counter() - start)
+    points = surface_points(solids.obstacles, args.points, args.noise, rng)
+    times = []
+    for _ in range(5):  # the first call pays numpy's first allocations: the median of five
+        start = time.perf_counter()
+        cloud = reduce_cloud(points, args.resolution, max_boxes=args.max_boxes)
+        times.append(time.perf_counter() - start)
+    reduce_ms = 1e3 * statistics.median(times)
     seen = dataclasses.replace(solids, obstacles=cloud.obstacles())
-    print(f'{scenario.name}: {solids.obstacles.count} solids; cloud of {args.points} points '
-          f'-> {len(cloud.cells)} cells -> {cloud.count} boxes (edge {cloud.resolution:g} m, '
-          f'{reduce_ms:.0f} ms)')
-    for name, problem in (('solids', solids), ('cloud', seen)):
+    room = synthetic_points(rng, args.points)
+    room[:, 0] = -room[:, 0] - 0.4  # the wall 1.6 m behind the base, the table behind it
+    room_cloud = reduce_cloud(room, args.resolution, max_boxes=args.max_boxes)
+    with_room = dataclasses.replace(solids, obstacles=merge_obstacles(
+        [solids.obstacles, room_cloud.obstacles()]))
+    print(f'{scenario.name}: {solids.obstacles.count} solids; seen as a cloud of {args.points} '
+          f'points -> {len(cloud.cells)} cells -> {cloud.count} boxes (edge '
+          f'{cloud.resolution:g} m, {reduce_ms:.0f} ms); the room behind: {room_cloud.count} '
+          f'boxes')
+    for name, problem in (('solids', solids), ('solids + room', with_room), ('seen', seen)):
         times, lines = [], []
         for seed in range(1, args.seeds + 1):
             result = plan(problem, chain_config(scenario, 'default', seed=seed))
             times.append(result.plan_time_s)
             lines.append(f'{result.outcome.name} {result.plan_time_s:.2f} s')
-        print(f'  {name:7s} median {statistics.median(times):.2f} s: {", ".join(lines)}')
+        print(f'  {name:13s} median {statistics.median(times):.2f} s: {", ".join(lines)}')
     return 0
 
 
