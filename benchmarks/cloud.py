@@ -149,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f'cloud: {WIDTH} x {HEIGHT} = {WIDTH * HEIGHT} points, {len(cdr) / 1e6:.1f} MB, '
           f'{read.dropped} NaN; reduced at {resolution:g} m to {len(reduced.cells)} cells, '
           f'{reduced.count} boxes (edge {reduced.resolution:g} m); another noise sample '
-          f'{"occupies the same cells" if same else "occupies other cells"}')
+          f'{"keeps the boxes" if same else "changes the boxes (cells at the table edges flip)"}')
     for name, value in figures.items():
         print(f'  {name:46s} {value:7.2f} ms (median of {args.runs})')
     callback = figures['callback (read + convert + reduce + compare)']
