@@ -46,6 +46,7 @@ from sensor_msgs.msg import PointCloud2
 from trajga_interfaces.msg import CollisionObject
 from trajga_ros.robot.cloud import (
     DEFAULT_MAX_BOXES,
+    DEFAULT_PADDING,
     DEFAULT_RESOLUTION,
     reduce_cloud,
     ReducedCloud,
@@ -80,6 +81,7 @@ class SceneInputs:
     :param frame_id: returns the planning frame (the node's ``frame_id`` parameter).
     :param resolution: the cloud's voxel edge (m), :func:`~trajga_ros.robot.cloud.reduce_cloud`.
     :param max_boxes: at most this many boxes for the cloud (the edge is doubled until so).
+    :param padding: how far (m) a cloud box reaches beyond its points.
     :param region: returns ``(centre (3,), radius)`` (m) of the ball outside of which cloud
         points are dropped (the arm's reach), or None for none; None: never crop.
     :param logger: where refusals are logged (``warning``, ``debug``); None: nowhere.
@@ -90,13 +92,15 @@ class SceneInputs:
 
     def __init__(self, frame_id: Callable[[], str], *,
                  resolution: float = DEFAULT_RESOLUTION,
-                 max_boxes: int = DEFAULT_MAX_BOXES,
+                 max_boxes: int = DEFAULT_MAX_BOXES, padding: float = DEFAULT_PADDING,
                  region: Callable[[], Region | None] | None = None, logger: Any = None,
                  on_change: Callable[[int, float], None] | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
-        reduce_cloud(np.zeros((0, 3)), resolution, max_boxes=max_boxes)  # validates
+        reduce_cloud(np.zeros((0, 3)), resolution, max_boxes=max_boxes,
+                     padding=padding)  # validates
         self._frame_id = frame_id
         self.resolution, self.max_boxes = float(resolution), int(max_boxes)
+        self.padding = float(padding)
         self._region = region
         self._logger = logger
         self._on_change = on_change
@@ -227,7 +231,7 @@ class SceneInputs:
             read = point_cloud_points(msg, self._frame_id())
             region = self._region() if self._region is not None else None
             cloud = reduce_cloud(read.points, self.resolution, max_boxes=self.max_boxes,
-                                 region=region, previous=self.cloud)
+                                 padding=self.padding, region=region, previous=self.cloud)
             cloud = dataclasses.replace(cloud, dropped=cloud.dropped + read.dropped)
         except ValueError as exc:
             self._refuse(f'obstacle_cloud refused: {exc}; the previous cloud is kept')
