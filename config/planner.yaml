@@ -22,6 +22,7 @@
     clearance: 0.02                        # m kept between every link and every obstacle
     frame_id: base_link                    # poses in another frame are refused (no tf)
     tip_link: tool0                        # URDF: the arm is read from frame_id down to this link
+    planning_joints: ['']                  # serial arm: the planned joints; [''] = every movable one
     # --- objective and sampling
     mu: 0.5                                # weight of joint 1 in T = mu T1 + (1 - mu) T2
     interior_points: 2                     # k: interior points of the Hermite path

@@ -48,12 +48,13 @@ from trajga_ros.io.urdf import ArmDescription
 from trajga_ros.planning import plan, warm
 from trajga_ros.ros.messages import conversions
 from trajga_ros.ros.planner.arm_description import RobotDescriptionSubscriber
+from trajga_ros.ros.planner.chain_input import ChainInput
 from trajga_ros.ros.planner.node_settings import NodeSettings
 from trajga_ros.ros.planner.request_path import RequestPath
 from trajga_ros.ros.planner.typed_interface import TypedInterface
 from trajga_ros.ros.requests.inputs import Snapshot
 from trajga_ros.ros.requests.progress import PROGRESS_PERIOD
-from trajga_ros.ros.requests.request import read_get_plan, read_latest, Request
+from trajga_ros.ros.requests.request import read_get_plan, read_latest, Request, RequestRefused
 from trajga_ros.ros.requests.worker import PlanFunction
 from trajga_ros.ros.support.executor import ThreadedExecutor
 from trajga_ros.ros.support.node_support import (
@@ -92,6 +93,7 @@ class PlannerNode(Node):
         super().__init__(node_name, **kwargs)
         self._path: RequestPath | None = None
         self._typed: TypedInterface | None = None
+        self._chain: ChainInput | None = None
         self._settings = NodeSettings(
             declare_parameters(self, PLANNER_PARAMETERS, PlannerSettings.from_values),
             parameter_values(self, PLANNER_PARAMETERS))
@@ -107,16 +109,22 @@ class PlannerNode(Node):
         inputs = MutuallyExclusiveCallbackGroup()
         path.inputs.subscribe(self, self._on_target_pose, inputs, path.executions.on_joint_state,
                               path.executions.on_obstacles)
+        # A URDF that is not the two-link form is read as a serial arm, whose model is built
+        # off the executor (chain_input); its SRDF comes on robot_description_semantic.
+        self._chain = ChainInput(self, lambda: self.settings,
+                                 lambda: self.settings.planning_joints, self._joint_positions,
+                                 callback_group=inputs)
         # A URDF read after a parameter change is read with the new frame_id and tip_link.
         self._robot_description = RobotDescriptionSubscriber(
             self, base_frame=lambda: self.settings.frame_id,
             tip_link=lambda: self.settings.tip_link, on_arm=self._on_arm,
-            callback_group=inputs)
+            callback_group=inputs, on_chain=self._chain.on_urdf)
         services = ReentrantCallbackGroup()
         self.create_service(GetPlan, 'plan', self._on_plan, callback_group=services)
         self.create_service(Trigger, 'plan_latest', self._on_plan_latest,
                             callback_group=services)
-        self._typed = TypedInterface(self, path, lambda: self._settings.values, services)
+        self._typed = TypedInterface(self, path, lambda: self._settings.values, services,
+                                     chain=self._chain)
         self.create_timer(WATCHDOG_PERIOD, self._on_watchdog,
                           callback_group=MutuallyExclusiveCallbackGroup())
         path.worker.start()
@@ -136,6 +144,38 @@ class PlannerNode(Node):
     def settings(self) -> PlannerSettings:
         """The validated parameters in force (with the arm of robot_description, if any)."""
         return self._settings.settings
+
+    @property
+    def arm_summary(self) -> str:
+        """Which arm is planned for, in one line (the heartbeat's ``arm``)."""
+        chain = self._chain.describe() if self._chain is not None else ''
+        if chain:
+            return f'serial arm {chain}'
+        return (f'two-link arm: joints {list(self.settings.joint_names)}, L = '
+                f'{self.settings.arm.link_lengths.tolist()} m, tip {self.settings.tip_link!r}')
+
+    @property
+    def chain_arm(self) -> Any:
+        """The serial arm planned for when its model is ready (a ``ChainArm``), else None."""
+        return self._chain.arm if self._chain is not None and self._chain.active else None
+
+    def _joint_positions(self) -> dict[str, float]:
+        """Return the latest joint_states positions by name (rad or m); empty without one."""
+        msg = self._path.inputs.snapshot().joint_state if self._path is not None else None
+        if msg is None or len(msg.name) != len(msg.position):
+            return {}
+        return {name: float(value) for name, value in zip(msg.name, msg.position)}
+
+    def _two_link_only(self, read: Any) -> Any:
+        """Refuse a plan/plan_latest/auto_plan request while the node plans for a serial arm."""
+        def checked(call: Request, inputs: Snapshot) -> None:
+            if self._chain.active:
+                raise RequestRefused(Outcome.INVALID_INPUT,
+                                     f'{call.source} plans the two-link arm only; the node '
+                                     f'plans for {self.arm_summary}: use compute_trajectory '
+                                     f'or plan_trajectory (joint or tip_link pose goals)')
+            read(call, inputs)
+        return checked
 
     @property
     def planning(self) -> bool:
@@ -163,13 +203,16 @@ class PlannerNode(Node):
             self.get_logger().warning(f'robot_description cannot be used ({exc}): keeping the '
                                       f'arm from {self.settings.geometry_source}')
             return
+        if self._chain.active:
+            self.get_logger().info('robot_description: a two-link arm replaces the serial arm')
+        self._chain.drop()
         self.get_logger().info(f'arm from {settings.geometry_source}: {settings.describe()}')
 
     # --- entry points -------------------------------------------------------------------------
 
     def _on_target_pose(self, msg: PoseStamped) -> None:
         if self.settings.auto_plan:
-            self._path.handle('auto_plan', read_latest, wait=False)
+            self._path.handle('auto_plan', self._two_link_only(read_latest), wait=False)
 
     def _on_plan(self, request: GetPlan.Request, response: GetPlan.Response
                  ) -> GetPlan.Response:
@@ -177,7 +220,8 @@ class PlannerNode(Node):
         def read(call: Request, inputs: Snapshot) -> None:
             read_get_plan(call, request.goal, request.start, inputs)
 
-        call, result = self._path.handle('plan', read, stamp=request.goal.header.stamp)
+        call, result = self._path.handle('plan', self._two_link_only(read),
+                                         stamp=request.goal.header.stamp)
         succeeded = result.outcome is Outcome.SUCCEEDED
         response.plan = conversions.ee_path_to_path(
             result.ee_path if succeeded else np.zeros((0, 2)), call.settings.frame_id,
@@ -187,7 +231,7 @@ class PlannerNode(Node):
     def _on_plan_latest(self, request: Trigger.Request, response: Trigger.Response
                         ) -> Trigger.Response:
         """Plan from the latest start (or the arm's state) to the latest target."""
-        call, result = self._path.handle('plan_latest', read_latest)
+        call, result = self._path.handle('plan_latest', self._two_link_only(read_latest))
         response.success = result.outcome is Outcome.SUCCEEDED
         response.message = f'{summary_line(result)} [request {call.number}]'
         return response
@@ -210,6 +254,8 @@ class PlannerNode(Node):
     def destroy_node(self) -> None:
         """Stop and join the worker thread, then destroy the node."""
         self.stop_planning()
+        if getattr(self, '_chain', None) is not None:
+            self._chain.stop()
         if self._typed is not None:
             self._typed.destroy()
         super().destroy_node()

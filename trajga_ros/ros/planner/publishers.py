@@ -95,8 +95,11 @@ class PlannerPublishers:
         """Send a successful plan: the trajectory command and the end-effector path."""
         settings = request.settings
         self._trajectory.publish(conversions.trajectory_to_msg(
-            result.trajectory, settings.joint_names, settings.frame_id,
+            result.trajectory, request.joint_names, settings.frame_id,
             serialized=self._raw_trajectory))
+        if request.chain is not None:  # 3-D, with the tip's orientations
+            self._path.publish(request.tip_path(result, self._node.get_clock().now().to_msg()))
+            return
         encode = cdr.path_to_cdr if self._raw_trajectory else conversions.ee_path_to_path
         self._path.publish(encode(result.ee_path, settings.frame_id,
                                   self._node.get_clock().now().to_msg(),
@@ -149,7 +152,8 @@ class PlannerPublishers:
         source = getattr(settings, 'geometry_source', '')
         number, outcome = last if last is not None else (None, '')
         self._publish_diagnostics(DiagnosticStatus.OK, status.heartbeat_message(number, outcome),
-                                  status.heartbeat_values(number, outcome, source))
+                                  status.heartbeat_values(number, outcome, source,
+                                                          getattr(self._node, 'arm_summary', '')))
         return True
 
     def _publish_diagnostics(self, level: bytes, message: str, values: dict[str, str]) -> None:

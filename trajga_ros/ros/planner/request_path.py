@@ -26,7 +26,7 @@ from typing import Any
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.outcome import Outcome
-from trajga_ros.planning import PlanResult
+from trajga_ros.planning import joint_space, PlanResult
 from trajga_ros.ros.execution.execution import execution_limits, ExecutionFollower, Executions
 from trajga_ros.ros.messages import conversions
 from trajga_ros.ros.planner import status
@@ -57,6 +57,19 @@ def _warm_up() -> None:
     import scipy.sparse.csgraph  # noqa: F401
 
 
+def dispatch(two_link: PlanFunction, chain: PlanFunction) -> PlanFunction:
+    """
+    Return the worker's planner: ``chain`` for a joint-space problem, else ``two_link``.
+
+    Both take ``(problem, config, should_stop=..., on_generation=...)``, so the worker's
+    preemption, cancel, watchdog and progress apply to either.
+    """
+    def run(problem: Any, config: Any, **kwargs: Any) -> PlanResult:
+        planner = chain if isinstance(problem, joint_space.JointSpaceProblem) else two_link
+        return planner(problem, config, **kwargs)
+    return run
+
+
 class RequestPath:
     """
     Read, plan, send and answer the requests of one node (see the module docstring).
@@ -65,10 +78,12 @@ class RequestPath:
     :param settings: returns the settings in force.
     :param plan_function: the planner run by the worker.
     :param progress_period: seconds between two progress reports of a running plan.
+    :param chain_plan_function: the planner of a chain's joint-space problem.
     """
 
     def __init__(self, node: Node, settings: Callable[[], PlannerSettings],
-                 plan_function: PlanFunction, progress_period: float) -> None:
+                 plan_function: PlanFunction, progress_period: float,
+                 chain_plan_function: PlanFunction = joint_space.plan) -> None:
         self._node = node
         self._settings = settings
         self._log = node.get_logger()
@@ -78,7 +93,11 @@ class RequestPath:
         self.outputs = PlannerPublishers(
             node, busy=lambda: self.executions.current is not None)
         self._command = next(p for p in node.publishers if p.msg_type is JointTrajectory)
-        self.worker = PlanWorker(self._on_plan_finished, plan_function=plan_function,
+        #: Publishes a chain request's markers (the lead wires chain_markers here); None:
+        #: a chain request publishes none.
+        self.chain_markers: Callable[[Request, PlanResult], None] | None = None
+        self.worker = PlanWorker(self._on_plan_finished,
+                                 plan_function=dispatch(plan_function, chain_plan_function),
                                  log_error=self._log.error, warm_up=_warm_up,
                                  on_progress=self._on_progress, progress_period=progress_period)
 
@@ -185,17 +204,17 @@ class RequestPath:
         self.inputs.start_pose_used(call.start_msg)
         settings = call.settings
         offset = start_offset(self.inputs.snapshot().joint_state, settings,
-                              result.joint_path[0])
+                              result.joint_path[0], call)
         if call.start_source != 'joint_states' and offset is not None \
                 and offset > START_TOLERANCE:
             self._log.warning(f'request {call.number}: the trajectory starts {offset:.3f} rad '
                               f"from the arm's current state; a controller may refuse it")
-        signs = settings.joint_signs
+        signs = call.joint_signs
         # The publishers write the trajectory as given: give it in the arm's convention.
         sent = result if all(sign == 1 for sign in signs) else dataclasses.replace(
             result, trajectory=conversions.signed_trajectory(result.trajectory, signs))
         follower = ExecutionFollower(call.number, result.trajectory, time.monotonic(),
-                                     execution_limits(settings), settings.joint_names, signs,
+                                     execution_limits(settings), call.joint_names, signs,
                                      offset or 0.0) if call.follow else None
         self.outputs.publish_plan(call, sent)
         call.follower = follower
@@ -204,7 +223,10 @@ class RequestPath:
 
     def _publish_markers(self, call: Request, result: PlanResult) -> None:
         try:
-            self.outputs.publish_markers(call, result)
+            if call.chain is None:
+                self.outputs.publish_markers(call, result)
+            elif self.chain_markers is not None:
+                self.chain_markers(call, result)
         except Exception as exc:  # noqa: BLE001 - a picture must not cost the caller an answer
             self._log.error(f'request {call.number}: the markers failed: {exc!r}')
 

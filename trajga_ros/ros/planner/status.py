@@ -85,6 +85,8 @@ def progress_message(progress: Progress, generations: int) -> str:
 
 def obstacle_count(request: Request) -> str:
     """Return the number of obstacles of a request, ``?`` when they were not read."""
+    if request.chain_obstacles is not None:
+        return str(request.chain_obstacles.count)
     return '?' if request.obstacles is None else str(len(request.obstacles))
 
 
@@ -161,7 +163,7 @@ def heartbeat_message(last_request: int | None, last_outcome: str) -> str:
 
 
 def heartbeat_values(last_request: int | None, last_outcome: str,
-                     geometry_source: str) -> dict[str, str]:
+                     geometry_source: str, arm: str = '') -> dict[str, str]:
     """
     Return the key-value pairs of a heartbeat on ``/diagnostics``.
 
@@ -169,11 +171,16 @@ def heartbeat_values(last_request: int | None, last_outcome: str,
     :param last_outcome: its outcome's name (``''`` before the first).
     :param geometry_source: where the arm's geometry comes from (``parameters`` or
         ``robot_description: ...``).
+    :param arm: which arm is planned for (the two-link arm, or a serial arm: name, joints,
+        tip, and whether its model is still being built); '' leaves the key out.
     """
-    return {'state': 'idle',
-            'last_request': '' if last_request is None else str(last_request),
-            'last_outcome': last_outcome,
-            'geometry_source': geometry_source}
+    values = {'state': 'idle',
+              'last_request': '' if last_request is None else str(last_request),
+              'last_outcome': last_outcome,
+              'geometry_source': geometry_source}
+    if arm:
+        values['arm'] = arm
+    return values
 
 
 def diagnostic_status(name: str, level: bytes, message: str, values: dict[str, str],

@@ -57,10 +57,12 @@ from trajga_ros.control.replan_curve import ControllerCurve
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
 from trajga_ros.robot.two_link.collision import Scene
+from trajga_ros.ros.execution.chain_execution import follow_chain
 from trajga_ros.ros.execution.execution import execution_limits, ExecutionFollower, GoalRun
 from trajga_ros.ros.execution.replan import Replanning
 from trajga_ros.ros.execution.replan_stop import follow_to_rest, halt, ReplanEvent, track
 from trajga_ros.ros.planner.request_path import RequestPath
+from trajga_ros.ros.requests.chain_request import read_chain_typed, restart_chain
 from trajga_ros.ros.requests.inputs import Snapshot
 from trajga_ros.ros.requests.job import internal_error
 from trajga_ros.ros.requests.progress import Progress, PROGRESS_PERIOD
@@ -94,11 +96,18 @@ class TypedInterface:
     :param path: the node's request path.
     :param values: returns the node's parameter values, by name.
     :param group: the callback group: a reentrant one, since goals and calls wait.
+    :param chain: the node's serial arm (:class:`~trajga_ros.ros.planner.chain_input.ChainInput`)
+        or None: while it is active, requests are read for it.
     """
 
     def __init__(self, node: Node, path: RequestPath,
-                 values: Callable[[], Mapping[str, Any]], group: CallbackGroup) -> None:
+                 values: Callable[[], Mapping[str, Any]], group: CallbackGroup,
+                 chain: Any = None) -> None:
         self._node = node
+        self._chain = chain
+        #: Returns the scene inputs' obstacles for chain requests (the lead wires
+        #: ``SceneInputs.snapshot`` here); None: the obstacles topic and the goal's only.
+        self.scene: Callable[[], Any] | None = None
         self._path = path
         self.node, self.path = node, path
         #: The planner's command publisher (``joint_trajectory``): stops go out on it.
@@ -125,7 +134,12 @@ class TypedInterface:
         values, executions = self._values(), self._path.executions
 
         def read(call: Request, inputs: Snapshot) -> None:
-            read_typed(call, msg, inputs, values)
+            chain = self._chain is not None and self._chain.active
+            if chain:
+                read_chain_typed(call, msg, inputs, values, self._chain.arm_for_request(),
+                                 self.scene)
+            else:
+                read_typed(call, msg, inputs, values)
             with self._lock:
                 previous = self._current
             if run is not None and previous is not None and previous.moving \
@@ -135,8 +149,11 @@ class TypedInterface:
             braking = executions.braking
             if run is not None and braking is not None and call.start_source == 'joint_states':
                 run.braking, call.start_source = braking, STOP_START  # start where it rests
-                call.start_joints = braking.rest
-                call.start = call.settings.arm.forward(call.start_joints)
+                if chain:
+                    restart_chain(call, braking.rest)
+                else:
+                    call.start_joints = braking.rest
+                    call.start = call.settings.arm.forward(call.start_joints)
         return read
 
     def _stamp(self) -> Any:
@@ -221,7 +238,7 @@ class TypedInterface:
         if run.braking is not None:  # the arm plays a stop: the plan starts where it rests
             follower = ExecutionFollower(call.number, run.braking.trajectory,
                                          run.braking.published, execution_limits(settings),
-                                         settings.joint_names, settings.joint_signs)
+                                         call.joint_names, call.joint_signs)
             self._path.executions.sent(call.number, 'waiting for the arm to stop', follower,
                                        run.braking)
             rested, why = follow_to_rest(run, self._path.executions, follower, lambda: None)
@@ -240,6 +257,12 @@ class TypedInterface:
             outcome, why = run.interruption
             return dataclasses.replace(result, outcome=outcome, note='',
                                        reason=f'{why} before the plan was sent to the arm'), False
+        if call.chain is not None:
+            if goal.replan:
+                self._node.get_logger().warning(
+                    f'request {call.number}: replan is not implemented for a serial arm yet: '
+                    f'the plan is executed without replanning')
+            return follow_chain(self, run, call, result, follower, heard, self._word)
         if goal.replan:
             replanning = Replanning(self, run, call, points_xy(goal.obstacles),
                                     not goal.ignore_obstacles_topic, self._word)

@@ -26,6 +26,7 @@ from trajga_ros.core.outcome import Outcome
 from trajga_ros.ga import GAConfig
 from trajga_ros.planning import check_endpoint, PlanningProblem
 from trajga_ros.ros.messages import conversions
+from trajga_ros.ros.messages.tip_path import tip_path_to_path
 from trajga_ros.ros.requests.inputs import Snapshot
 from trajga_ros.ros.requests.progress import Progress
 from trajga_ros.ros.support.parameters import PlannerSettings
@@ -79,7 +80,13 @@ class Request:
     :ivar obstacles: point obstacles (m), shape ``(n, 2)``, once read.
     :ivar start_msg: the ``start_pose`` message used, if any (it is used until a plan from it
         succeeds).
-    :ivar problem: the planning problem, once built.
+    :ivar problem: the planning problem, once built (a
+        :class:`~trajga_ros.planning.joint_space.JointSpaceProblem` for a chain).
+    :ivar chain: the serial arm planned for
+        (:class:`~trajga_ros.ros.requests.chain_arm.ChainArm`), None for the two-link arm;
+        its start and target are then the tip's positions (m, 3-D), ``start_joints`` the
+        planned joints' (chain order) and ``obstacles`` None.
+    :ivar chain_obstacles: a chain request's :class:`~trajga_ros.robot.obstacles.Obstacles`.
     """
 
     number: int
@@ -98,11 +105,31 @@ class Request:
     ga: GAConfig | None = None
     on_progress: Callable[[Progress], None] | None = None
     follower: Any = None
+    chain: Any = None
+    chain_obstacles: Any = None
 
     @property
     def config(self) -> GAConfig:
         """The GA settings; ``max_planning_time`` is the request's budget."""
         return self.ga if self.ga is not None else self.settings.ga
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The planned joints, in the trajectory's column order."""
+        return self.chain.joint_names if self.chain is not None else self.settings.joint_names
+
+    @property
+    def joint_signs(self) -> tuple[int, ...]:
+        """Per joint: planner value = sign * joint_states position (all +1 for a chain)."""
+        if self.chain is not None:
+            return (1,) * len(self.chain.joint_names)
+        return self.settings.joint_signs
+
+    def tip_path(self, result: Any, stamp: Time | None) -> Any:
+        """Return a chain plan's ``nav_msgs/Path``: the tip's 3-D positions and orientations."""
+        orientations = self.chain.robot.tip_pose(result.joint_path)[1] \
+            if len(result.joint_path) else None
+        return tip_path_to_path(result.ee_path, self.settings.frame_id, stamp, orientations)
 
     def build_problem(self) -> PlanningProblem:
         """
@@ -111,6 +138,8 @@ class Request:
         :raises RequestRefused: when the start or the target is unreachable or in collision.
         :raises ValueError: when the core refuses a value.
         """
+        if self.chain is not None:  # read and built by the chain reader (chain_request)
+            return self.problem
         problem = self.settings.problem(self.start, self.target, self.obstacles,
                                         start_joints=self.start_joints)
         for which in ('start', 'target'):
@@ -244,14 +273,22 @@ START_TOLERANCE = 0.01
 
 
 def start_offset(msg: JointState | None, settings: PlannerSettings,
-                 q_start: FloatArray) -> float | None:
+                 q_start: FloatArray, request: Request | None = None) -> float | None:
     """
     Return how far (rad, largest over the joints) a trajectory starts from the arm's state.
 
     :param msg: the arm's latest joint state.
     :param q_start: the trajectory's first configuration (rad).
+    :param request: the request whose joints (and signs) count; None: the two-link arm's.
     :return: the offset, or None without a usable joint state.
     """
+    if request is not None and request.chain is not None:
+        try:
+            q = None if msg is None else \
+                conversions.joint_state_positions(msg, request.joint_names)[0]
+        except ValueError:
+            q = None
+        return None if q is None else float(np.max(np.abs(q - q_start)))
     state = joint_state_or_none(msg, settings)
     return None if state is None else float(np.max(np.abs(state[0] - q_start)))
 

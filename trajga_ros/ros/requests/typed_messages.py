@@ -147,10 +147,11 @@ def fill_result(msg: Any, request: Request, result: PlanResult, stamp: Time) -> 
     msg.generations = int(result.generations)
     if result.outcome is Outcome.SUCCEEDED and result.trajectory is not None:
         settings = request.settings
-        msg.trajectory = conversions.trajectory_to_msg(result.trajectory, settings.joint_names,
-                                                       settings.frame_id, settings.joint_signs)
-        msg.path = conversions.ee_path_to_path(result.ee_path, settings.frame_id, stamp,
-                                               result.joint_path.sum(axis=1))
+        msg.trajectory = conversions.trajectory_to_msg(result.trajectory, request.joint_names,
+                                                       settings.frame_id, request.joint_signs)
+        msg.path = request.tip_path(result, stamp) if request.chain is not None else \
+            conversions.ee_path_to_path(result.ee_path, settings.frame_id, stamp,
+                                        result.joint_path.sum(axis=1))
     return msg
 
 

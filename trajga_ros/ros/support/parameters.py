@@ -71,6 +71,11 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
                   'of a URDF on robot_description hangs from', 'non-empty'),
     ParameterSpec('tip_link', 'tool0', 'end-effector link of the URDF on robot_description: '
                   'the arm is read from frame_id down to it', 'non-empty'),
+    ParameterSpec('planning_joints', [''], 'a serial arm on robot_description: the joints '
+                  "planned, by name (planned in chain order); [''] (or empty) plans every "
+                  'movable joint from frame_id to tip_link; the other movable joints are held at '
+                  'their joint_states value, else 0', "distinct names of movable joints on "
+                  "the chain, or ['']"),
     ParameterSpec('mu', 0.5, 'weight of joint 1 in the cost T = mu T1 + (1 - mu) T2 (eq. 6)',
                   '0..1 (the ends weigh one joint only)', floating_point_range=(0.0, 1.0)),
     ParameterSpec('interior_points', 2, 'number k of interior points of the Hermite path '
@@ -134,6 +139,12 @@ GA_OVERRIDES: dict[str, object] = {
 }
 
 
+def planning_joints(value: Any) -> tuple[str, ...]:
+    """Check ``planning_joints``: distinct names; ``['']`` or ``[]`` (every joint) is ``()``."""
+    items = [item for item in as_list(value) if item != '']
+    return () if not items else names(items, 'planning_joints', None)
+
+
 @dataclass(frozen=True)
 class PlannerSettings:
     """
@@ -154,6 +165,7 @@ class PlannerSettings:
         path (0: no check).
     :ivar joint_signs: per joint, planner angle = sign * the joint's position in joint_states
         (``-1`` for a URDF joint about ``-z``; ``(1, 1)`` from the parameters).
+    :ivar planning_joints: a serial arm's planned joints (empty: every movable joint).
     :ivar geometry_source: where joint names, lengths and limits come from: ``'parameters'``
         or ``'robot_description: <summary>'`` (:meth:`with_arm`).
     """
@@ -180,6 +192,7 @@ class PlannerSettings:
     max_tracking_error: float = 0.05
     joint_signs: tuple[int, int] = (1, 1)
     geometry_source: str = GEOMETRY_FROM_PARAMETERS
+    planning_joints: tuple[str, ...] = ()
 
     @classmethod
     def from_values(cls, values: Mapping[str, Any]) -> 'PlannerSettings':
@@ -235,7 +248,8 @@ class PlannerSettings:
                        values['execution_time_margin'], 'execution_time_margin'),
                    max_replans=validate.integer(values['max_replans'], 'max_replans', low=0),
                    max_tracking_error=validate.non_negative(values['max_tracking_error'],
-                                                            'max_tracking_error'))
+                                                            'max_tracking_error'),
+                   planning_joints=planning_joints(values.get('planning_joints', [''])))
 
     def with_arm(self, description: ArmDescription) -> 'PlannerSettings':
         """
