@@ -51,7 +51,7 @@ def panda_srdf() -> str:
 
 
 def reference_robot() -> ChainRobot:
-    """The same Panda read from its file, for the checks (fingers held at 0)."""
+    """Read the same Panda from its file, for the checks."""
     return ChainRobot.from_urdf(str(PANDA / 'panda.urdf'), 'panda_link0', 'panda_hand',
                                 srdf=str(PANDA / 'panda.srdf'))
 
@@ -61,14 +61,14 @@ def joint_state(names: list[str], values: list[float]) -> JointState:
 
 
 def arm_state(client: Any, q: list[float]) -> JointState:
-    """The arm's state, joints shuffled and with joints that are not planned (ignored, held)."""
+    """Build the arm's state: joints shuffled, with joints that are not planned."""
     names = ['panda_finger_joint1', 'other_robot_joint'] + JOINTS[::-1]
     return joint_state(names, [0.0, 1.0] + list(q)[::-1])
 
 
 @pytest.fixture
 def panda(ros_graph: RosGraph) -> tuple[Any, Any, Any]:
-    """A planner given the Panda on robot_description (with its SRDF), and a client."""
+    """Start a planner given the Panda on robot_description (with its SRDF), and a client."""
     planner = ros_graph.planner(**PANDA_PARAMETERS)
     client = ros_graph.client()
     semantic = client.create_publisher(String, 'robot_description_semantic', LATCHED)
@@ -94,7 +94,7 @@ def joint_goal(cls: Any, q: list[float], **fields: Any) -> Any:
 
 def pose_goal(cls: Any, q: list[float], position_only: bool = False, frame: str = '',
               **fields: Any) -> Any:
-    """A goal at the tip pose of ``q`` (the reference robot's forward kinematics)."""
+    """Build a goal at the tip pose of ``q`` (the reference robot's forward kinematics)."""
     position, quaternion = reference_robot().tip_pose(np.array(q))
     msg = cls()
     msg.goal = PoseStamped()
