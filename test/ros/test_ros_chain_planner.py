@@ -228,3 +228,51 @@ def test_a_missing_mesh_is_refused_after_the_build_and_the_arm_stays(panda: Any)
     assert wait_for(lambda: planner._chain.refused == refused + 1, timeout=MODEL_WAIT)
     assert planner.chain_arm is arm
     assert 'building' not in planner.arm_summary
+
+
+def panda_arm(ros_graph: RosGraph, time_scale: float) -> Any:
+    """
+    Start a fake arm with the Panda's seven joints at READY (no URDF: joint names given).
+
+    Its start tolerance takes a stop that arrives late on a busy machine (as the two-link
+    arm's replanning tests do).
+    """
+    return ros_graph.fake_arm(joint_names=JOINTS, initial_positions=READY,
+                              time_scale=time_scale, publish_rate=100.0, start_tolerance=0.2)
+
+
+def test_an_executed_goal_moves_the_arm_to_the_goal(panda: Any, ros_graph: RosGraph) -> None:
+    planner, client, _ = panda
+    arm = panda_arm(ros_graph, 10.0)
+    assert wait_for(lambda: client.latest_state() is not None)
+    record = client.send_goal(joint_goal(PlanTrajectory.Goal, GOAL, execute=True, replan=True))
+    status, result = record.result()
+    assert result.outcome.name == 'SUCCEEDED', result.outcome
+    assert result.executed and result.replans == 0  # replan: executed without (logged)
+    assert np.max(np.abs(arm.state.q - np.array(GOAL))) <= planner.settings.goal_tolerance
+    assert list(client.trajectories[-1].joint_names) == JOINTS
+    # From where it stopped, a pose goal back to READY (orientation counted).
+    status, result = client.send_goal(pose_goal(PlanTrajectory.Goal, READY,
+                                                execute=True)).result()
+    assert result.outcome.name == 'SUCCEEDED' and result.executed, result.outcome
+    reached = reference_robot().tip_position(arm.state.q)
+    assert np.linalg.norm(reached - reference_robot().tip_position(np.array(READY))) < 2e-3
+
+
+def test_a_cancel_while_executing_stops_the_chain(panda: Any, ros_graph: RosGraph) -> None:
+    planner, client, _ = panda
+    arm = panda_arm(ros_graph, 1.0)
+    assert wait_for(lambda: client.latest_state() is not None)
+    far = [2.0] + GOAL[1:]  # joint 1 turns 2 rad: a motion of some seconds
+    record = client.send_goal(joint_goal(PlanTrajectory.Goal, far, execute=True))
+    record.wait_feedback(lambda f: f.state == 'EXECUTING' and f.progress >= 0.2)
+    record.cancel()
+    status, result = record.result(10.0)
+    assert result.outcome.name == 'CANCELED' and not result.executed, result.outcome
+    assert 'the arm was stopped along its path' in result.outcome.reason, result.outcome.reason
+    assert wait_for(lambda: len(client.trajectories) == 2), 'no stop was sent'
+    stop = client.trajectories[1]
+    assert list(stop.joint_names) == JOINTS
+    assert wait_for(lambda: not arm.playing, timeout=WAIT)
+    assert np.max(np.abs(np.array(stop.points[-1].positions) - arm.state.q)) \
+        <= planner.settings.goal_tolerance

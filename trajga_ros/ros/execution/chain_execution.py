@@ -4,12 +4,12 @@ Following a serial arm's execution, and stopping it when its goal is canceled or
 A chain's trajectory is followed by the same
 :class:`~trajga_ros.ros.execution.execution.ExecutionFollower` as the two-link arm's (its joints
 picked from ``joint_states`` by name, any number of them). What differs is the stop: the
-two-link arm brakes along its path (:func:`~trajga_ros.ros.execution.replan_stop.halt`); a
-chain brakes along its own joint velocity, every joint within its acceleration limit, all
-ending together (:func:`~trajga_ros.control.replan_brake.braking_straight`), after going on for
-the joint state's age plus :data:`~trajga_ros.ros.execution.replan_stop.STOP_LATENCY` (the
-message is stamped with the state's time, so the controller takes it up where the arm is). The
-stop is certified against the request's obstacles (the log says when it is not).
+chain's stop (:func:`chain_stop`) brakes along the path in joint space like the two-link arm's
+(:func:`~trajga_ros.ros.execution.replan_stop.halt`), or along its own velocity when off it,
+after going on for the joint state's age plus
+:data:`~trajga_ros.ros.execution.replan_stop.STOP_LATENCY` (the message is stamped with the
+state's time, so the controller takes it up where the arm is), and is certified with the
+chain's own certificate against the request's obstacles (the log says when it is not).
 Replanning while a chain moves is not implemented: such a goal executes without it and the log
 says so.
 """
@@ -22,11 +22,13 @@ from typing import Any
 
 import numpy as np
 from trajga_ros.control.execution_monitor import Execution
-from trajga_ros.control.replan_brake import braking_straight
+from trajga_ros.control.replan_brake import braking_along, braking_straight, path_rate
+from trajga_ros.control.replan_curve import ControllerCurve, locate
 from trajga_ros.core.outcome import Outcome
+from trajga_ros.core.timing import Trajectory
 from trajga_ros.planning import PlanResult
 from trajga_ros.ros.execution.execution import Braking, ExecutionFollower
-from trajga_ros.ros.execution.replan_stop import STOP_LATENCY
+from trajga_ros.ros.execution.replan_stop import locate_time, ON_PATH, STOP_LATENCY
 from trajga_ros.ros.messages import conversions
 from trajga_ros.ros.requests.progress import PROGRESS_PERIOD
 from trajga_ros.ros.requests.typed_messages import execution_feedback
@@ -35,14 +37,59 @@ from trajga_ros.ros.requests.typed_messages import execution_feedback
 FEEDBACK_PERIOD = PROGRESS_PERIOD
 
 
-def chain_halt(interface: Any, run: Any, call: Any, follower: ExecutionFollower) -> str:
+def lever_lengths(robot: Any, q: Any) -> np.ndarray:
     """
-    Stop a chain arm along its own velocity: its goal was canceled or preempted while EXECUTING.
+    Return per-joint lengths (m) whose suffix sums bound how far a point of the arm moves per rad.
+
+    :class:`~trajga_ros.control.replan_curve.ControllerCurve` weighs joint ``i``'s deviation by
+    the sum of the lengths from ``i`` on; the arm's reach at ``q`` (its farthest covering
+    sphere from the base, plus its radius) bounds every joint's lever, so it is put last.
+    """
+    centers, radii, _ = robot.covering(np.asarray(q, float))
+    lengths = np.zeros(robot.dof)
+    lengths[-1] = float(np.max(np.linalg.norm(centers, axis=-1) + radii)) if len(radii) else 1.0
+    return lengths
+
+
+def chain_stop(call: Any, trajectory: Trajectory, q: np.ndarray, qd: np.ndarray | None,
+               cruise: float) -> tuple[Trajectory, bool, bool]:
+    """
+    Plan a chain's stop from ``q`` (moving at ``qd``): along its trajectory when on it.
+
+    As the two-link arm's (:func:`~trajga_ros.ros.execution.replan_stop.plan_stop`): on the
+    path (within :data:`~trajga_ros.ros.execution.replan_stop.ON_PATH` rad) it brakes along it
+    from where the arm is, else along its own velocity, after ``cruise`` s (the state's age
+    and the way to the controller). Certified with the robot's own certificate.
+
+    :return: the stop (rad, s), whether it follows the path, whether it is certified clear.
+    """
+    problem = call.problem
+    amax = problem.max_acceleration
+    curve = ControllerCurve.build(trajectory, lever_lengths(problem.robot, q))
+    index, error = locate(curve, q)
+    along = len(curve) > 1 and error <= ON_PATH
+    if along:
+        tau = locate_time(curve, q, index)
+        stop = braking_along(curve, tau, amax, path_rate(curve.sample(tau)[1], qd),
+                             cruise=cruise)
+    else:
+        stop = braking_straight(q, np.zeros_like(q) if qd is None else qd, amax, cruise=cruise)
+    safe = bool(np.all(problem.robot.certify(np.vstack([q, stop.q]), problem.obstacles,
+                                             problem.clearance)))
+    return stop, along, safe
+
+
+def chain_halt(interface: Any, run: Any, call: Any, follower: ExecutionFollower,
+               trajectory: Trajectory) -> str:
+    """
+    Stop a chain arm: its goal was canceled or preempted while EXECUTING (:func:`chain_stop`).
 
     Sent only when the following was stopped by the goal's own interruption and nothing else
-    was sent to the arm since (as :func:`~trajga_ros.ros.execution.replan_stop.halt`).
+    was sent to the arm since (as :func:`~trajga_ros.ros.execution.replan_stop.halt`); stamped
+    with the joint state's time, so the controller takes it up where the arm is.
 
     :param interface: the typed interface (``node``, ``path``, ``command``).
+    :param trajectory: the executing trajectory (rad, s).
     :return: what the goal's reason adds ('' when no stop was sent).
     """
     try:
@@ -59,27 +106,23 @@ def chain_halt(interface: Any, run: Any, call: Any, follower: ExecutionFollower)
         if q is None:
             return (': the arm could not be stopped (no joint state to stop it from): it goes on '
                     'to the last point of the trajectory')
-        qd = np.zeros_like(q) if qd is None else qd
         stamped = conversions.nanoseconds_from_time(msg.header.stamp)
         age = (interface.node.get_clock().now().nanoseconds - stamped) * 1e-9
         cruise = STOP_LATENCY + (age if 0.0 <= age < 1.0 else 0.0)
-        problem = call.problem
-        stop = braking_straight(q, qd, problem.max_acceleration, cruise=cruise)
-        safe = bool(np.all(problem.robot.certify(stop.q, problem.obstacles, problem.clearance))) \
-            if len(stop.q) > 1 else bool(problem.robot.clearance(q, problem.obstacles)
-                                         >= problem.clearance)
+        stop, along, safe = chain_stop(call, trajectory, q, qd, cruise)
         out = conversions.trajectory_to_msg(stop, call.joint_names, call.settings.frame_id)
         if stamped > 0:
             out.header.stamp = msg.header.stamp
         executions.finish(follower)
         interface.command.publish(out)
         executions.sent(call.number, 'stop', None, Braking(stop, time.monotonic()))
+        how = 'along its path' if along else 'along its own velocity (it was off its path)'
         interface.node.get_logger().warning(
-            f'request {call.number}: {run.interruption[1]}: the arm is stopped along its own '
-            f'velocity, at rest in {stop.duration:.2f} s'
-            + ('' if safe else '; the stop is NOT certified clear of the obstacles'))
-        return (f': the arm was stopped along its own velocity within the acceleration limits '
-                f'(at rest in {stop.duration:.2f} s)')
+            f'request {call.number}: {run.interruption[1]}: the arm is stopped {how}, at rest '
+            f'in {stop.duration:.2f} s' + ('' if safe else '; the stop is NOT certified clear '
+                                                            'of the obstacles'))
+        return (f': the arm was stopped {how} within the acceleration limits (at rest in '
+                f'{stop.duration:.2f} s)')
     finally:
         run.settled()
 
@@ -104,7 +147,7 @@ def follow_chain(interface: Any, run: Any, call: Any, result: PlanResult,
                 run.interrupt(Outcome.CANCELED, 'canceled by the client')
             verdict = follower.wait(FEEDBACK_PERIOD)
             if follower.stopped is not None:
-                note = chain_halt(interface, run, call, follower)
+                note = chain_halt(interface, run, call, follower, result.trajectory)
                 break
             if verdict.state is not Execution.RUNNING:
                 break
