@@ -11,6 +11,7 @@ shipped Panda's coverings (``make kernels``), so its model is built in a fractio
 from __future__ import annotations
 
 import re
+import threading
 from typing import Any
 
 from geometry_msgs.msg import Point, PoseStamped
@@ -276,3 +277,64 @@ def test_a_cancel_while_executing_stops_the_chain(panda: Any, ros_graph: RosGrap
     assert wait_for(lambda: not arm.playing, timeout=WAIT)
     assert np.max(np.abs(np.array(stop.points[-1].positions) - arm.state.q)) \
         <= planner.settings.goal_tolerance
+
+
+def test_the_heartbeat_says_which_arm_is_planned_for(panda: Any) -> None:
+    planner, client, _ = panda
+
+    def arm() -> str:
+        with client.lock:
+            beats = [s for s in client.diagnostics if s.name.endswith(': planning')]
+        values = [{kv.key: kv.value for kv in s.values} for s in beats]
+        return next((v['arm'] for v in reversed(values) if v.get('state') == 'idle'
+                     and 'arm' in v), '')
+    assert wait_for(lambda: arm().startswith('serial arm panda'), timeout=WAIT), arm()
+    assert 'panda_joint7' in arm() and "'panda_hand'" in arm() and 'building' not in arm()
+
+
+def test_planning_joints_plans_a_subset_and_holds_the_others_at_joint_states(
+        ros_graph: RosGraph) -> None:
+    planner = ros_graph.planner(**PANDA_PARAMETERS, planning_joints=JOINTS[:6])
+    client = ros_graph.client()
+    description = client.create_publisher(String, 'robot_description', LATCHED)
+    client.publish(description, String(data=panda_urdf()))
+    assert wait_for(lambda: planner.chain_arm is not None, timeout=MODEL_WAIT)
+    assert planner.chain_arm.joint_names == tuple(JOINTS[:6])
+    held = 0.3  # panda_joint7, held where joint_states has it
+    states = client.create_publisher(JointState, 'joint_states', 10)
+    client.publish(states, joint_state(JOINTS, READY[:6] + [held]))
+    request = ComputeTrajectory.Request(use_current_state=True)
+    request.goal_joints = joint_state(JOINTS[:6], GOAL[:6])
+    response = client.compute(request, timeout=60.0)
+    assert response.outcome.name == 'SUCCEEDED', response.outcome
+    assert list(response.trajectory.joint_names) == JOINTS[:6]
+    last = response.path.poses[-1].pose.position
+    expected = reference_robot().tip_position(np.array(GOAL[:6] + [held]))
+    np.testing.assert_allclose([last.x, last.y, last.z], expected, atol=1e-6)
+
+
+def test_a_request_is_refused_while_the_model_is_built(ros_graph: RosGraph,
+                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    """The covering fit of a new mesh set takes minutes: requests are refused meanwhile."""
+    from trajga_ros.ros.planner import chain_loader
+
+    release = threading.Event()
+    real = chain_loader.build_arm
+
+    def slow(*args: Any, **kwargs: Any) -> Any:
+        assert release.wait(MODEL_WAIT)
+        return real(*args, **kwargs)
+    monkeypatch.setattr(chain_loader, 'build_arm', slow)
+    planner = ros_graph.planner(**PANDA_PARAMETERS)
+    client = ros_graph.client()
+    description = client.create_publisher(String, 'robot_description', LATCHED)
+    client.publish(description, String(data=panda_urdf()))
+    assert wait_for(lambda: 'building' in planner.arm_summary)
+    states = client.create_publisher(JointState, 'joint_states', 10)
+    client.publish(states, arm_state(client, READY))
+    response = client.compute(joint_goal(ComputeTrajectory.Request, GOAL))
+    assert response.outcome.name == 'INVALID_INPUT'
+    assert 'is still being built' in response.outcome.reason
+    release.set()
+    assert wait_for(lambda: planner.chain_arm is not None, timeout=MODEL_WAIT)
+    check_plan(client.compute(joint_goal(ComputeTrajectory.Request, GOAL), timeout=60.0), READY)
