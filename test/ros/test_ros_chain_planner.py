@@ -164,6 +164,10 @@ def test_a_goal_through_the_action_is_planned_and_its_feedback_comes(panda: Any)
 
 def test_bad_goals_are_refused_with_the_reason(panda: Any) -> None:
     planner, client, _ = panda
+    goal = joint_goal(ComputeTrajectory.Request, GOAL)
+    goal.goal_joints.position[0] = float('nan')
+    response = client.compute(goal)
+    assert response.outcome.name == 'INVALID_INPUT' and 'non-finite' in response.outcome.reason
     far = pose_goal(ComputeTrajectory.Request, GOAL, position_only=True)
     far.goal.pose.position.x = 3.0  # beyond the Panda's reach
     response = client.compute(far, timeout=60.0)
@@ -184,7 +188,7 @@ def test_bad_goals_are_refused_with_the_reason(panda: Any) -> None:
     blocked.obstacles = [Point(x=float(hand[0]), y=float(hand[1]), z=float(hand[2]))]
     response = client.compute(blocked, timeout=60.0)
     assert response.outcome.name == 'START_IN_COLLISION', response.outcome
-    assert ' - point' in response.outcome.reason or '- ' in response.outcome.reason
+    assert 'panda_hand - point 1' in response.outcome.reason, response.outcome.reason
 
 
 def test_a_missing_joint_in_joint_states_is_start_state_stale(panda: Any) -> None:

@@ -129,15 +129,22 @@ def chain_halt(interface: Any, run: Any, call: Any, follower: ExecutionFollower,
 
 def follow_chain(interface: Any, run: Any, call: Any, result: PlanResult,
                  follower: ExecutionFollower, heard: bool,
-                 word: Callable[..., tuple[PlanResult, bool]]) -> tuple[PlanResult, bool]:
+                 word: Callable[..., tuple[PlanResult, bool]],
+                 replan: bool = False) -> tuple[PlanResult, bool]:
     """
     Follow a chain's execution to its end; stop the arm on a cancel or a newer goal.
 
     :param interface: the typed interface (``node``, ``path``, ``command``).
     :param word: words how the execution ended (the typed interface's, as for the two-link
         arm): ``word(call, result, follower, verdict, heard, note)``.
+    :param replan: the goal asked for replanning, which a serial arm does not do yet: the log
+        says that the plan is executed without it.
     :return: the result and whether the arm arrived.
     """
+    if replan:
+        interface.node.get_logger().warning(
+            f'request {call.number}: replan is not implemented for a serial arm yet: the plan '
+            f'is executed without replanning')
     note = ''
     try:
         if run.interruption is not None:

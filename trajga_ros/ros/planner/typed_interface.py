@@ -1,6 +1,10 @@
 """
 The planner node's typed interface: the ``plan_trajectory`` action, ``compute_trajectory``.
 
+For a serial arm from ``robot_description`` (``chain``) a request is read by
+:func:`~trajga_ros.ros.requests.chain_request.read_chain_typed` (joint or ``tip_link`` pose
+goals) and its execution followed by :mod:`trajga_ros.ros.execution.chain_execution`.
+
 Both go through the node's one request path (a :class:`~trajga_ros.ros.requests.request.Request`
 planned by the worker thread, like ``plan`` and ``plan_latest``) and answer with a
 ``PlanOutcome`` (code, name, reason) and the plan (docs/ros.md, "How to ask for a plan").
@@ -257,12 +261,9 @@ class TypedInterface:
             outcome, why = run.interruption
             return dataclasses.replace(result, outcome=outcome, note='',
                                        reason=f'{why} before the plan was sent to the arm'), False
-        if call.chain is not None:
-            if goal.replan:
-                self._node.get_logger().warning(
-                    f'request {call.number}: replan is not implemented for a serial arm yet: '
-                    f'the plan is executed without replanning')
-            return follow_chain(self, run, call, result, follower, heard, self._word)
+        if call.chain is not None:  # replanning: not for a serial arm yet (logged)
+            return follow_chain(self, run, call, result, follower, heard, self._word,
+                                goal.replan)
         if goal.replan:
             replanning = Replanning(self, run, call, points_xy(goal.obstacles),
                                     not goal.ignore_obstacles_topic, self._word)

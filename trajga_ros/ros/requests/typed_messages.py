@@ -106,6 +106,11 @@ def read_typed(request: Request, msg: Any, inputs: Snapshot,
         or old joint state is START_STATE_STALE.
     """
     settings = request.settings
+    for field in ('goal_joints', 'start_joints'):
+        if getattr(msg, field).name:  # not ignored silently: the two-link arm takes poses
+            raise RequestRefused(Outcome.INVALID_INPUT,
+                                 f'{field} is for a serial arm from robot_description; the '
+                                 f'two-link arm takes goal and start poses')
     request.ga = request_config(settings, values, msg.preset, msg.max_planning_time)
     request.target = pose_xy(msg.goal, 'goal', settings)
     if msg.use_current_state:
