@@ -14,7 +14,7 @@ import re
 import threading
 from typing import Any
 
-from geometry_msgs.msg import Point, PoseStamped
+from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
@@ -27,6 +27,7 @@ from trajga_interfaces.action import PlanTrajectory
 from trajga_interfaces.srv import ComputeTrajectory
 from trajga_ros.io.paths import config_path
 from trajga_ros.robot.chain.robot import ChainRobot
+from trajga_ros.robot.obstacles import Obstacles
 from trajga_ros.ros.messages import conversions
 
 PANDA = config_path('robots', 'panda')
@@ -342,3 +343,34 @@ def test_a_request_is_refused_while_the_model_is_built(ros_graph: RosGraph,
     release.set()
     assert wait_for(lambda: planner.chain_arm is not None, timeout=MODEL_WAIT)
     check_plan(client.compute(joint_goal(ComputeTrajectory.Request, GOAL), timeout=60.0), READY)
+
+
+def test_an_obstacle_on_the_rest_of_the_path_stops_the_chain_and_it_replans(
+        panda: Any, ros_graph: RosGraph) -> None:
+    planner, client, _ = panda
+    arm = panda_arm(ros_graph, 0.5)
+    assert wait_for(lambda: client.latest_state() is not None)
+    far = np.array([2.0] + GOAL[1:])
+    robot = reference_robot()
+    # Where the straight joint motion (the least T) has the hand at 70 % of the way.
+    point = robot.tip_position(np.array(READY) + 0.7 * (far - np.array(READY)))
+    record = client.send_goal(joint_goal(PlanTrajectory.Goal, far.tolist(), execute=True,
+                                         replan=True))
+    record.wait_feedback(lambda f: f.state == 'EXECUTING' and f.progress >= 0.1)
+    obstacles = PoseArray()
+    obstacles.header.frame_id = 'panda_link0'
+    obstacles.poses = [Pose(position=Point(x=float(point[0]), y=float(point[1]),
+                                           z=float(point[2])))]
+    client.publish(client.obstacles_publisher, obstacles)
+    status, result = record.result(120.0)
+    assert result.outcome.name == 'SUCCEEDED', result.outcome
+    assert result.executed and result.replans >= 1
+    assert record.feedbacks('REPLANNING')
+    events = planner.replan_events
+    assert events and events[0].kind == 'obstacles' and events[0].safe
+    assert np.max(np.abs(arm.state.q - far)) <= planner.settings.goal_tolerance
+    with client.lock:
+        executed = [conversions.joint_state_positions(msg, JOINTS)[0]
+                    for _, msg in client.joint_states]
+    obstacles = Obstacles(points=np.array([point]))
+    assert np.min(robot.clearance(np.array(executed), obstacles)) > 0.0

@@ -10,8 +10,7 @@ after going on for the joint state's age plus
 :data:`~trajga_ros.ros.execution.replan_stop.STOP_LATENCY` (the message is stamped with the
 state's time, so the controller takes it up where the arm is), and is certified with the
 chain's own certificate against the request's obstacles (the log says when it is not).
-Replanning while a chain moves is not implemented: such a goal executes without it and the log
-says so.
+Replanning while a chain moves is :mod:`trajga_ros.ros.execution.chain_replan`.
 """
 
 from __future__ import annotations
@@ -51,15 +50,27 @@ def lever_lengths(robot: Any, q: Any) -> np.ndarray:
     return lengths
 
 
+def state_cruise(node: Any, stamp: Any) -> float:
+    """
+    Return how long (s) a stop from a joint state of ``stamp`` goes on before it brakes.
+
+    The state's age by ``node``'s clock (when below 1 s: a stamp from another clock counts
+    0) plus :data:`~trajga_ros.ros.execution.replan_stop.STOP_LATENCY`.
+    """
+    age = (node.get_clock().now().nanoseconds - conversions.nanoseconds_from_time(stamp)) * 1e-9
+    return STOP_LATENCY + (age if 0.0 <= age < 1.0 else 0.0)
+
+
 def chain_stop(call: Any, trajectory: Trajectory, q: np.ndarray, qd: np.ndarray | None,
-               cruise: float) -> tuple[Trajectory, bool, bool]:
+               cruise: float, obstacles: Any = None) -> tuple[Trajectory, bool, bool]:
     """
     Plan a chain's stop from ``q`` (moving at ``qd``): along its trajectory when on it.
 
     As the two-link arm's (:func:`~trajga_ros.ros.execution.replan_stop.plan_stop`): on the
     path (within :data:`~trajga_ros.ros.execution.replan_stop.ON_PATH` rad) it brakes along it
     from where the arm is, else along its own velocity, after ``cruise`` s (the state's age
-    and the way to the controller). Certified with the robot's own certificate.
+    and the way to the controller). Certified with the robot's own certificate against
+    ``obstacles`` (default: the request's).
 
     :return: the stop (rad, s), whether it follows the path, whether it is certified clear.
     """
@@ -74,7 +85,8 @@ def chain_stop(call: Any, trajectory: Trajectory, q: np.ndarray, qd: np.ndarray 
                              cruise=cruise)
     else:
         stop = braking_straight(q, np.zeros_like(q) if qd is None else qd, amax, cruise=cruise)
-    safe = bool(np.all(problem.robot.certify(np.vstack([q, stop.q]), problem.obstacles,
+    obstacles = problem.obstacles if obstacles is None else obstacles
+    safe = bool(np.all(problem.robot.certify(np.vstack([q, stop.q]), obstacles,
                                              problem.clearance)))
     return stop, along, safe
 
@@ -106,12 +118,10 @@ def chain_halt(interface: Any, run: Any, call: Any, follower: ExecutionFollower,
         if q is None:
             return (': the arm could not be stopped (no joint state to stop it from): it goes on '
                     'to the last point of the trajectory')
-        stamped = conversions.nanoseconds_from_time(msg.header.stamp)
-        age = (interface.node.get_clock().now().nanoseconds - stamped) * 1e-9
-        cruise = STOP_LATENCY + (age if 0.0 <= age < 1.0 else 0.0)
-        stop, along, safe = chain_stop(call, trajectory, q, qd, cruise)
+        stop, along, safe = chain_stop(call, trajectory, q, qd,
+                                       state_cruise(interface.node, msg.header.stamp))
         out = conversions.trajectory_to_msg(stop, call.joint_names, call.settings.frame_id)
-        if stamped > 0:
+        if conversions.nanoseconds_from_time(msg.header.stamp) > 0:
             out.header.stamp = msg.header.stamp
         executions.finish(follower)
         interface.command.publish(out)
@@ -129,22 +139,15 @@ def chain_halt(interface: Any, run: Any, call: Any, follower: ExecutionFollower,
 
 def follow_chain(interface: Any, run: Any, call: Any, result: PlanResult,
                  follower: ExecutionFollower, heard: bool,
-                 word: Callable[..., tuple[PlanResult, bool]],
-                 replan: bool = False) -> tuple[PlanResult, bool]:
+                 word: Callable[..., tuple[PlanResult, bool]]) -> tuple[PlanResult, bool]:
     """
     Follow a chain's execution to its end; stop the arm on a cancel or a newer goal.
 
     :param interface: the typed interface (``node``, ``path``, ``command``).
     :param word: words how the execution ended (the typed interface's, as for the two-link
         arm): ``word(call, result, follower, verdict, heard, note)``.
-    :param replan: the goal asked for replanning, which a serial arm does not do yet: the log
-        says that the plan is executed without it.
     :return: the result and whether the arm arrived.
     """
-    if replan:
-        interface.node.get_logger().warning(
-            f'request {call.number}: replan is not implemented for a serial arm yet: the plan '
-            f'is executed without replanning')
     note = ''
     try:
         if run.interruption is not None:

@@ -62,6 +62,7 @@ from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
 from trajga_ros.robot.two_link.collision import Scene
 from trajga_ros.ros.execution.chain_execution import follow_chain
+from trajga_ros.ros.execution.chain_replan import ChainReplanning
 from trajga_ros.ros.execution.execution import execution_limits, ExecutionFollower, GoalRun
 from trajga_ros.ros.execution.replan import Replanning
 from trajga_ros.ros.execution.replan_stop import follow_to_rest, halt, ReplanEvent, track
@@ -261,12 +262,13 @@ class TypedInterface:
             outcome, why = run.interruption
             return dataclasses.replace(result, outcome=outcome, note='',
                                        reason=f'{why} before the plan was sent to the arm'), False
-        if call.chain is not None:  # replanning: not for a serial arm yet (logged)
-            return follow_chain(self, run, call, result, follower, heard, self._word,
-                                goal.replan)
+        if call.chain is not None and not goal.replan:
+            return follow_chain(self, run, call, result, follower, heard, self._word)
         if goal.replan:
-            replanning = Replanning(self, run, call, points_xy(goal.obstacles),
-                                    not goal.ignore_obstacles_topic, self._word)
+            replanning = ChainReplanning(self, run, call, goal, self._word) \
+                if call.chain is not None else \
+                Replanning(self, run, call, points_xy(goal.obstacles),
+                           not goal.ignore_obstacles_topic, self._word)
             try:
                 return replanning.execute(result, follower, heard)
             finally:
