@@ -26,7 +26,7 @@ from std_msgs.msg import String
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.robot.chain.urdf import read_srdf_disabled
 from trajga_ros.ros.planner.chain_loader import ChainLoader
-from trajga_ros.ros.requests.chain_arm import ChainArm, ChainSource, read_chain
+from trajga_ros.ros.requests.chain_arm import ChainArm, ChainSource, read_chain, xml_text
 from trajga_ros.ros.requests.request import RequestRefused
 from trajga_ros.ros.support.node_support import LATCHED_QOS
 from trajga_ros.ros.support.parameters import PlannerSettings
@@ -139,7 +139,7 @@ class ChainInput:
 
     def _on_srdf(self, msg: String) -> None:
         try:
-            read_srdf_disabled(msg.data)
+            read_srdf_disabled(xml_text(msg.data, SEMANTIC_TOPIC))
         except ValueError as exc:
             self._log.error(f'{SEMANTIC_TOPIC}: SRDF refused, keeping the one in use: {exc}')
             self.refused += 1

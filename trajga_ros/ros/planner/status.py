@@ -45,9 +45,15 @@ def status_name(node: str, task: str) -> str:
 
 
 def xy_text(xy: Any) -> str:
-    """Return a position (m) as ``(x, y)`` with three decimals, ``?`` when unknown."""
+    """
+    Return a position (m) as ``(x, y)`` with three decimals, ``?`` when unknown.
+
+    A serial arm's tip position, ``(x, y, z)``, is written with its three coordinates.
+    """
     if xy is None:
         return '?'
+    if len(xy) == 3:
+        return f'({xy[0]:.3f}, {xy[1]:.3f}, {xy[2]:.3f})'
     return f'({xy[0]:.3f}, {xy[1]:.3f})'
 
 

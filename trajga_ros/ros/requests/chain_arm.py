@@ -63,6 +63,18 @@ class ChainSource:
                 f'{self.chain.tip_link!r}{srdf}')
 
 
+def xml_text(text: str, what: str) -> str:
+    """
+    Check that a message's text is XML, never a file name (the readers take a path too).
+
+    :raises trajga_ros.robot.chain.urdf.URDFError: naming ``what`` when it does not start
+        with ``<``.
+    """
+    if not text.lstrip().startswith('<'):
+        raise urdf.URDFError(f'{what} is not XML (it does not start with "<")')
+    return text
+
+
 def read_chain(xml: str, base_link: str, tip_link: str,
                planning_joints: Sequence[str] = (), srdf: str | None = None) -> ChainSource:
     """
@@ -76,10 +88,11 @@ def read_chain(xml: str, base_link: str, tip_link: str,
         no chain to ``tip_link``, a floating or planar joint on it, an unknown planned joint,
         an SRDF that is not XML.
     """
-    description = urdf.read_urdf(xml)
+    description = urdf.read_urdf(xml_text(xml, 'robot_description'))
     joints = tuple(planning_joints)
     chain = model.build(description, base_link, tip_link, list(joints) or None, {}, set())
-    disabled = frozenset(urdf.read_srdf_disabled(srdf))
+    disabled = frozenset(urdf.read_srdf_disabled(
+        None if srdf is None else xml_text(srdf, 'robot_description_semantic')))
     return ChainSource(description, chain, disabled, joints, srdf is not None)
 
 
