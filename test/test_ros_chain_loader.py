@@ -49,6 +49,16 @@ def test_a_urdf_without_the_chain_is_refused_with_the_reason(xml: Any, base: str
         read_chain(panda_xml() if xml is None else xml, base, tip, joints)
 
 
+def test_mesh_names_a_topic_cannot_resolve_are_refused_with_the_reason() -> None:
+    relative = (PANDA / 'panda.urdf').read_text(encoding='utf-8')
+    with pytest.raises(URDFError, match='is relative but the URDF was given as a string'):
+        read_chain(relative, 'panda_link0', 'panda_hand')
+    packaged = relative.replace('filename="meshes/', 'filename="package://no_such_package/')
+    # Without ament_index_python: refused saying so; with it: the package is not there.
+    with pytest.raises(URDFError, match='ament'):
+        read_chain(packaged, 'panda_link0', 'panda_hand')
+
+
 def test_holding_rebuilds_only_for_other_values() -> None:
     source = read_chain(panda_xml(), 'panda_link0', 'panda_hand', JOINTS[:6])
     arm = build_arm(source)
