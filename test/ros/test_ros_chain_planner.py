@@ -15,6 +15,7 @@ import threading
 from typing import Any
 
 from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped
+from nav_msgs.srv import GetPlan
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
@@ -214,9 +215,6 @@ def test_a_bad_urdf_keeps_the_panda_and_a_two_link_urdf_takes_over(panda: Any) -
     assert wait_for(lambda: planner._chain.refused == refused + 2)
     assert planner.chain_arm is arm
     check_plan(client.compute(joint_goal(ComputeTrajectory.Request, GOAL), timeout=60.0), READY)
-    # The two-link services refuse while a serial arm is planned for.
-    response = client.call(client.latest_client, Trigger.Request())
-    assert not response.success and 'two-link arm only' in response.message
     # A planar two-link URDF (with the frames of this node) brings back today's planner.
     two_link = other_arm_urdf(1.0, 1.0).replace('"base_link"', '"panda_link0"') \
         .replace('"tool0"', '"panda_hand"')
@@ -374,3 +372,25 @@ def test_an_obstacle_on_the_rest_of_the_path_stops_the_chain_and_it_replans(
                     for _, msg in client.joint_states]
     obstacles = Obstacles(points=np.array([point]))
     assert np.min(robot.clearance(np.array(executed), obstacles)) > 0.0
+
+
+def test_plan_and_plan_latest_take_a_tip_pose_for_a_serial_arm(panda: Any) -> None:
+    planner, client, _ = panda
+    response = client.call(client.latest_client, Trigger.Request())
+    assert not response.success and 'no target' in response.message
+    target = pose_goal(ComputeTrajectory.Request, GOAL).goal
+    client.publish(client.target_publisher, target)
+    response = client.call(client.latest_client, Trigger.Request(), timeout=60.0)
+    assert response.success, response.message
+    plan = GetPlan.Request(goal=target)  # an empty start frame: the arm's joint_states
+    path = client.call(client.plan_client, plan, timeout=60.0).plan
+    end = path.poses[-1].pose
+    expected, quaternion = reference_robot().tip_pose(np.array(GOAL))
+    np.testing.assert_allclose([end.position.x, end.position.y, end.position.z], expected,
+                               atol=1e-3)
+    assert abs(abs(np.dot([end.orientation.x, end.orientation.y, end.orientation.z,
+                           end.orientation.w], quaternion)) - 1.0) < 1e-3
+    plan.start.header.frame_id = 'panda_link0'
+    assert not client.call(client.plan_client, plan).plan.poses  # refused: no start pose
+    assert wait_for(lambda: client.statuses
+                    and "leave start's frame_id empty" in client.statuses[-1].message)

@@ -31,6 +31,7 @@ INTERNAL_ERROR, and the node goes on.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import sys
 from typing import Any
 
@@ -45,13 +46,14 @@ from trajga_ros import fast
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.io.serialize import summary_line
 from trajga_ros.io.urdf import ArmDescription
-from trajga_ros.planning import plan, warm
+from trajga_ros.planning import plan, PlanResult, warm
 from trajga_ros.ros.messages import conversions
 from trajga_ros.ros.planner.arm_description import RobotDescriptionSubscriber
 from trajga_ros.ros.planner.chain_input import ChainInput
 from trajga_ros.ros.planner.node_settings import NodeSettings
 from trajga_ros.ros.planner.request_path import RequestPath
 from trajga_ros.ros.planner.typed_interface import TypedInterface
+from trajga_ros.ros.requests.chain_request import read_chain_pose
 from trajga_ros.ros.requests.inputs import Snapshot
 from trajga_ros.ros.requests.progress import PROGRESS_PERIOD
 from trajga_ros.ros.requests.request import read_get_plan, read_latest, Request, RequestRefused
@@ -74,6 +76,15 @@ EXECUTOR_THREADS = 8
 WATCHDOG_PERIOD = 0.1
 #: The watchdog cancels a plan this long (s) after its max_planning_time.
 WATCHDOG_GRACE = 0.5
+
+
+#: A failed chain plan's path: none.
+_EMPTY = PlanResult(Outcome.NO_VALID_PATH, joint_path=np.zeros((0, 1)), ee_path=np.zeros((0, 3)))
+
+
+def target_pose(inputs: Snapshot) -> PoseStamped | None:
+    """Return the latest ``target_pose`` (a serial arm's ``plan_latest`` and ``auto_plan``)."""
+    return inputs.target_pose
 
 
 class PlannerNode(Node):
@@ -166,16 +177,20 @@ class PlannerNode(Node):
             return {}
         return {name: float(value) for name, value in zip(msg.name, msg.position)}
 
-    def _two_link_only(self, read: Any) -> Any:
-        """Refuse a plan/plan_latest/auto_plan request while the node plans for a serial arm."""
-        def checked(call: Request, inputs: Snapshot) -> None:
-            if self._chain.active:
-                raise RequestRefused(Outcome.INVALID_INPUT,
-                                     f'{call.source} plans the two-link arm only; the node '
-                                     f'plans for {self.arm_summary}: use compute_trajectory '
-                                     f'or plan_trajectory (joint or tip_link pose goals)')
-            read(call, inputs)
-        return checked
+    def _or_chain(self, read: Any, goal: Callable[[Snapshot], PoseStamped | None]) -> Any:
+        """
+        Read a ``plan``, ``plan_latest`` or ``auto_plan`` request for the arm planned for.
+
+        The two-link arm: with ``read``. A serial arm: as a ``tip_link`` pose goal (``goal`` of
+        the inputs, orientation counted) from the arm's joint_states.
+        """
+        def either(call: Request, inputs: Snapshot) -> None:
+            if not self._chain.active:
+                read(call, inputs)
+                return
+            read_chain_pose(call, goal(inputs), inputs, self._settings.values,
+                            self._chain.arm_for_request(), self._typed.scene)
+        return either
 
     @property
     def planning(self) -> bool:
@@ -212,7 +227,8 @@ class PlannerNode(Node):
 
     def _on_target_pose(self, msg: PoseStamped) -> None:
         if self.settings.auto_plan:
-            self._path.handle('auto_plan', self._two_link_only(read_latest), wait=False)
+            self._path.handle('auto_plan', self._or_chain(read_latest, target_pose),
+                              wait=False)
 
     def _on_plan(self, request: GetPlan.Request, response: GetPlan.Response
                  ) -> GetPlan.Response:
@@ -220,9 +236,19 @@ class PlannerNode(Node):
         def read(call: Request, inputs: Snapshot) -> None:
             read_get_plan(call, request.goal, request.start, inputs)
 
-        call, result = self._path.handle('plan', self._two_link_only(read),
+        def goal(inputs: Snapshot) -> PoseStamped:
+            if request.start.header.frame_id.strip():
+                raise RequestRefused(Outcome.INVALID_INPUT, 'a serial arm starts from its '
+                                     "joint_states: leave start's frame_id empty")
+            return request.goal
+
+        call, result = self._path.handle('plan', self._or_chain(read, goal),
                                          stamp=request.goal.header.stamp)
         succeeded = result.outcome is Outcome.SUCCEEDED
+        if call.chain is not None:
+            response.plan = call.tip_path(result if succeeded else _EMPTY,
+                                          self.get_clock().now().to_msg())
+            return response
         response.plan = conversions.ee_path_to_path(
             result.ee_path if succeeded else np.zeros((0, 2)), call.settings.frame_id,
             self.get_clock().now().to_msg(), result.joint_path.sum(axis=1) if succeeded else None)
@@ -231,7 +257,8 @@ class PlannerNode(Node):
     def _on_plan_latest(self, request: Trigger.Request, response: Trigger.Response
                         ) -> Trigger.Response:
         """Plan from the latest start (or the arm's state) to the latest target."""
-        call, result = self._path.handle('plan_latest', self._two_link_only(read_latest))
+        call, result = self._path.handle('plan_latest',
+                                         self._or_chain(read_latest, target_pose))
         response.success = result.outcome is Outcome.SUCCEEDED
         response.message = f'{summary_line(result)} [request {call.number}]'
         return response

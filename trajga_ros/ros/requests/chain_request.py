@@ -25,6 +25,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 import dataclasses
 import math
+from types import SimpleNamespace
 from typing import Any
 
 from geometry_msgs.msg import Point, PoseArray, PoseStamped
@@ -284,3 +285,26 @@ def _all_positions(msg: JointState) -> dict[str, float]:
         return {}
     return {name: float(value) for name, value in zip(msg.name, msg.position)
             if math.isfinite(value)}
+
+
+def read_chain_pose(request: Request, goal: PoseStamped | None, inputs: Snapshot,
+                    values: Mapping[str, Any], arm: ChainArm,
+                    scene: SceneSnapshot | None = None) -> None:
+    """
+    Read a ``tip_link`` pose goal of ``plan``, ``plan_latest`` or ``auto_plan`` for a chain.
+
+    From the arm's latest ``joint_states``, to ``goal`` with its orientation, among the
+    ``obstacles`` topic (and ``scene``), with the node's GA settings: as
+    :func:`read_chain_typed` reads such a typed request.
+
+    :param goal: the goal pose (``plan``'s goal, the latest ``target_pose``); None: none
+        received (INVALID_INPUT).
+    :raises RequestRefused: with the outcome and reason of a bad input.
+    """
+    if goal is None:
+        raise RequestRefused(Outcome.INVALID_INPUT,
+                             'no target: nothing has been received on target_pose')
+    typed = SimpleNamespace(preset='', max_planning_time=0.0, use_current_state=True,
+                            start_joints=JointState(), goal_joints=JointState(), goal=goal,
+                            position_only=False, obstacles=[], ignore_obstacles_topic=False)
+    read_chain_typed(request, typed, inputs, values, arm, scene)
