@@ -394,3 +394,23 @@ def test_plan_and_plan_latest_take_a_tip_pose_for_a_serial_arm(panda: Any) -> No
     assert not client.call(client.plan_client, plan).plan.poses  # refused: no start pose
     assert wait_for(lambda: client.statuses
                     and "leave start's frame_id empty" in client.statuses[-1].message)
+
+
+def test_an_srdf_after_the_urdf_rebuilds_the_model(ros_graph: RosGraph) -> None:
+    planner = ros_graph.planner(**PANDA_PARAMETERS)
+    client = ros_graph.client()
+    description = client.create_publisher(String, 'robot_description', LATCHED)
+    client.publish(description, String(data=panda_urdf()))
+    assert wait_for(lambda: planner.chain_arm is not None, timeout=MODEL_WAIT)
+    bare = planner.chain_arm
+    assert not bare.source.srdf_given and not bare.source.disabled
+    semantic = client.create_publisher(String, 'robot_description_semantic', LATCHED)
+    client.publish(semantic, String(data='not xml'))  # refused, nothing rebuilt
+    assert wait_for(lambda: planner._chain.refused == 1)
+    client.publish(semantic, String(data=panda_srdf()))
+    assert wait_for(lambda: planner.chain_arm is not None and planner.chain_arm is not bare,
+                    timeout=MODEL_WAIT)
+    assert planner.chain_arm.source.srdf_given and planner.chain_arm.source.disabled
+    assert planner._chain.built == 2
+    # Fewer pairs are checked with the SRDF's disabled pairs.
+    assert len(planner.chain_arm.robot.spheres.pairs) < len(bare.robot.spheres.pairs)
