@@ -414,3 +414,34 @@ def test_an_srdf_after_the_urdf_rebuilds_the_model(ros_graph: RosGraph) -> None:
     assert planner._chain.built == 2
     # Fewer pairs are checked with the SRDF's disabled pairs.
     assert len(planner.chain_arm.robot.spheres.pairs) < len(bare.robot.spheres.pairs)
+
+
+def test_a_two_link_arm_and_a_panda_are_planned_side_by_side_in_namespaces(
+        ros_graph: RosGraph) -> None:
+    """Two planners of different kinds at once: /arm1 the paper's arm, /arm2 a Panda by URDF."""
+    from support.ros_graph import parameters
+    from support.typed_goals import typed_request
+    from trajga_ros.ros.planner.planner_node import PlannerNode
+
+    two_link = ros_graph.add(PlannerNode(context=ros_graph.context, namespace='arm1',
+                                         parameter_overrides=parameters(seed=3)))
+    chain = ros_graph.add(PlannerNode(context=ros_graph.context, namespace='arm2',
+                                      parameter_overrides=parameters(**PANDA_PARAMETERS)))
+    client = ros_graph.client()
+    client.publish(client.create_publisher(String, '/arm2/robot_description', LATCHED),
+                   String(data=panda_urdf()))
+    assert wait_for(lambda: chain.chain_arm is not None, timeout=MODEL_WAIT), chain.arm_summary
+    assert chain.arm_summary.startswith('serial arm panda') and two_link.chain_arm is None
+    assert two_link.arm_summary.startswith('two-link arm')
+    client.publish(client.create_publisher(JointState, '/arm2/joint_states', 10),
+                   joint_state(JOINTS, READY))
+    first = client.create_client(ComputeTrajectory, '/arm1/compute_trajectory')
+    second = client.create_client(ComputeTrajectory, '/arm2/compute_trajectory')
+    assert first.wait_for_service(timeout_sec=WAIT) and second.wait_for_service(timeout_sec=WAIT)
+    pending = [client.call_async(second, joint_goal(ComputeTrajectory.Request, GOAL)),
+               client.call_async(first, typed_request(ComputeTrajectory.Request, (-1.8, 0.2),
+                                                      start=(1.7, 0.8)))]
+    chain_response, planar = (client.result(future, 60.0) for future in pending)
+    assert planar.outcome.name == 'SUCCEEDED', planar.outcome
+    assert list(planar.trajectory.joint_names) == ['joint1', 'joint2']
+    np.testing.assert_allclose(check_plan(chain_response, READY), GOAL, atol=1e-9)
