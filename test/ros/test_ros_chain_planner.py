@@ -18,6 +18,7 @@ from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped
 from nav_msgs.srv import GetPlan
 import numpy as np
 import pytest
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -445,3 +446,35 @@ def test_a_two_link_arm_and_a_panda_are_planned_side_by_side_in_namespaces(
     assert planar.outcome.name == 'SUCCEEDED', planar.outcome
     assert list(planar.trajectory.joint_names) == ['joint1', 'joint2']
     np.testing.assert_allclose(check_plan(chain_response, READY), GOAL, atol=1e-9)
+
+
+def test_a_planning_joints_change_rebuilds_the_serial_arm(panda: Any) -> None:
+    planner, client, _ = panda
+    built = planner._chain.built
+    assert planner.set_parameters([Parameter('planning_joints', value=JOINTS[:6])])[0].successful
+    assert wait_for(lambda: planner._chain.built == built + 1, timeout=MODEL_WAIT)
+    assert planner.chain_arm.joint_names == tuple(JOINTS[:6])
+    refused = planner._chain.refused
+    assert planner.set_parameters([Parameter('planning_joints', value=['nope'])])[0].successful
+    assert wait_for(lambda: planner._chain.refused == refused + 1)
+    assert planner.chain_arm.joint_names == tuple(JOINTS[:6])  # kept
+
+
+def test_a_newer_goal_preempts_an_executing_chain_and_starts_where_its_stop_ends(
+        panda: Any, ros_graph: RosGraph) -> None:
+    planner, client, _ = panda
+    arm = panda_arm(ros_graph, 1.0)
+    assert wait_for(lambda: client.latest_state() is not None)
+    far = [2.0] + GOAL[1:]
+    first = client.send_goal(joint_goal(PlanTrajectory.Goal, far, execute=True))
+    first.wait_feedback(lambda f: f.state == 'EXECUTING' and f.progress >= 0.2)
+    second = client.send_goal(joint_goal(PlanTrajectory.Goal, READY, execute=True))
+    _, result = first.result(30.0)
+    assert result.outcome.name == 'PREEMPTED', result.outcome
+    assert 'the arm was stopped along its path' in result.outcome.reason, result.outcome.reason
+    _, result = second.result(60.0)
+    assert result.outcome.name == 'SUCCEEDED' and result.executed, result.outcome
+    stop = client.trajectories[1]
+    start = conversions.trajectory_from_msg(result.trajectory, JOINTS).q[0]
+    np.testing.assert_allclose(start, stop.points[-1].positions, atol=1e-9)
+    assert np.max(np.abs(arm.state.q - np.array(READY))) <= planner.settings.goal_tolerance

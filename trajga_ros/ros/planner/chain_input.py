@@ -120,6 +120,23 @@ class ChainInput:
             self._urdf, self._active = xml, True
         self._start(source, 'robot_description')
 
+    def reload(self, why: str) -> None:
+        """Read the chain URDF in use again (``frame_id``, ``tip_link`` or joints changed)."""
+        with self._lock:
+            urdf, srdf = self._urdf, self._srdf
+        if urdf is None:
+            return
+        settings = self._settings()
+        try:
+            source = read_chain(urdf, settings.frame_id, settings.tip_link,
+                                tuple(self._planning_joints()), srdf)
+        except ValueError as exc:
+            self._log.error(f'{why}: the serial arm cannot be read with it ({exc}): keeping '
+                            f'the arm in use')
+            self.refused += 1
+            return
+        self._start(source, why)
+
     def drop(self) -> None:
         """Forget the chain: a two-link URDF took over."""
         with self._lock:

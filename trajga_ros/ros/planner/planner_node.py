@@ -209,6 +209,9 @@ class PlannerNode(Node):
         self.get_logger().info(f'parameters changed, used from the next request: {changed}')
         if warning:
             self.get_logger().warning(warning)
+        chain = {'frame_id', 'tip_link', 'planning_joints'} & {p.name for p in parameters}
+        if chain and self._chain.active:
+            self._chain.reload(f'parameters {sorted(chain)} changed')
 
     def _on_arm(self, description: ArmDescription) -> None:
         """Plan with the arm of robot_description from the next request on."""
