@@ -36,8 +36,9 @@ PANDA = config_path('robots', 'panda')
 JOINTS = [f'panda_joint{i}' for i in range(1, 8)]
 READY = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 GOAL = [0.5, -0.4, 0.2, -2.0, 0.1, 1.8, 0.6]
-#: Seconds the Panda's model may take to be ready (from the covering cache: well below 1 s).
-MODEL_WAIT = 120.0
+#: Seconds the Panda's model may take to be ready (from the covering cache: below 1 s; a cold
+#: fit of its meshes ~100 s).
+MODEL_WAIT = 300.0
 PANDA_PARAMETERS = {'frame_id': 'panda_link0', 'tip_link': 'panda_hand', 'clearance': 0.005,
                     'max_joint_state_age': 0.0,
                     'max_planning_time': 5.0, 'seed': 3}
