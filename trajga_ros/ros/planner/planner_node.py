@@ -31,6 +31,7 @@ INTERNAL_ERROR, and the node goes on.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import sys
 from typing import Any
 
@@ -45,15 +46,17 @@ from trajga_ros import fast
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.io.serialize import summary_line
 from trajga_ros.io.urdf import ArmDescription
-from trajga_ros.planning import plan, warm
+from trajga_ros.planning import plan, PlanResult, warm
 from trajga_ros.ros.messages import conversions
 from trajga_ros.ros.planner.arm_description import RobotDescriptionSubscriber
+from trajga_ros.ros.planner.chain_input import ChainInput
 from trajga_ros.ros.planner.node_settings import NodeSettings
 from trajga_ros.ros.planner.request_path import RequestPath
 from trajga_ros.ros.planner.typed_interface import TypedInterface
+from trajga_ros.ros.requests.chain_request import read_chain_pose
 from trajga_ros.ros.requests.inputs import Snapshot
 from trajga_ros.ros.requests.progress import PROGRESS_PERIOD
-from trajga_ros.ros.requests.request import read_get_plan, read_latest, Request
+from trajga_ros.ros.requests.request import read_get_plan, read_latest, Request, RequestRefused
 from trajga_ros.ros.requests.worker import PlanFunction
 from trajga_ros.ros.support.executor import ThreadedExecutor
 from trajga_ros.ros.support.node_support import (
@@ -75,6 +78,15 @@ WATCHDOG_PERIOD = 0.1
 WATCHDOG_GRACE = 0.5
 
 
+#: A failed chain plan's path: none.
+_EMPTY = PlanResult(Outcome.NO_VALID_PATH, joint_path=np.zeros((0, 1)), ee_path=np.zeros((0, 3)))
+
+
+def target_pose(inputs: Snapshot) -> PoseStamped | None:
+    """Return the latest ``target_pose`` (a serial arm's ``plan_latest`` and ``auto_plan``)."""
+    return inputs.target_pose
+
+
 class PlannerNode(Node):
     """
     Plan collision-free trajectories of the two-link arm on request (see the module docstring).
@@ -92,6 +104,7 @@ class PlannerNode(Node):
         super().__init__(node_name, **kwargs)
         self._path: RequestPath | None = None
         self._typed: TypedInterface | None = None
+        self._chain: ChainInput | None = None
         self._settings = NodeSettings(
             declare_parameters(self, PLANNER_PARAMETERS, PlannerSettings.from_values),
             parameter_values(self, PLANNER_PARAMETERS))
@@ -107,16 +120,22 @@ class PlannerNode(Node):
         inputs = MutuallyExclusiveCallbackGroup()
         path.inputs.subscribe(self, self._on_target_pose, inputs, path.executions.on_joint_state,
                               path.executions.on_obstacles)
+        # A URDF that is not the two-link form is read as a serial arm, whose model is built
+        # off the executor (chain_input); its SRDF comes on robot_description_semantic.
+        self._chain = ChainInput(self, lambda: self.settings,
+                                 lambda: self.settings.planning_joints, self._joint_positions,
+                                 callback_group=inputs)
         # A URDF read after a parameter change is read with the new frame_id and tip_link.
         self._robot_description = RobotDescriptionSubscriber(
             self, base_frame=lambda: self.settings.frame_id,
             tip_link=lambda: self.settings.tip_link, on_arm=self._on_arm,
-            callback_group=inputs)
+            callback_group=inputs, on_chain=self._chain.on_urdf)
         services = ReentrantCallbackGroup()
         self.create_service(GetPlan, 'plan', self._on_plan, callback_group=services)
         self.create_service(Trigger, 'plan_latest', self._on_plan_latest,
                             callback_group=services)
-        self._typed = TypedInterface(self, path, lambda: self._settings.values, services)
+        self._typed = TypedInterface(self, path, lambda: self._settings.values, services,
+                                     chain=self._chain)
         self.create_timer(WATCHDOG_PERIOD, self._on_watchdog,
                           callback_group=MutuallyExclusiveCallbackGroup())
         path.worker.start()
@@ -138,6 +157,42 @@ class PlannerNode(Node):
         return self._settings.settings
 
     @property
+    def arm_summary(self) -> str:
+        """Which arm is planned for, in one line (the heartbeat's ``arm``)."""
+        chain = self._chain.describe() if self._chain is not None else ''
+        if chain:
+            return f'serial arm {chain}'
+        return (f'two-link arm: joints {list(self.settings.joint_names)}, L = '
+                f'{self.settings.arm.link_lengths.tolist()} m, tip {self.settings.tip_link!r}')
+
+    @property
+    def chain_arm(self) -> Any:
+        """The serial arm planned for when its model is ready (a ``ChainArm``), else None."""
+        return self._chain.arm if self._chain is not None and self._chain.active else None
+
+    def _joint_positions(self) -> dict[str, float]:
+        """Return the latest joint_states positions by name (rad or m); empty without one."""
+        msg = self._path.inputs.snapshot().joint_state if self._path is not None else None
+        if msg is None or len(msg.name) != len(msg.position):
+            return {}
+        return {name: float(value) for name, value in zip(msg.name, msg.position)}
+
+    def _or_chain(self, read: Any, goal: Callable[[Snapshot], PoseStamped | None]) -> Any:
+        """
+        Read a ``plan``, ``plan_latest`` or ``auto_plan`` request for the arm planned for.
+
+        The two-link arm: with ``read``. A serial arm: as a ``tip_link`` pose goal (``goal`` of
+        the inputs, orientation counted) from the arm's joint_states.
+        """
+        def either(call: Request, inputs: Snapshot) -> None:
+            if not self._chain.active:
+                read(call, inputs)
+                return
+            read_chain_pose(call, goal(inputs), inputs, self._settings.values,
+                            self._chain.arm_for_request(), self._typed.scene)
+        return either
+
+    @property
     def planning(self) -> bool:
         """True while the worker thread runs a plan."""
         return self._path is not None and self._path.worker.running is not None
@@ -154,6 +209,9 @@ class PlannerNode(Node):
         self.get_logger().info(f'parameters changed, used from the next request: {changed}')
         if warning:
             self.get_logger().warning(warning)
+        chain = {'frame_id', 'tip_link', 'planning_joints'} & {p.name for p in parameters}
+        if chain and self._chain.active:
+            self._chain.reload(f'parameters {sorted(chain)} changed')
 
     def _on_arm(self, description: ArmDescription) -> None:
         """Plan with the arm of robot_description from the next request on."""
@@ -163,13 +221,17 @@ class PlannerNode(Node):
             self.get_logger().warning(f'robot_description cannot be used ({exc}): keeping the '
                                       f'arm from {self.settings.geometry_source}')
             return
+        if self._chain.active:
+            self.get_logger().info('robot_description: a two-link arm replaces the serial arm')
+        self._chain.drop()
         self.get_logger().info(f'arm from {settings.geometry_source}: {settings.describe()}')
 
     # --- entry points -------------------------------------------------------------------------
 
     def _on_target_pose(self, msg: PoseStamped) -> None:
         if self.settings.auto_plan:
-            self._path.handle('auto_plan', read_latest, wait=False)
+            self._path.handle('auto_plan', self._or_chain(read_latest, target_pose),
+                              wait=False)
 
     def _on_plan(self, request: GetPlan.Request, response: GetPlan.Response
                  ) -> GetPlan.Response:
@@ -177,8 +239,19 @@ class PlannerNode(Node):
         def read(call: Request, inputs: Snapshot) -> None:
             read_get_plan(call, request.goal, request.start, inputs)
 
-        call, result = self._path.handle('plan', read, stamp=request.goal.header.stamp)
+        def goal(inputs: Snapshot) -> PoseStamped:
+            if request.start.header.frame_id.strip():
+                raise RequestRefused(Outcome.INVALID_INPUT, 'a serial arm starts from its '
+                                     "joint_states: leave start's frame_id empty")
+            return request.goal
+
+        call, result = self._path.handle('plan', self._or_chain(read, goal),
+                                         stamp=request.goal.header.stamp)
         succeeded = result.outcome is Outcome.SUCCEEDED
+        if call.chain is not None:
+            response.plan = call.tip_path(result if succeeded else _EMPTY,
+                                          self.get_clock().now().to_msg())
+            return response
         response.plan = conversions.ee_path_to_path(
             result.ee_path if succeeded else np.zeros((0, 2)), call.settings.frame_id,
             self.get_clock().now().to_msg(), result.joint_path.sum(axis=1) if succeeded else None)
@@ -187,7 +260,8 @@ class PlannerNode(Node):
     def _on_plan_latest(self, request: Trigger.Request, response: Trigger.Response
                         ) -> Trigger.Response:
         """Plan from the latest start (or the arm's state) to the latest target."""
-        call, result = self._path.handle('plan_latest', read_latest)
+        call, result = self._path.handle('plan_latest',
+                                         self._or_chain(read_latest, target_pose))
         response.success = result.outcome is Outcome.SUCCEEDED
         response.message = f'{summary_line(result)} [request {call.number}]'
         return response
@@ -210,6 +284,8 @@ class PlannerNode(Node):
     def destroy_node(self) -> None:
         """Stop and join the worker thread, then destroy the node."""
         self.stop_planning()
+        if getattr(self, '_chain', None) is not None:
+            self._chain.stop()
         if self._typed is not None:
             self._typed.destroy()
         super().destroy_node()

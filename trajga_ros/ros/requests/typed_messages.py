@@ -106,6 +106,11 @@ def read_typed(request: Request, msg: Any, inputs: Snapshot,
         or old joint state is START_STATE_STALE.
     """
     settings = request.settings
+    for field in ('goal_joints', 'start_joints'):
+        if getattr(msg, field).name:  # not ignored silently: the two-link arm takes poses
+            raise RequestRefused(Outcome.INVALID_INPUT,
+                                 f'{field} is for a serial arm from robot_description; the '
+                                 f'two-link arm takes goal and start poses')
     request.ga = request_config(settings, values, msg.preset, msg.max_planning_time)
     request.target = pose_xy(msg.goal, 'goal', settings)
     if msg.use_current_state:
@@ -147,10 +152,11 @@ def fill_result(msg: Any, request: Request, result: PlanResult, stamp: Time) -> 
     msg.generations = int(result.generations)
     if result.outcome is Outcome.SUCCEEDED and result.trajectory is not None:
         settings = request.settings
-        msg.trajectory = conversions.trajectory_to_msg(result.trajectory, settings.joint_names,
-                                                       settings.frame_id, settings.joint_signs)
-        msg.path = conversions.ee_path_to_path(result.ee_path, settings.frame_id, stamp,
-                                               result.joint_path.sum(axis=1))
+        msg.trajectory = conversions.trajectory_to_msg(result.trajectory, request.joint_names,
+                                                       settings.frame_id, request.joint_signs)
+        msg.path = request.tip_path(result, stamp) if request.chain is not None else \
+            conversions.ee_path_to_path(result.ee_path, settings.frame_id, stamp,
+                                        result.joint_path.sum(axis=1))
     return msg
 
 
