@@ -47,6 +47,7 @@ from trajga_ros.core.outcome import Outcome
 from trajga_ros.io.serialize import summary_line
 from trajga_ros.io.urdf import ArmDescription
 from trajga_ros.planning import plan, PlanResult, warm
+from trajga_ros.robot.chain.reach import reach_region
 from trajga_ros.ros.messages import conversions
 from trajga_ros.ros.planner.arm_description import RobotDescriptionSubscriber
 from trajga_ros.ros.planner.chain_input import ChainInput
@@ -57,6 +58,7 @@ from trajga_ros.ros.requests.chain_request import read_chain_pose
 from trajga_ros.ros.requests.inputs import Snapshot
 from trajga_ros.ros.requests.progress import PROGRESS_PERIOD
 from trajga_ros.ros.requests.request import read_get_plan, read_latest, Request, RequestRefused
+from trajga_ros.ros.requests.scene_inputs import SceneInputs
 from trajga_ros.ros.requests.worker import PlanFunction
 from trajga_ros.ros.support.executor import ThreadedExecutor
 from trajga_ros.ros.support.node_support import (
@@ -136,6 +138,14 @@ class PlannerNode(Node):
                             callback_group=services)
         self._typed = TypedInterface(self, path, lambda: self._settings.values, services,
                                      chain=self._chain)
+        # collision_objects and obstacle_cloud (a serial arm's scene, in the planning frame):
+        # every change wakes the replanning of an executing goal, as an obstacles message does.
+        self._scene = SceneInputs(lambda: self.settings.frame_id, logger=self.get_logger(),
+                                  region=self._cloud_region, on_change=lambda version, received:
+                                  path.executions.on_obstacles(None, received))
+        self._scene.subscribe(self)
+        self._typed.scene = self._scene.with_goal
+        path.chain_markers = path.outputs.publish_chain_markers
         self.create_timer(WATCHDOG_PERIOD, self._on_watchdog,
                           callback_group=MutuallyExclusiveCallbackGroup())
         path.worker.start()
@@ -169,6 +179,18 @@ class PlannerNode(Node):
     def chain_arm(self) -> Any:
         """The serial arm planned for when its model is ready (a ``ChainArm``), else None."""
         return self._chain.arm if self._chain is not None and self._chain.active else None
+
+    def _cloud_region(self) -> Any:
+        """
+        Return the ball (centre, radius, m) beyond which no cloud point can touch the arm.
+
+        None (the whole cloud is kept) while no serial arm is ready: the two-link arm takes no
+        cloud. Cloud points outside it are dropped before the reduction.
+        """
+        arm = self.chain_arm
+        if arm is None:
+            return None
+        return reach_region(arm.robot, self.settings.clearance)
 
     def _joint_positions(self) -> dict[str, float]:
         """Return the latest joint_states positions by name (rad or m); empty without one."""

@@ -32,8 +32,11 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.planning import PlanResult
+from trajga_ros.robot.obstacles import Obstacles
+from trajga_ros.robot.protocol import PoseGoal
 from trajga_ros.ros.messages import cdr, cdr_check, conversions
 from trajga_ros.ros.planner import markers, status
+from trajga_ros.ros.planner.chain_markers import chain_plan_markers
 from trajga_ros.ros.requests.progress import Progress
 from trajga_ros.ros.requests.request import Request
 from trajga_ros.ros.support.node_support import LATCHED_QOS, RELIABLE_QOS
@@ -128,6 +131,26 @@ class PlannerPublishers:
         """Send the picture of a request that reached planning, unless a newer one's is up."""
         msg = markers.plan_markers(request.problem, result, request.settings.frame_id,
                                    f'request {request.number}')
+        self._send_markers(request, msg)
+
+    def publish_chain_markers(self, request: Request, result: PlanResult) -> None:
+        """
+        Send the picture of a serial arm's request (:mod:`.chain_markers`), as above.
+
+        The scene planned among, the covering at the path's ends (or at the start and a joint
+        goal when it failed), the tip's path, the outcome (a failure's reason in red).
+        """
+        problem = request.problem
+        goal = problem.goal if problem is not None and not isinstance(problem.goal, PoseGoal) \
+            else None
+        msg = chain_plan_markers(
+            request.chain.robot, request.chain_obstacles if request.chain_obstacles is not None
+            else Obstacles(), request.settings.frame_id, result=result,
+            q_start=problem.start if problem is not None else None, q_goal=goal,
+            clearance=request.settings.clearance, title=f'request {request.number}')
+        self._send_markers(request, msg)
+
+    def _send_markers(self, request: Request, msg: MarkerArray) -> None:
         with self._markers_lock:
             if request.number < self._markers_number:
                 return

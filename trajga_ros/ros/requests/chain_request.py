@@ -45,9 +45,12 @@ from trajga_ros.ros.support.parameters import GA_OVERRIDES, PlannerSettings
 #: A quaternion whose norm is farther than this from 1 is refused (not normalised silently).
 QUATERNION_TOLERANCE = 1e-3
 
-#: Returns the obstacles of the scene inputs (collision objects, point cloud) in the planning
-#: frame, or None when there are none (see :func:`chain_obstacles`).
-SceneSnapshot = Callable[[], Obstacles | None]
+#: The scene inputs' obstacles of one request (m, planning frame): called with the request's own
+#: ``collision_objects`` and its ``ignore_obstacles_topic``, it returns the ``collision_objects``
+#: topic's objects with the request's applied, and the reduced ``obstacle_cloud`` (only the
+#: request's objects when it ignores the topics); raises ValueError naming a malformed object.
+#: :meth:`trajga_ros.ros.requests.scene_inputs.SceneInputs.with_goal` is one.
+SceneSnapshot = Callable[[Sequence[Any], bool], Obstacles]
 
 
 def chain_config(settings: PlannerSettings, values: Mapping[str, Any], preset: str,
@@ -194,23 +197,28 @@ def chain_obstacles(request: Request, msg: Any, inputs: Snapshot,
     """
     Assemble a chain request's obstacles (m, planning frame): THE ONE PLACE THEY ARE JOINED.
 
-    Today: the request's ``obstacles`` points, plus the ``obstacles`` topic's positions unless
-    ``ignore_obstacles_topic``, plus what ``scene`` returns (unless ``ignore_obstacles_topic``).
+    The request's ``obstacles`` points, plus the ``obstacles`` topic's positions unless
+    ``ignore_obstacles_topic``, plus what ``scene`` returns for the request's own
+    ``collision_objects`` (the topics' collision objects and point cloud with the request's
+    objects applied, or the request's objects alone with ``ignore_obstacles_topic``). Without
+    ``scene`` (a node without the scene inputs), a request that brings collision objects is
+    refused rather than planned without them.
 
-    Integration point (the scene inputs' branch): ``scene`` is meant to be
-    ``SceneInputs.snapshot`` (collision objects of the ``collision_objects`` topic and the
-    ``obstacle_cloud``); the request's own ``msg.collision_objects`` are to be converted and
-    joined here too (:func:`merge_obstacles`).
-
-    :raises RequestRefused: INVALID_INPUT for a point or frame the planner cannot use.
+    :raises RequestRefused: INVALID_INPUT for a point, object or frame the planner cannot use.
     """
     sets = [Obstacles(points=points_xyz(msg.obstacles, 'goal obstacles'))]
-    if not msg.ignore_obstacles_topic:
+    ignore = bool(msg.ignore_obstacles_topic)
+    if not ignore:
         sets.append(Obstacles(points=topic_points(inputs.obstacles, request.settings)))
-        if scene is not None:
-            extra = scene()
-            if extra is not None:
-                sets.append(extra)
+    objects = list(getattr(msg, 'collision_objects', ()))
+    if scene is not None:
+        try:
+            sets.append(scene(objects, ignore))
+        except ValueError as exc:
+            raise RequestRefused(Outcome.INVALID_INPUT, str(exc)) from None
+    elif objects:
+        raise RequestRefused(Outcome.INVALID_INPUT, 'collision_objects were given, but this '
+                             'planner has no scene inputs to read them')
     return merge_obstacles(*sets)
 
 
