@@ -143,3 +143,24 @@ def test_an_unreachable_pose_target_says_how_far_ik_got(small, capsys):
     status, captured = _plan_json(capsys, path)
     assert status == 2 and captured.out == ''
     assert 'goal_unreachable' in captured.err and 'mm' in captured.err
+
+
+@pytest.mark.parametrize('form', ['task_space', 'both'])
+def test_plan_form_of_a_planar_chain_and_the_checker_agrees(tmp_path, capsys, form):
+    path = solvable_scene(11, links=4).write(tmp_path)
+    status, captured = _plan_json(capsys, path, '--seed', 3, '--form', form)
+    data = json.loads(captured.out)
+    assert status == 0 and data['feasible'], data['reason']
+    q = np.array(data['joint_path'])
+    scenario = load_any_scenario(path)
+    np.testing.assert_allclose(q[0], scenario.start, atol=1e-9)
+    np.testing.assert_allclose(q[-1], scenario.target_joints, atol=1e-6)
+    assert _certified(path, q)
+
+
+def test_the_task_space_form_refuses_a_spatial_arm(capsys):
+    status = main(['plan', str(CONFIG / 'arms' / 'panda' / 'box' / '0001.yaml'), '--json',
+                   '--form', 'task_space'])
+    captured = capsys.readouterr()
+    assert status == 2 and captured.out == ''
+    assert 'planar chains' in captured.err

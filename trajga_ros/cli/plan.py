@@ -30,7 +30,7 @@ from trajga_ros.cli.common import (
     positive_float,
     unplannable,
 )
-from trajga_ros.cli.plan_chain import plan_chain
+from trajga_ros.cli.plan_chain import FORMS, plan_chain
 from trajga_ros.io.chain_scenario import ChainScenario, load_any_scenario
 from trajga_ros.io.exit_codes import exit_code
 from trajga_ros.io.serialize import plan_json, plan_report
@@ -56,6 +56,10 @@ def add_plan_command(commands: Any) -> argparse.ArgumentParser:
                           help='also draw the path and joint angles (needs matplotlib)')
     planning.add_argument('--max-planning-time', type=positive_float, metavar='S',
                           help='time budget (s): the best path found by then, or TIMED_OUT')
+    planning.add_argument('--form', choices=FORMS, default='joint_space',
+                          help="a chain scenario's planner: the joint-space GA (default), the "
+                          "paper's task-space form (planar chains) or both, keeping the lower "
+                          'T (docs/arms.md)')
     planning.set_defaults(command=plan_command)
     return planning
 

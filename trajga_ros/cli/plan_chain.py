@@ -23,25 +23,33 @@ from pathlib import Path
 import sys
 from typing import Any, Callable
 
+import numpy as np
 from trajga_ros.cli.common import error, unplannable
 from trajga_ros.ga import GAConfig, PRESETS
 from trajga_ros.io.chain_scenario import ChainScenario
 from trajga_ros.io.chain_serialize import chain_plan_json, chain_plan_report
 from trajga_ros.io.exit_codes import exit_code
 from trajga_ros.io.serialize import cost_text, outcome_line
-from trajga_ros.planning import PlanResult
+from trajga_ros.planning import PlanResult, task_space_chain
 from trajga_ros.planning.joint_space import JOINT_SPACE_CONFIG, JointSpaceProblem, plan
 from trajga_ros.robot.chain.robot import ChainRobot
 from trajga_ros.viz.chain_plot import plot_chain_plan
 
+#: ``trajga plan --form``: the planner of a chain scenario (docs/arms.md, "which form wins").
+FORMS = ('joint_space', 'task_space', 'both')
 
-def chain_config(scenario: ChainScenario, preset: str, **overrides: Any) -> GAConfig:
+
+def chain_config(scenario: ChainScenario, preset: str, form: str = 'joint_space',
+                 **overrides: Any) -> GAConfig:
     """
     Combine a chain's GA settings: the base of ``preset``, the scenario's, then ``overrides``.
 
+    :param form: one of :data:`FORMS`; the ``default`` preset's base is that form's own
+        settings (the joint-space form's for ``both``).
     :raises ScenarioError: when the scenario's overrides do not combine with the base.
     """
-    base = JOINT_SPACE_CONFIG if preset == 'default' else PRESETS[preset]
+    own = task_space_chain.TASK_SPACE_CONFIG if form == 'task_space' else JOINT_SPACE_CONFIG
+    base = own if preset == 'default' else PRESETS[preset]
     return scenario.ga_config(base, **overrides)
 
 
@@ -78,7 +86,9 @@ def plan_chain(args: argparse.Namespace, scenario: ChainScenario,
     """
     Plan a chain scenario and print the result (``trajga plan`` for a ``robot:`` scenario).
 
-    :param args: ``seed``, ``preset``, ``json``, ``plot``, ``max_planning_time`` (None or s).
+    :param args: ``seed``, ``preset``, ``json``, ``plot``, ``max_planning_time`` (None or s),
+        ``form`` (:data:`FORMS`: the joint-space GA, the paper's task-space form for planar
+        chains, or both with the lower ``T`` kept).
     :param scenario: the scenario.
     :param progress_bar: a factory ``(generations, stream)`` of an ``on_generation`` callback
         with ``close()``, drawn on a terminal's stderr unless ``--json``.
@@ -89,15 +99,16 @@ def plan_chain(args: argparse.Namespace, scenario: ChainScenario,
         overrides['seed'] = args.seed
     if getattr(args, 'max_planning_time', None) is not None:
         overrides['max_planning_time'] = args.max_planning_time
+    form = getattr(args, 'form', None) or 'joint_space'
     try:
-        config = chain_config(scenario, args.preset, **overrides)
+        config = chain_config(scenario, args.preset, form, **overrides)
         robot = load_robot(scenario)
         problem = chain_problem(scenario, robot)
     except ValueError as exc:  # ScenarioError, URDFError and the request's field errors
         return error(f'{scenario.source}: {exc}')
     progress = progress_bar(config.generations, sys.stderr) \
         if progress_bar is not None and not args.json and sys.stderr.isatty() else None
-    result = plan(problem, config, on_generation=progress)
+    result = plan_form(problem, config, form, progress)
     if progress is not None:
         progress.close()
     failed = unplannable(str(scenario.source), result)
@@ -112,6 +123,25 @@ def plan_chain(args: argparse.Namespace, scenario: ChainScenario,
     return exit_code(result.outcome)
 
 
+def plan_form(problem: JointSpaceProblem, config: GAConfig, form: str,
+              progress: Callable[..., None] | None = None) -> PlanResult:
+    """
+    Plan ``problem`` with one of :data:`FORMS` (``both``: each form with the whole budget).
+
+    :raises ValueError: for an unknown form.
+    """
+    if form == 'joint_space':
+        return plan(problem, config, on_generation=progress)
+    if form == 'task_space':
+        return task_space_chain.plan(problem, config, on_generation=progress)
+    if form == 'both':
+        seed = config.seed if config.seed is not None else int(
+            np.random.SeedSequence().generate_state(1)[0])
+        return task_space_chain.plan_both(problem, config.max_planning_time, seed,
+                                          joint_config=config).best
+    raise ValueError(f'unknown form {form!r}; expected one of {", ".join(FORMS)}')
+
+
 def plot_chain(args: argparse.Namespace, scenario: ChainScenario) -> int:
     """
     Plan a chain scenario and write its figure into ``args.output_dir`` (``trajga plot``).
@@ -122,8 +152,9 @@ def plot_chain(args: argparse.Namespace, scenario: ChainScenario) -> int:
     :return: the exit status (as ``trajga plan``).
     """
     overrides = {} if args.seed is None else {'seed': args.seed}
+    form = getattr(args, 'form', None) or 'joint_space'
     try:
-        config = chain_config(scenario, args.preset, **overrides)
+        config = chain_config(scenario, args.preset, form, **overrides)
         robot = load_robot(scenario)
         problem = chain_problem(scenario, robot)
         folder = Path(args.output_dir)
