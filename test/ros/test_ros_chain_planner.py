@@ -34,6 +34,7 @@ from support.panda_node import (
 from support.ros_graph import LATCHED, RosGraph
 from support.waiting import WAIT, wait_for
 from trajga_interfaces.action import PlanTrajectory
+from trajga_interfaces.msg import CollisionObject
 from trajga_interfaces.srv import ComputeTrajectory
 
 
@@ -93,6 +94,11 @@ def test_bad_goals_are_refused_with_the_reason(panda: Any) -> None:
     response = client.compute(framed)
     assert response.outcome.name == 'INVALID_INPUT'
     assert "frame 'map'" in response.outcome.reason
+    boxed = joint_goal(ComputeTrajectory.Request, GOAL)
+    boxed.collision_objects = [CollisionObject(id='box')]
+    response = client.compute(boxed)
+    assert response.outcome.name == 'INVALID_INPUT', response.outcome
+    assert 'collision_objects' in response.outcome.reason
     partial = joint_goal(ComputeTrajectory.Request, GOAL)
     partial.goal_joints = joint_state(JOINTS[:6], GOAL[:6])
     response = client.compute(partial)

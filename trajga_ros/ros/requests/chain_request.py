@@ -202,8 +202,14 @@ def chain_obstacles(request: Request, msg: Any, inputs: Snapshot,
     ``obstacle_cloud``); the request's own ``msg.collision_objects`` are to be converted and
     joined here too (:func:`merge_obstacles`).
 
-    :raises RequestRefused: INVALID_INPUT for a point or frame the planner cannot use.
+    :raises RequestRefused: INVALID_INPUT for a point or frame the planner cannot use, and
+        (until they are converted here) for ``collision_objects`` in the request: refused, not
+        ignored, so that no plan goes through an object its client gave.
     """
+    if len(getattr(msg, 'collision_objects', ())):
+        raise RequestRefused(Outcome.INVALID_INPUT,
+                             'collision_objects in the request are not read by this planner '
+                             'yet: send the obstacles as points')
     sets = [Obstacles(points=points_xyz(msg.obstacles, 'goal obstacles'))]
     if not msg.ignore_obstacles_topic:
         sets.append(Obstacles(points=topic_points(inputs.obstacles, request.settings)))

@@ -111,6 +111,9 @@ def read_typed(request: Request, msg: Any, inputs: Snapshot,
             raise RequestRefused(Outcome.INVALID_INPUT,
                                  f'{field} is for a serial arm from robot_description; the '
                                  f'two-link arm takes goal and start poses')
+    if len(msg.collision_objects):  # not ignored silently either
+        raise RequestRefused(Outcome.INVALID_INPUT, 'collision_objects are not read for the '
+                                                    'two-link arm: give point obstacles')
     request.ga = request_config(settings, values, msg.preset, msg.max_planning_time)
     request.target = pose_xy(msg.goal, 'goal', settings)
     if msg.use_current_state:
