@@ -10,6 +10,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.core.timing import time_parameterise, Trajectory
 from trajga_ros.ros.messages import cdr, cdr_check, conversions
+from trajga_ros.ros.messages.tip_path import tip_path_to_path
 
 
 def random_trajectory(rng: np.random.Generator, points: int, dof: int) -> Trajectory:
@@ -81,3 +82,17 @@ def test_paths_of_every_length_frame_and_stamp() -> None:
         frame_id = 'b' * (case % 9)
         expected = conversions.ee_path_to_path(xy, frame_id, stamp, yaw)
         assert deserialize_message(cdr.path_to_cdr(xy, frame_id, stamp, yaw), Path) == expected
+
+
+def test_3d_paths_with_orientations_are_the_messages_of_tip_path() -> None:
+    rng = np.random.default_rng(8)
+    for case in range(18):
+        n = case % 6 * 7
+        positions = rng.normal(size=(n, 3))
+        quaternions = rng.normal(size=(n, 4))
+        quaternions /= np.linalg.norm(quaternions, axis=1, keepdims=True) if n else 1.0
+        stamp = Time(sec=case, nanosec=7 * case) if case % 3 else None
+        frame_id = 'panda_link0'[:case % 12]
+        expected = tip_path_to_path(positions, frame_id, stamp, quaternions)
+        raw = cdr.poses_to_cdr(np.hstack([positions, quaternions]), frame_id, stamp)
+        assert deserialize_message(raw, Path) == expected

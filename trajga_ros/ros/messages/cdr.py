@@ -158,20 +158,33 @@ def path_to_cdr(ee_path: ArrayLike, frame_id: str, stamp: Any = None,
     """
     xy = np.asarray(ee_path, dtype=float).reshape(-1, 2)
     headings = np.zeros(len(xy)) if yaw is None else np.asarray(yaw, dtype=float)
+    pose = np.zeros((len(xy), 7))
+    pose[:, :2] = xy
+    pose[:, 5] = np.sin(0.5 * headings)
+    pose[:, 6] = np.cos(0.5 * headings)
+    return poses_to_cdr(pose, frame_id, stamp)
+
+
+def poses_to_cdr(poses7: ArrayLike, frame_id: str, stamp: Any = None) -> bytes:
+    """
+    Serialise a ``nav_msgs/Path`` through poses ``(x, y, z, qx, qy, qz, qw)`` (m, quaternions).
+
+    What :func:`trajga_ros.ros.messages.tip_path.tip_path_to_path` builds for a serial arm's
+    tip (and :func:`path_to_cdr` for the planar arm's).
+
+    :param poses7: shape ``(n, 7)``; ``stamp``: of the path and every pose (default zero).
+    """
+    pose = np.asarray(poses7, dtype=float).reshape(-1, 7)
     head, size = _header(stamp, frame_id)
-    count = struct.pack('<I', len(xy))
+    count = struct.pack('<I', len(pose))
     chunks = [head, b'\x00' * _pad(size, 4), count]
     size += _pad(size, 4) + 4
     name = frame_id.encode('utf-8') + b'\x00'
-    if len(xy):
-        pose = np.zeros((len(xy), 7))
-        pose[:, :2] = xy
-        pose[:, 5] = np.sin(0.5 * headings)
-        pose[:, 6] = np.cos(0.5 * headings)
+    if len(pose):
         first, offset = 0, size % 8
-        while first < len(xy):
+        while first < len(pose):
             record, after = _pose_dtype(offset, len(name))
-            last = first + 1 if after != offset else len(xy)
+            last = first + 1 if after != offset else len(pose)
             poses = np.zeros(last - first, dtype=record)
             if stamp is not None:
                 poses['sec'], poses['nanosec'] = stamp.sec, stamp.nanosec

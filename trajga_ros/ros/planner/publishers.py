@@ -98,7 +98,10 @@ class PlannerPublishers:
             result.trajectory, request.joint_names, settings.frame_id,
             serialized=self._raw_trajectory))
         if request.chain is not None:  # 3-D, with the tip's orientations
-            self._path.publish(request.tip_path(result, self._node.get_clock().now().to_msg()))
+            stamp = self._node.get_clock().now().to_msg()
+            self._path.publish(cdr.poses_to_cdr(request.tip_poses(result), settings.frame_id,
+                                                stamp) if self._raw_trajectory
+                               else request.tip_path(result, stamp))
             return
         encode = cdr.path_to_cdr if self._raw_trajectory else conversions.ee_path_to_path
         self._path.publish(encode(result.ee_path, settings.frame_id,

@@ -125,11 +125,16 @@ class Request:
             return (1,) * len(self.chain.joint_names)
         return self.settings.joint_signs
 
+    def tip_poses(self, result: Any) -> FloatArray:
+        """Return a chain plan's tip poses ``(n, 7)``: position (m), quaternion (x, y, z, w)."""
+        if not len(result.joint_path):
+            return np.zeros((0, 7))
+        return np.hstack([result.ee_path, self.chain.robot.tip_pose(result.joint_path)[1]])
+
     def tip_path(self, result: Any, stamp: Time | None) -> Any:
         """Return a chain plan's ``nav_msgs/Path``: the tip's 3-D positions and orientations."""
-        orientations = self.chain.robot.tip_pose(result.joint_path)[1] \
-            if len(result.joint_path) else None
-        return tip_path_to_path(result.ee_path, self.settings.frame_id, stamp, orientations)
+        poses = self.tip_poses(result)
+        return tip_path_to_path(poses[:, :3], self.settings.frame_id, stamp, poses[:, 3:])
 
     def build_problem(self) -> PlanningProblem:
         """
