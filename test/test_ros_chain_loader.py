@@ -62,9 +62,10 @@ def test_mesh_names_a_topic_cannot_resolve_are_refused_with_the_reason() -> None
 def test_holding_rebuilds_only_for_other_values() -> None:
     source = read_chain(panda_xml(), 'panda_link0', 'panda_hand', JOINTS[:6])
     arm = build_arm(source)
-    assert arm.holding({}) is arm and arm.holding({'panda_joint7': 0.0}) is not arm
+    assert arm.holding({}) is arm and arm.holding({'panda_joint7': 0.0}) is arm
     moved = arm.holding({'panda_joint7': 1.0})
     assert moved.holding({'panda_joint7': 1.0 + 1e-9}) is moved
+    assert arm.holding({'panda_joint7': 1.0}) is moved  # kept, not rebuilt
     q = np.zeros(6)
     assert not np.allclose(moved.robot.tip_pose(q)[1], arm.robot.tip_pose(q)[1])
     with pytest.raises(URDFError, match='outside its limits'):

@@ -23,6 +23,8 @@ from trajga_ros.robot.chain.robot import ChainRobot
 
 #: Held joint values (rad or m) closer than this to the model's need no rebuild.
 HELD_TOLERANCE = 1e-6
+#: Arms for other held values kept per arm (:meth:`ChainArm.holding`).
+VARIANTS_KEPT = 4
 
 
 @dataclass(frozen=True)
@@ -110,6 +112,8 @@ class ChainArm:
     source: ChainSource
     robot: ChainRobot
     held: Mapping[str, float] = field(default_factory=dict)
+    #: The arms rebuilt from this one for other held values (the last :data:`VARIANTS_KEPT`).
+    variants: dict[tuple, ChainArm] = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -129,11 +133,20 @@ class ChainArm:
         :raises trajga_ros.robot.chain.urdf.URDFError: when a value is outside its joint's limits.
         """
         wanted = held_values(self.source, values)
-        if wanted.keys() == self.held.keys() and all(
-                math.isclose(wanted[name], self.held[name], abs_tol=HELD_TOLERANCE)
-                for name in wanted):
+        names = set(wanted) | set(self.held)  # a joint not given is held at 0
+        if all(math.isclose(wanted.get(name, 0.0), self.held.get(name, 0.0),
+                            abs_tol=HELD_TOLERANCE) for name in names):
             return self
-        return build_arm(self.source, wanted)
+        # Rebuilding costs 0.1-1 s (the coverings come from the disk cache): keep a few.
+        key = tuple(sorted((name, round(value / HELD_TOLERANCE))
+                           for name, value in wanted.items()))
+        arm = self.variants.get(key)
+        if arm is None:
+            arm = build_arm(self.source, wanted)
+            if len(self.variants) >= VARIANTS_KEPT:
+                self.variants.pop(next(iter(self.variants)))
+            self.variants[key] = arm
+        return arm
 
 
 def held_values(source: ChainSource, values: Mapping[str, float]) -> dict[str, float]:
