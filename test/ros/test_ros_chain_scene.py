@@ -16,8 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 from shape_msgs.msg import SolidPrimitive
-from std_msgs.msg import String
-from support.panda import JOINTS, MODEL_WAIT, PANDA_PARAMETERS, panda_srdf, panda_urdf
+from support.panda import JOINTS
 from support.ros_graph import LATCHED, RosGraph
 from support.waiting import wait_for
 from trajga_interfaces.msg import CollisionObject
@@ -62,15 +61,7 @@ def checked(scenario: Any, joint_path: np.ndarray) -> Any:
 @pytest.fixture
 def panda(ros_graph: RosGraph) -> tuple[Any, Any]:
     """Start a Panda planner (URDF and SRDF latched) and a client; send no scene yet."""
-    planner = ros_graph.planner(**PANDA_PARAMETERS)
-    client = ros_graph.client()
-    semantic = client.create_publisher(String, 'robot_description_semantic', LATCHED)
-    semantic.publish(String(data=panda_srdf()))
-    description = client.create_publisher(String, 'robot_description', LATCHED)
-    client.publish(description, String(data=panda_urdf()))
-    assert wait_for(lambda: planner.chain_arm is not None and
-                    planner.chain_arm.source.srdf_given, timeout=MODEL_WAIT), \
-        planner.arm_summary
+    planner, client, _ = start_panda(ros_graph)
     return planner, client
 
 
