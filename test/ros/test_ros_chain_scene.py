@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 from shape_msgs.msg import SolidPrimitive
-from support.panda import JOINTS
+from support.panda_node import JOINTS, start_panda
 from support.ros_graph import LATCHED, RosGraph
 from support.waiting import wait_for
 from trajga_interfaces.msg import CollisionObject
