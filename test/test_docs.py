@@ -248,7 +248,8 @@ def table_mismatches(rows: list[ParameterRow], specs: tuple[Any, ...]) -> list[s
         if row is None:
             problems.append(f'{name}: declared but not in the table')
             continue
-        type_name = type_name_of(spec.default)
+        # An empty array's type is not in its default: such a spec names it (type_name).
+        type_name = getattr(spec, 'type_name', None) or type_name_of(spec.default)
         if row.type_name != type_name:
             problems.append(f'{name}: type {row.type_name!r} in the table, {type_name!r} '
                             f'declared')

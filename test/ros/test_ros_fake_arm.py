@@ -18,7 +18,9 @@ from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectory
 from trajga_ros.control.replan_brake import braking_along, path_rate
 from trajga_ros.control.replan_curve import ControllerCurve, locate
+from trajga_ros.control.playback import JointSample, Playback
 from trajga_ros.core.timing import time_parameterise
+from trajga_ros.io.paths import config_path
 from trajga_ros.ros.execution.replan_stop import locate_time
 from trajga_ros.ros.fake_arm.fake_arm_node import FakeArmNode
 from trajga_ros.ros.messages import conversions
@@ -241,12 +243,18 @@ def test_without_robot_description_nothing_is_published_on_it(ros_graph: RosGrap
 
 
 @pytest.mark.parametrize('overrides, reason', [
-    ({'robot_description': '<robot name="arm"/>'}, "robot_description refused: no chain from "
-                                                   "'base_link' to tip link 'tool0'"),
-    ({'tip_link': 'flange'}, "robot_description refused: no chain from 'base_link' to tip "
-                             "link 'flange'"),
-    ({'joint_names': ['a', 'b']}, "joint_names ['a', 'b'] disagree with the joints of "
-                                  "robot_description ['joint1', 'joint2']"),
+    ({'robot_description': '<robot name="arm"/>'}, "robot_description refused: robot 'arm' has "
+                                                   'no movable joint'),
+    ({'robot_description': '<robot name="arm">'}, 'robot_description refused: URDF: not '
+                                                  'well-formed XML'),
+    ({'base_frame': 'base_link', 'tip_link': 'flange'}, "robot_description refused: no chain "
+                                                        "from 'base_link' to tip link 'flange'"),
+    ({'tip_link': 'tool0'}, 'base_frame and tip_link go together'),
+    ({'joint_names': ['a', 'joint2']}, "joint_names ['a', 'joint2']: ['a'] are not movable "
+                                       "joints of robot_description ['joint1', 'joint2']"),
+    ({'initial_positions': [-1.0, 0.5]}, 'initial_positions outside the limits of '
+                                         'robot_description: joint1 -1 outside [0, 3.14159]'),
+    ({'initial_positions': [0.5]}, 'initial_positions must be a list of 2'),
 ])
 def test_a_urdf_the_arm_cannot_stand_for_stops_it_at_start_up(
         ros_graph: RosGraph, overrides: dict[str, object], reason: str) -> None:
@@ -308,3 +316,109 @@ def test_a_pushed_arm_leaves_its_trajectory_until_a_new_one_comes(ros_graph: Ros
     assert arm.rejected_count == 0
     assert wait_for(lambda: not arm.playing, 10.0)
     assert_allclose(arm.state.q, [1.0, 1.0], atol=1e-12)
+
+
+# --- any chain from its URDF -------------------------------------------------------------------
+
+PANDA_JOINTS = [f'panda_joint{i}' for i in range(1, 8)]
+#: The scenarios' Panda start (config/scenarios/arms/panda/*): inside every joint's limits.
+PANDA_READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+
+
+def panda_urdf() -> str:
+    """The shipped Panda (mesh names relative: the fake arm does not resolve them)."""
+    return config_path('robots', 'panda', 'panda.urdf').read_text(encoding='utf-8')
+
+
+def test_a_panda_urdf_gives_its_movable_joints_in_file_order_and_plays_them(
+        ros_graph: RosGraph) -> None:
+    urdf = panda_urdf()
+    arm = ros_graph.fake_arm(robot_description=urdf, initial_positions=PANDA_READY.tolist(),
+                             time_scale=10.0, publish_rate=100.0)
+    assert arm._settings.joint_names == tuple(PANDA_JOINTS)  # the fingers are fixed joints
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    assert list(client.latest_state().name) == PANDA_JOINTS
+    assert_allclose(positions(client), PANDA_READY)
+    rng = np.random.default_rng(7)
+    target = PANDA_READY + rng.uniform(-0.3, 0.3, 7)
+    # Named in another order: the arm reorders the columns by name.
+    order = rng.permutation(7)
+    send(client, command(PANDA_READY[order], target[order],
+                         names=[PANDA_JOINTS[i] for i in order]))
+    assert arm.accepted_count == 1, arm.last_rejection
+    assert wait_for(lambda: np.max(np.abs(positions(client) - target)) < 1e-9)
+    final = client.next_states()[-1]
+    assert list(final.name) == PANDA_JOINTS
+    assert_allclose(final.velocity, np.zeros(7))
+    # A joint the arm does not have: refused, logged, the arm stays.
+    wrong = command(target, PANDA_READY, names=PANDA_JOINTS[:6] + ['panda_finger_joint1'])
+    send(client, wrong)
+    assert wait_for(lambda: arm.rejected_count == 1)
+    assert "unknown joint(s) ['panda_finger_joint1']" in arm.last_rejection
+    assert not arm.playing
+    assert_allclose(arm.state.q, target, atol=1e-12)
+
+
+def test_a_playing_chain_follows_the_quintic_of_joint_trajectory_controller(
+        ros_graph: RosGraph) -> None:
+    # Every published sample lies on the controller's interpolation of the trajectory: between
+    # its points, the quintic through positions, velocities and accelerations.
+    arm = ros_graph.fake_arm(robot_description=panda_urdf(), time_scale=2.0,
+                             initial_positions=PANDA_READY.tolist(), publish_rate=100.0)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    target = PANDA_READY + np.linspace(-0.4, 0.4, 7)
+    msg = command(PANDA_READY, target, names=PANDA_JOINTS)
+    send(client, msg)
+    assert wait_for(lambda: not arm.playing, 20.0)
+    trajectory = conversions.trajectory_from_msg(msg, PANDA_JOINTS)
+    playback = Playback(trajectory, JointSample.at_rest(PANDA_READY))
+    with client.lock:
+        samples = [np.array(state.position) for _, state in client.joint_states]
+    # The path's own parameter: each sample's time is found where joint 7 (monotonic on this
+    # straight line) has its value; the other six joints must agree there.
+    moving = [q for q in samples if 1e-6 < abs(q[6] - PANDA_READY[6]) < abs(target[6]
+                                                                             - PANDA_READY[6])]
+    assert len(moving) > 10
+    times = np.linspace(0.0, trajectory.duration, 4001)
+    curve = np.array([playback.sample(t)[0].q for t in times])
+    for q in moving:
+        i = int(np.argmin(np.abs(curve[:, 6] - q[6])))
+        assert np.max(np.abs(curve[i] - q)) < 2e-3
+
+
+def test_joint_names_set_with_a_urdf_are_exactly_the_simulated_joints(
+        ros_graph: RosGraph) -> None:
+    chosen = ['panda_joint4', 'panda_joint2']
+    arm = ros_graph.fake_arm(robot_description=panda_urdf(), joint_names=chosen,
+                             initial_positions=[-1.0, 0.2], time_scale=10.0)
+    client = ros_graph.client()
+    assert wait_for(client.latest_state)
+    assert list(client.latest_state().name) == chosen
+    send(client, command(np.array([-1.0, 0.2]), np.array([-1.2, 0.4]), names=chosen))
+    assert wait_for(lambda: np.max(np.abs(positions(client) - [-1.2, 0.4])) < 1e-9)
+    assert arm.rejected_count == 0
+
+
+def test_without_initial_positions_a_chain_starts_at_zero_or_its_nearest_limit(
+        ros_graph: RosGraph) -> None:
+    # The real Panda's joint 4 keeps within [-3.0718, -0.0698] rad: 0 is outside, so its upper
+    # limit is taken.
+    old = 'lower="-3.1416" upper="0.0873"'
+    assert panda_urdf().count(old) == 1
+    urdf = panda_urdf().replace(old, 'lower="-3.0718" upper="-0.0698"')
+    arm = ros_graph.fake_arm(robot_description=urdf, initial_positions=[])
+    expected = np.zeros(7)
+    expected[3] = -0.0698
+    assert_allclose(arm.state.q, expected)
+
+
+def test_a_chain_urdf_that_cannot_be_read_stops_the_arm_at_start_up(
+        ros_graph: RosGraph) -> None:
+    broken = panda_urdf().replace('parent link="panda_link3"', 'parent link="nowhere"', 1)
+    with pytest.raises(ConfigurationError) as refused:
+        FakeArmNode(context=ros_graph.context, parameter_overrides=[
+            Parameter('robot_description', value=broken),
+            Parameter('initial_positions', value=PANDA_READY.tolist())])
+    assert "unknown link 'nowhere'" in str(refused.value)

@@ -40,10 +40,25 @@ def values(specs: Any = PLANNER_PARAMETERS, **changes: Any) -> dict[str, Any]:
 def test_the_shipped_file_sets_every_declared_parameter_with_its_type(file: str,
                                                                      specs: Any) -> None:
     shipped = yaml_values(file)
-    assert set(shipped) == {spec.name for spec in specs}
+    # An empty array cannot be written in a parameters file (rcl gives it no type): such a
+    # parameter may be left out, and is declared dynamically typed (its type in type_name).
+    empty = {spec.name for spec in specs if isinstance(spec.default, list) and not spec.default}
+    assert {spec.name for spec in specs} - empty <= set(shipped) <= {spec.name for spec in specs}
     for spec in specs:
+        if spec.name in empty:
+            assert spec.descriptor().dynamic_typing, spec.name
+            if spec.name in shipped:
+                assert type_word(shipped[spec.name]) == spec.type_name, spec.name
+            continue
         assert Parameter.Type.from_parameter_value(shipped[spec.name]) \
             == Parameter.Type.from_parameter_value(spec.default), spec.name
+
+
+def type_word(value: Any) -> str:
+    """Name an array's type as the docs do: ``double[]``, ``string[]``."""
+    kind = Parameter.Type.from_parameter_value(value)
+    return {Parameter.Type.DOUBLE_ARRAY: 'double[]',
+            Parameter.Type.STRING_ARRAY: 'string[]'}.get(kind, str(kind))
 
 
 def test_the_shipped_planner_file_is_the_papers_arm_with_a_small_clearance() -> None:
@@ -80,7 +95,8 @@ def plain(value: Any) -> Any:
 
 
 def test_the_shipped_fake_arm_starts_at_the_papers_start() -> None:
-    settings = FakeArmSettings.from_values(yaml_values('fake_arm.yaml'))
+    settings = FakeArmSettings.from_values({**defaults(FAKE_ARM_PARAMETERS),
+                                            **yaml_values('fake_arm.yaml')})
     planner = PlannerSettings.from_values(yaml_values('planner.yaml'))
     assert settings.joint_names == planner.joint_names
     np.testing.assert_allclose(planner.arm.forward(settings.initial_positions), [1.7, 0.8],
@@ -185,8 +201,9 @@ def test_a_bad_value_is_refused_by_the_rule_and_with_the_words_of_the_scenario_f
     ({'publish_rate': 0.0}, 'publish_rate'),
     ({'time_scale': -1.0}, 'time_scale'),
     ({'start_tolerance': -0.1}, 'start_tolerance'),
-    ({'base_frame': ''}, 'base_frame'),
+    ({'base_frame': 3}, 'base_frame'),
     ({'tip_link': ' '}, 'tip_link'),
+    ({'joint_names': ['j', 'j']}, 'joint_names'),
 ], ids=lambda value: '-'.join(value) if isinstance(value, dict) else None)
 def test_bad_fake_arm_values_are_refused_naming_the_parameter(change: dict[str, Any],
                                                               match: str) -> None:
@@ -272,39 +289,58 @@ def test_without_robot_description_the_fake_arm_keeps_its_joint_names() -> None:
     settings = FakeArmSettings.from_values(fake_arm_values(joint_names=['a', 'b', 'c'],
                                                            initial_positions=[0.0, 1.0, 2.0]))
     assert settings.joint_names == ('a', 'b', 'c')
-    assert settings.robot_description == '' and settings.arm is None
+    assert settings.robot_description == '' and settings.description is None
+    # Neither given: the paper's two joints at 0 rad.
+    default = FakeArmSettings.from_values(fake_arm_values())
+    assert default.joint_names == ('joint1', 'joint2')
+    assert_array_equal(default.initial_positions, [0.0, 0.0])
 
 
-@pytest.mark.parametrize('joint_names', [['joint1', 'joint2'], ['shoulder', 'elbow']])
-def test_the_fake_arm_takes_its_joint_names_from_robot_description(
-        joint_names: list[str]) -> None:
-    """Left at the default, or given as the URDF's, joint_names gives the URDF's joints."""
+def test_the_fake_arm_takes_its_joint_names_from_robot_description() -> None:
+    """joint_names left empty: the URDF's movable joints, in file order."""
     urdf = other_arm_urdf(0.8, 0.5, ('shoulder', 'elbow'))
-    settings = FakeArmSettings.from_values(fake_arm_values(robot_description=urdf,
-                                                           joint_names=joint_names))
+    settings = FakeArmSettings.from_values(fake_arm_values(robot_description=urdf))
     assert settings.joint_names == ('shoulder', 'elbow')
     assert settings.robot_description == urdf
-    assert settings.arm is not None and settings.arm.link_lengths == (0.8, 0.5)
+    assert settings.description is not None and settings.description.name == 'two_link_arm'
 
 
-def test_the_fake_arm_refuses_joint_names_that_disagree_with_robot_description() -> None:
+def test_the_fake_arm_takes_exactly_the_joint_names_set_in_any_order() -> None:
     urdf = other_arm_urdf(0.8, 0.5, ('shoulder', 'elbow'))
-    with pytest.raises(ValueError, match=r"joint_names \['elbow', 'shoulder'\] disagree with "
-                                         r"the joints of robot_description \['shoulder', "
-                                         r"'elbow'\]"):
+    for chosen in (['elbow', 'shoulder'], ['elbow']):
+        settings = FakeArmSettings.from_values(fake_arm_values(
+            robot_description=urdf, joint_names=chosen, initial_positions=[0.5] * len(chosen)))
+        assert settings.joint_names == tuple(chosen)
+    with pytest.raises(ValueError, match=r"joint_names \['joint1', 'joint2'\]: \['joint1', "
+                                         r"'joint2'\] are not movable joints of "
+                                         r"robot_description \['shoulder', 'elbow'\]"):
         FakeArmSettings.from_values(fake_arm_values(robot_description=urdf,
-                                                    joint_names=['elbow', 'shoulder']))
+                                                    joint_names=['joint1', 'joint2']))
+
+
+def test_mimic_and_fixed_joints_are_not_simulated() -> None:
+    urdf = shipped_urdf().replace('</robot>', """
+  <link name="finger"/>
+  <joint name="finger_joint" type="prismatic">
+    <parent link="base_link"/><child link="finger"/>
+    <limit lower="0" upper="0.04" velocity="0.1"/>
+    <mimic joint="joint2"/>
+  </joint>
+</robot>""")
+    settings = FakeArmSettings.from_values(fake_arm_values(robot_description=urdf))
+    assert settings.joint_names == ('joint1', 'joint2')
+    with pytest.raises(ValueError, match='not movable joints'):
+        FakeArmSettings.from_values(fake_arm_values(
+            robot_description=urdf, joint_names=['finger_joint'], initial_positions=[0.0]))
 
 
 @pytest.mark.parametrize('change, reason', [
-    ({'robot_description': '<robot name="x"'}, 'is not valid XML'),
-    ({'robot_description': '<robot name="x"/>'}, "no chain from 'base_link' to tip link "
-                                                 "'tool0'"),
-    ({'tip_link': 'flange'}, "tip link 'flange'"),
-    ({'base_frame': 'world'}, "'world'"),
-    ({'robot_description': other_arm_urdf(1.0, 1.0).replace('type="revolute"',
-                                                            'type="prismatic"', 1)},
-     'exactly two revolute joints'),
+    ({'robot_description': '<robot name="x"'}, 'not well-formed XML'),
+    ({'robot_description': '<robot name="x"/>'}, "robot 'x' has no movable joint"),
+    ({'base_frame': 'base_link', 'tip_link': 'flange'}, "tip link 'flange'"),
+    ({'base_frame': 'world', 'tip_link': 'tool0'}, "'world'"),
+    ({'robot_description': shipped_urdf().replace('link="link1"', 'link="nowhere"', 1)},
+     "unknown link 'nowhere'"),
 ])
 def test_the_fake_arm_refuses_a_urdf_it_cannot_stand_for_with_the_reason(
         change: dict[str, Any], reason: str) -> None:
@@ -314,6 +350,15 @@ def test_the_fake_arm_refuses_a_urdf_it_cannot_stand_for_with_the_reason(
     assert str(refused.value).startswith('robot_description refused: ')
     assert reason in str(refused.value)
     assert '<robot' not in str(refused.value)  # the reason, not the document
+
+
+def test_the_fake_arm_checks_base_frame_and_tip_link_only_when_both_are_set() -> None:
+    settings = FakeArmSettings.from_values(fake_arm_values(
+        robot_description=shipped_urdf(), base_frame='/base_link', tip_link='tool0'))
+    assert settings.joint_names == ('joint1', 'joint2')
+    with pytest.raises(ValueError, match='go together'):
+        FakeArmSettings.from_values(fake_arm_values(robot_description=shipped_urdf(),
+                                                    base_frame='base_link'))
 
 
 def test_the_fake_arm_needs_one_initial_position_per_joint_of_the_urdf() -> None:

@@ -1,21 +1,22 @@
 """
 The fake arm node ``fake_arm``: a simulated arm that plays JointTrajectory commands.
 
-It holds the joint state of an arm (from ``initial_positions``), subscribes ``joint_trajectory``
-and publishes ``joint_states`` (positions, and velocities in trajectory time) at
-``publish_rate`` Hz. Trajectories are played like ros2_controllers' joint_trajectory_controller
-plays them (:mod:`trajga_ros.control.playback`): interpolated in time, a new trajectory replacing
+It holds the joint state of an arm of any number of joints (from ``initial_positions``),
+subscribes ``joint_trajectory`` and publishes ``joint_states`` (positions, and velocities in
+trajectory time) at ``publish_rate`` Hz. Trajectories are played like ros2_controllers'
+joint_trajectory_controller plays them (:mod:`trajga_ros.control.playback`): interpolated in
+time (quintic with accelerations), their joints named in any order, a new trajectory replacing
 the one playing from the current state, the last point held at the end; ``time_scale`` speeds
 the playback clock up for tests. With ``robot_description`` (URDF XML) set, it stands in for
 robot_state_publisher: the URDF is published once on ``robot_description`` (std_msgs/String,
-reliable, transient_local, depth 1, so later subscribers get it too), and the joint names are
-the URDF's; a URDF that is not a planar two-revolute chain from ``base_frame`` to ``tip_link``,
-or ``joint_names`` other than the default that disagree with it, make the node refuse to start
-(:mod:`trajga_ros.ros.fake_arm.fake_arm_parameters`). A malformed trajectory, or one whose first
-point is farther than ``start_tolerance`` from the current state (MoveIt's check), is refused with
-a logged reason and the arm keeps its state; a trajectory stamped in the past (a stop sent
-mid-motion from the state the sender last heard) is compared with the state where it is now,
-and played from there, as joint_trajectory_controller samples it at the current time.
+reliable, transient_local, depth 1, so later subscribers get it too), and the joints are the
+URDF's movable ones unless ``joint_names`` is set
+(:mod:`trajga_ros.ros.fake_arm.fake_arm_parameters`). A malformed trajectory (unknown or
+missing joints, sizes, times, NaN), or one whose first point is farther than
+``start_tolerance`` from the current state (MoveIt's check), is refused with a logged reason and
+the arm keeps its state; a trajectory stamped in the past (a stop sent mid-motion from the
+state the sender last heard) is compared with the state where it is now, and played from there,
+as joint_trajectory_controller samples it at the current time.
 Nothing blocks here: all callbacks share the node's default mutually exclusive group, and the
 single-threaded executor is enough.
 """
@@ -86,9 +87,8 @@ class FakeArmNode(Node):
         self._timer = self.create_timer(1.0 / self._settings.publish_rate, self._on_timer)
         watch_parameters(self, FAKE_ARM_PARAMETERS, FakeArmSettings.from_values,
                          self._apply_settings)
-        arm = self._settings.arm
-        described = '' if arm is None else \
-            f', publishing robot_description ({arm.summary()})'
+        described = '' if self._settings.description is None else \
+            f', publishing robot_description ({self._settings.summary()})'
         self.get_logger().info(
             f'ready: joints {list(self._settings.joint_names)} at '
             f'{self._settings.initial_positions.tolist()} rad, {self._settings.publish_rate:g} '
