@@ -128,8 +128,27 @@ def _add_ros_commands(commands: Any) -> None:
     request.add_argument('--max-planning-time', type=positive_float, metavar='SECONDS',
                          help="action only: the planning budget (default: the node's "
                          'parameter)')
-    request.add_argument('--frame-id', default='base_link',
-                         help='frame of the poses sent (default: base_link)')
+    chain = request.add_argument_group(
+        'serial arms (Panda, UR5, any URDF chain; with --plan-only or --execute)')
+    chain.add_argument('--joints', nargs='+', type=float, metavar='Q',
+                       help='joint-space goal q1 ... qn (rad, m for prismatic joints), sent as '
+                       'goal_joints; the names are --joint-names, else the --scene robot\'s '
+                       "joints, else those of the arm's joint_states when as many")
+    chain.add_argument('--joint-names', nargs='+', metavar='NAME',
+                       help='the names of the --joints values, in their order')
+    chain.add_argument('--pose', nargs='+', type=float, metavar='V',
+                       help="pose goal of the planner's tip_link: x y z (m; position only) or "
+                       'x y z qx qy qz qw (a quaternion, normalised)')
+    chain.add_argument('--scene', metavar='SCENARIO.yaml',
+                       help="a chain scenario: its obstacles are published as collision objects "
+                       "on collision_objects (points go in the goal), and its target is the "
+                       'goal unless --joints or --pose is given; frame: its base_link')
+    chain.add_argument('--cloud', metavar='FILE.npy',
+                       help='an (n, 3) array of points (m) published as a sensor_msgs/PointCloud2 '
+                       'on obstacle_cloud (x, y, z float32), again at 5 Hz until the result')
+    request.add_argument('--frame-id',
+                         help="frame of the poses, objects and cloud sent (default: the --scene's "
+                         'base_link, else base_link)')
     request.add_argument('--namespace', default='', help="the planner's namespace")
     request.add_argument('--wait', type=positive_float, metavar='SECONDS',
                          help="how long to wait for the planner's action server (default: 5) "

@@ -5,7 +5,9 @@ It sends one ``trajga_interfaces/action/PlanTrajectory`` goal (``execute`` false
 the feedback on a terminal (:class:`~trajga_ros.ros.client.action_report.FeedbackLine`), and prints
 the result (:mod:`trajga_ros.ros.client.action_report`). Every wait is bounded: the server must
 appear within ``--wait`` seconds (default 5), the goal must be answered as fast, the result
-must come within ``--timeout``. Ctrl-C (SIGINT) cancels the goal and waits up to
+must come within ``--timeout``. A serial chain's goal (``--joints``, ``--pose``, ``--scene``,
+``--cloud``) is published and filled in by :mod:`trajga_ros.ros.client.scene_publisher` and
+:mod:`trajga_ros.ros.client.scene_messages` first. Ctrl-C (SIGINT) cancels the goal and waits up to
 :data:`CANCEL_WAIT` seconds for its ``CANCELED`` result (a second Ctrl-C stops waiting); so does
 ``--timeout``. rclpy's own signal handlers are not installed: they would shut the context down
 on SIGINT, and the cancel request could not be sent any more.
@@ -31,8 +33,10 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from trajga_interfaces.action import PlanTrajectory
 from trajga_ros.io.exit_codes import EXIT_BAD_INPUT, EXIT_NO_PATH
-from trajga_ros.ros.client import action_report
+from trajga_ros.ros.client import action_report, scene_messages
 from trajga_ros.ros.client.action_report import ActionAnswer, FeedbackLine
+from trajga_ros.ros.client.chain_inputs import ChainRequest
+from trajga_ros.ros.client.scene_publisher import ScenePublisher, SceneUnavailable
 from trajga_ros.ros.messages import conversions
 
 #: The action's name, relative: a namespace or a remapping moves it.
@@ -67,7 +71,8 @@ def build_goal(target: Any, start: Any = None, obstacles: Any = None, *,
     """
     Build a ``PlanTrajectory`` goal.
 
-    :param target: end-effector target (x, y), m.
+    :param target: end-effector target (x, y), m; None for a chain goal set afterwards
+        (:func:`trajga_ros.ros.client.scene_messages.apply_chain_goal`).
     :param start: end-effector start (x, y), m; None: start from the arm's joint_states.
     :param obstacles: point obstacles (n, 2), m, added to the planner's ``obstacles`` topic
         (only these with ``ignore_obstacles_topic``); None: none.
@@ -77,7 +82,8 @@ def build_goal(target: Any, start: Any = None, obstacles: Any = None, *,
         block the rest of the trajectory (or the arm leaves it).
     """
     goal = PlanTrajectory.Goal()
-    goal.goal = conversions.pose_stamped(target, frame_id)
+    if target is not None:
+        goal.goal = conversions.pose_stamped(target, frame_id)
     goal.use_current_state = start is None
     if start is not None:
         goal.start = conversions.pose_stamped(start, frame_id)
@@ -195,6 +201,27 @@ class PlanTrajectoryClient(Node):
         return ActionAnswer(response.result, response.status, goal.execute, canceled)
 
 
+def prepare_chain_goal(goal: Any, chain: ChainRequest, scene: ScenePublisher) -> None:
+    """
+    Fill a chain's goal in, after publishing its scene (objects, then the cloud).
+
+    The joint names of a ``--joints`` goal without ``--joint-names`` (and without a scene that
+    names them) are read from the arm's ``joint_states``.
+
+    :raises SceneUnavailable: when the planner does not subscribe the scene's topics in time or
+        the joint names cannot be read.
+    """
+    names = chain.joint_names
+    if chain.joints is not None and names is None:
+        names = scene.joint_names(len(chain.joints))
+    scene_messages.apply_chain_goal(goal, chain, names)
+    if chain.obstacles is not None:
+        scene.publish_objects(scene_messages.collision_objects(
+            chain.obstacles, chain.frame_id, chain.scene_name or 'scene'))
+    if chain.cloud is not None:
+        scene.start_cloud(scene_messages.point_cloud(chain.cloud, chain.frame_id))
+
+
 def _notice(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
@@ -204,14 +231,17 @@ def run(args: argparse.Namespace, inputs: dict[str, Any]) -> int:
     Run ``trajga request --plan-only`` or ``--execute``.
 
     :param args: the parsed arguments (see :func:`trajga_ros.cli.main.build_parser`).
-    :param inputs: ``target``, ``start`` (None: the arm's state) and ``obstacles`` (None: none),
-        from :func:`trajga_ros.ros.client.client_inputs.request_inputs`.
+    :param inputs: ``target``, ``start`` (None: the arm's state), ``obstacles`` (None: none)
+        and ``chain`` (None, or the chain goal and scene), from
+        :func:`trajga_ros.ros.client.client_inputs.request_inputs`.
     :return: the exit status of the outcome
         (:func:`trajga_ros.ros.client.action_report.exit_status`); 2 when the server cannot be
         reached.
     """
+    chain: ChainRequest | None = inputs.get('chain')
+    frame_id = chain.frame_id if chain is not None else (args.frame_id or 'base_link')
     goal = build_goal(inputs['target'], inputs['start'], inputs['obstacles'],
-                      frame_id=args.frame_id, execute=args.execute,
+                      frame_id=frame_id, execute=args.execute,
                       ignore_obstacles_topic=args.ignore_obstacles_topic or args.no_obstacles,
                       preset=args.preset or '', max_planning_time=args.max_planning_time or 0.0,
                       replan=getattr(args, 'replan', False))
@@ -219,19 +249,24 @@ def run(args: argparse.Namespace, inputs: dict[str, Any]) -> int:
     interrupts = Interrupts()
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, interrupts) if main_thread else None
-    node = None
+    node = scene = None
     try:
         rclpy.init(args=['trajga_request'], signal_handler_options=SignalHandlerOptions.NO)
         node = PlanTrajectoryClient(wait=args.wait or SERVER_WAIT, interrupts=interrupts,
                                     namespace=args.namespace)
+        if chain is not None:
+            scene = ScenePublisher(node, node.spin_once, args.wait or SERVER_WAIT)
+            prepare_chain_goal(goal, chain, scene)
         answer = node.send(goal, timeout=args.timeout, on_feedback=line.show,
                            on_notice=lambda text: (line.clear(), _notice(text)))
-    except ActionUnavailable as exc:
+    except (ActionUnavailable, SceneUnavailable) as exc:
         line.clear()
         print(f'trajga: error: {exc}', file=sys.stderr)
         return EXIT_NO_PATH if interrupts.count else EXIT_BAD_INPUT
     finally:
         line.clear()
+        if scene is not None:
+            scene.close()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

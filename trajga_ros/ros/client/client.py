@@ -259,7 +259,7 @@ def run(args: argparse.Namespace) -> int:
     node = None
     try:
         node = PlannerClient(wait=args.wait or 10.0, namespace=args.namespace)
-        frame = args.frame_id
+        frame = args.frame_id or 'base_link'
         if inputs['obstacles'] is not None:
             node.publish_input('obstacles',
                                conversions.points_to_pose_array(inputs['obstacles'], frame))
