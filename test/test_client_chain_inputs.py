@@ -1,11 +1,12 @@
-"""Tests of trajga_ros.ros.client.chain_inputs: the chain options of ``trajga request`` (no ROS)."""
+"""Tests of trajga_ros.ros.client.chain_inputs: the chain options of trajga request (no ROS)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest

@@ -16,9 +16,9 @@ from support.ros_graph import LATCHED, RosGraph, TestClient
 from support.urdfs import other_arm_urdf, shipped_urdf
 from support.waiting import wait_for
 from trajectory_msgs.msg import JointTrajectory
+from trajga_ros.control.playback import JointSample, Playback
 from trajga_ros.control.replan_brake import braking_along, path_rate
 from trajga_ros.control.replan_curve import ControllerCurve, locate
-from trajga_ros.control.playback import JointSample, Playback
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.io.paths import config_path
 from trajga_ros.ros.execution.replan_stop import locate_time
@@ -326,7 +326,7 @@ PANDA_READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 
 
 def panda_urdf() -> str:
-    """The shipped Panda (mesh names relative: the fake arm does not resolve them)."""
+    """Return the shipped Panda URDF (mesh names relative: the fake arm does not resolve them)."""
     return config_path('robots', 'panda', 'panda.urdf').read_text(encoding='utf-8')
 
 

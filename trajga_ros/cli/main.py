@@ -132,7 +132,7 @@ def _add_ros_commands(commands: Any) -> None:
         'serial arms (Panda, UR5, any URDF chain; with --plan-only or --execute)')
     chain.add_argument('--joints', nargs='+', type=float, metavar='Q',
                        help='joint-space goal q1 ... qn (rad, m for prismatic joints), sent as '
-                       'goal_joints; the names are --joint-names, else the --scene robot\'s '
+                       "goal_joints; the names are --joint-names, else the --scene robot's "
                        "joints, else those of the arm's joint_states when as many")
     chain.add_argument('--joint-names', nargs='+', metavar='NAME',
                        help='the names of the --joints values, in their order')
@@ -140,8 +140,8 @@ def _add_ros_commands(commands: Any) -> None:
                        help="pose goal of the planner's tip_link: x y z (m; position only) or "
                        'x y z qx qy qz qw (a quaternion, normalised)')
     chain.add_argument('--scene', metavar='SCENARIO.yaml',
-                       help="a chain scenario: its obstacles are published as collision objects "
-                       "on collision_objects (points go in the goal), and its target is the "
+                       help='a chain scenario: its obstacles are published as collision objects '
+                       'on collision_objects (points go in the goal), and its target is the '
                        'goal unless --joints or --pose is given; frame: its base_link')
     chain.add_argument('--cloud', metavar='FILE.npy',
                        help='an (n, 3) array of points (m) published as a sensor_msgs/PointCloud2 '

@@ -22,9 +22,9 @@ from __future__ import annotations
 from collections.abc import Callable
 import time
 
-import rclpy.qos
 from rclpy.duration import Duration
 from rclpy.node import Node
+import rclpy.qos
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2
 from trajga_interfaces.msg import CollisionObject

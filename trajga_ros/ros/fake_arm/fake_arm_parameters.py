@@ -59,7 +59,7 @@ class EmptyArraySpec(ParameterSpec):
 #: The fake arm's parameters, in the order of ``config/fake_arm.yaml``.
 FAKE_ARM_PARAMETERS: tuple[ParameterSpec, ...] = (
     EmptyArraySpec('joint_names', [], 'names of the simulated joints; [] = the movable joints '
-                   "of robot_description in file order (without one: joint1, joint2)",
+                   'of robot_description in file order (without one: joint1, joint2)',
                    'distinct non-empty names; with robot_description, movable joints of it',
                    read_only=True, type_name='string[]'),
     EmptyArraySpec('initial_positions', [], 'joint positions (rad, m for prismatic joints) at '
@@ -194,7 +194,7 @@ def _within_limits(description: Description, joint_names: tuple[str, ...],
 
 
 def _optional_link(value: Any, name: str) -> str:
-    """A link name, or '' (a leading ``/`` dropped, as tf2 names have none)."""
+    """Check a link name, or '' (a leading ``/`` dropped, as tf2 names have none)."""
     if not isinstance(value, str):
         raise validate.FieldError(name, "must be a link name or ''", value)
     if value and not value.strip():
