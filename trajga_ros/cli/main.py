@@ -162,15 +162,25 @@ def _add_ros_commands(commands: Any) -> None:
 
     demo = commands.add_parser(
         'demo', help='run the planner and the fake arm and execute one plan',
-        description="Start planner_node and fake_arm_node, plan the paper's one-obstacle case, "
-        'wait until the fake arm reaches the target, stop both. Exit status 0 on success.')
+        description="Start planner_node and fake_arm_node, plan the paper's one-obstacle case "
+        '(or, with --robot, a MotionBenchMaker scene of a serial arm sent as collision '
+        'objects), wait until the fake arm reaches the target, stop both. Exit status 0 on '
+        'success.')
+    demo.add_argument('--robot', choices=('two_link', 'panda', 'ur5'), default='two_link',
+                      help="the arm: the paper's two-link arm (default), or a serial arm from "
+                      'its URDF planned among its box scene')
     demo.add_argument('--scenario', metavar='SCENARIO.yaml',
-                      help="the case to run (default: the paper's one-obstacle case)")
+                      help="the case to run (default: the paper's one-obstacle case; with "
+                      "--robot: config/scenarios/arms/ROBOT/box/0001.yaml)")
     demo.add_argument('--seed', type=non_negative_int, help='GA seed of the planner')
     demo.add_argument('--time-scale', type=positive_float, default=1.0,
                       help='playback speed of the fake arm (default: 1.0, real time)')
-    demo.add_argument('--timeout', type=positive_float, default=90.0, metavar='SECONDS',
-                      help='give up after this long (default: 90)')
+    demo.add_argument('--timeout', type=positive_float, metavar='SECONDS',
+                      help='give up after this long (default: 90; with --robot: 300, the '
+                      "planner's model of a new robot takes minutes to build the first time)")
+    demo.add_argument('--record', metavar='FILE.json',
+                      help='with --robot: write the executed joint_states there, for python -m '
+                      'benchmarks.chain_check_cli SCENARIO FILE.json (the independent checker)')
     demo.set_defaults(command=_demo_command)
 
 

@@ -36,6 +36,9 @@ from trajga_ros.ros.support.processes import isolate_ros_graph, NodeProcess
 
 #: The arm has arrived when every joint is this close (rad) to the trajectory's last point.
 ARRIVAL_TOLERANCE = 1e-3
+#: Seconds the two-link demo may take by default, and a serial arm's (its model is built first).
+TWO_LINK_TIMEOUT = 90.0
+CHAIN_TIMEOUT = 300.0
 
 
 def _say(text: str) -> None:
@@ -46,9 +49,21 @@ def run(args: argparse.Namespace) -> int:
     """
     Run the demo with parsed arguments (see :func:`trajga_ros.cli.main.build_parser`).
 
+    With ``--robot`` other than ``two_link``: :func:`trajga_ros.ros.client.chain_demo.run`.
+
     :return: 0 when the arm reached the target and both nodes stopped cleanly, 2 for a bad
         scenario file, else 1 (:mod:`trajga_ros.io.exit_codes`).
     """
+    if getattr(args, 'robot', 'two_link') != 'two_link':
+        from trajga_ros.ros.client import chain_demo  # a serial arm's demo
+        if args.timeout is None:
+            args.timeout = CHAIN_TIMEOUT
+        return chain_demo.run(args)
+    if getattr(args, 'record', None):
+        print('trajga: error: --record needs --robot (a serial arm)', file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.timeout is None:
+        args.timeout = TWO_LINK_TIMEOUT
     isolate_ros_graph()
 
     scenario_file = args.scenario or config_path('scenarios', 'paper_one_obstacle_neg.yaml')
