@@ -5,6 +5,8 @@
 #   make venv    build .venv and the typed interface trajga_interfaces into it (again only on change)
 #   make test    lint, then the test suite (what CI runs: .ci/run)
 #   make demo    run the planner and fake-arm nodes; the arm executes the paper's case 1
+#                (ROBOT=panda or ROBOT=ur5: a serial arm among a MotionBenchMaker scene, the
+#                executed joint_states checked by the independent checker)
 #   make figures redraw the README's figures of the paper's three cases into docs/figures
 #   make bench   trajga bench, the families, the comparison with OMPL, DE, CMA-ES, DEAP, the profile,
 #                the compiled speed-up, latency and replanning (about 10 minutes)
@@ -106,8 +108,23 @@ test: lint kernels
 # planner_node and fake_arm_node as processes (--params-file config/*.yaml), the paper's
 # one-obstacle case planned and executed; the nodes are stopped with SIGINT at the end. The
 # demo bounds every wait itself (90 s in all); timeout is the safety net.
+# ROBOT=panda (or ur5): the robot's fake arm and a planner for it, its box scene (DEMO_SCENARIO)
+# sent as collision objects, one goal executed; the executed joint_states are recorded and held
+# against the scene by the independent checker (benchmarks/chain_check: Pinocchio and coal on
+# the URDF's meshes), here because the package does not import the benchmarks. The demo bounds
+# its waits (300 s: a robot's collision model takes minutes the first time, not after kernels).
+ROBOT ?= two_link
+DEMO_SCENARIO ?= config/scenarios/arms/$(ROBOT)/box/0001.yaml
 demo: $(STAMP) kernels
+ifeq ($(ROBOT),two_link)
 	timeout --signal=INT --kill-after=15 150 $(BIN)/trajga demo
+else
+	@record=$$(mktemp --suffix=.json); trap 'rm -f $$record' EXIT; \
+	timeout --signal=INT --kill-after=15 360 $(BIN)/trajga demo --robot $(ROBOT) \
+		--scenario $(DEMO_SCENARIO) --record $$record; \
+	echo 'demo: the executed joint_states against the scene (independent checker):'; \
+	$(BIN)/python -m benchmarks.chain_check_cli $(DEMO_SCENARIO) $$record
+endif
 
 # The paper's three cases under the paper's GA (Fig. 9 shows generations 5, 100 and 500), with a
 # fixed seed so that the committed PNGs only change when the planner or the drawing does; a case

@@ -30,7 +30,7 @@ from trajga_ros.io.paths import config_path
 DEMO_SCENARIOS = {'panda': ('scenarios', 'arms', 'panda', 'box', '0001.yaml'),
                   'ur5': ('scenarios', 'arms', 'ur5', 'box', '0001.yaml')}
 #: Metres the planner keeps beyond the scenario's clearance (the checker keeps the latter).
-CLEARANCE_MARGIN = 0.01
+CLEARANCE_MARGIN = 0.005
 #: Seconds the planner may search (the demo's budget; the node's default is shorter).
 PLANNING_TIME = 10.0
 
