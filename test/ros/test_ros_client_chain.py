@@ -17,8 +17,10 @@ import sys
 import threading
 from typing import Any
 
+from geometry_msgs.msg import PoseStamped
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from nav_msgs.msg import Path as PathMsg
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
@@ -36,7 +38,9 @@ from trajga_interfaces.msg import CollisionObject, PlanOutcome
 from trajga_ros.io.chain_scenario import load_any_scenario, rotation_matrix
 from trajga_ros.io.paths import config_path
 from trajga_ros.ros.client import scene_messages
+from trajga_ros.ros.client.action_report import path_points
 from trajga_ros.ros.client.chain_inputs import ChainRequest
+from trajga_ros.ros.messages import conversions
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -126,6 +130,17 @@ def test_joint_and_pose_goals_fill_the_serial_arm_fields() -> None:
     with pytest.raises(ValueError, match='needs as many joint names'):
         scene_messages.apply_chain_goal(PlanTrajectory.Goal(),
                                         ChainRequest(joints=np.zeros(3), joint_names=('a',)))
+
+
+def test_a_path_off_the_plane_is_reported_in_three_dimensions() -> None:
+    planar = conversions.ee_path_to_path([[1.0, 0.5], [0.8, 0.7]], 'base_link')
+    assert path_points(planar) == [[1.0, 0.5], [0.8, 0.7]]
+    spatial = PathMsg()
+    for xyz in ([0.3, 0.0, 0.5], [0.4, 0.1, 0.45]):
+        pose = PoseStamped()
+        pose.pose = scene_messages.pose(xyz)
+        spatial.poses.append(pose)
+    assert path_points(spatial) == [[0.3, 0.0, 0.5], [0.4, 0.1, 0.45]]
 
 
 # --- the client against a stand-in planner -----------------------------------------------------

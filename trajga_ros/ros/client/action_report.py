@@ -98,7 +98,8 @@ def answer_json(answer: ActionAnswer) -> dict[str, Any]:
     when unknown), ``plan_time_s``, ``generations``, ``executed``, ``replans``,
     ``canceled_by_client`` ('' or why), ``joint_names``, ``trajectory`` (list of ``t``,
     ``positions``, ``velocities``, ``accelerations``), ``trajectory_duration_s`` and ``path``
-    (the end-effector path, list of [x, y]).
+    (the end-effector path: a list of [x, y] for the planar arm, of [x, y, z] when a pose of
+    it leaves the plane z = 0, as a serial arm's does).
     """
     name, reason = outcome_name(answer)
     result = answer.result
@@ -126,8 +127,22 @@ def answer_json(answer: ActionAnswer) -> dict[str, Any]:
         'joint_names': list(result.trajectory.joint_names),
         'trajectory': trajectory,
         'trajectory_duration_s': trajectory[-1]['t'] if trajectory else None,
-        'path': conversions.path_to_points(result.path).tolist(),
+        'path': path_points(result.path),
     }
+
+
+def path_points(msg: Any) -> list[list[float]]:
+    """
+    Read a ``nav_msgs/Path``'s positions (m): ``[x, y]``, or ``[x, y, z]`` off the plane z = 0.
+
+    :raises ValueError: when a pose has a non-finite field (as
+        :func:`trajga_ros.ros.messages.conversions.path_to_points`).
+    """
+    planar = conversions.path_to_points(msg)
+    heights = [float(pose.pose.position.z) for pose in msg.poses]
+    if not any(heights):
+        return planar.tolist()
+    return [[float(x), float(y), z] for (x, y), z in zip(planar, heights)]
 
 
 def format_answer(data: dict[str, Any]) -> str:
