@@ -26,7 +26,7 @@ from std_msgs.msg import String
 from trajga_ros.core.outcome import Outcome
 from trajga_ros.robot.chain.urdf import read_srdf_disabled
 from trajga_ros.ros.planner.chain_loader import ChainLoader
-from trajga_ros.ros.requests.chain_arm import ChainArm, ChainSource, read_chain
+from trajga_ros.ros.requests.chain_arm import ChainArm, ChainSource, read_chain, xml_text
 from trajga_ros.ros.requests.request import RequestRefused
 from trajga_ros.ros.support.node_support import LATCHED_QOS
 from trajga_ros.ros.support.parameters import PlannerSettings
@@ -120,6 +120,23 @@ class ChainInput:
             self._urdf, self._active = xml, True
         self._start(source, 'robot_description')
 
+    def reload(self, why: str) -> None:
+        """Read the chain URDF in use again (``frame_id``, ``tip_link`` or joints changed)."""
+        with self._lock:
+            urdf, srdf = self._urdf, self._srdf
+        if urdf is None:
+            return
+        settings = self._settings()
+        try:
+            source = read_chain(urdf, settings.frame_id, settings.tip_link,
+                                tuple(self._planning_joints()), srdf)
+        except ValueError as exc:
+            self._log.error(f'{why}: the serial arm cannot be read with it ({exc}): keeping '
+                            f'the arm in use')
+            self.refused += 1
+            return
+        self._start(source, why)
+
     def drop(self) -> None:
         """Forget the chain: a two-link URDF took over."""
         with self._lock:
@@ -139,7 +156,7 @@ class ChainInput:
 
     def _on_srdf(self, msg: String) -> None:
         try:
-            read_srdf_disabled(msg.data)
+            read_srdf_disabled(xml_text(msg.data, SEMANTIC_TOPIC))
         except ValueError as exc:
             self._log.error(f'{SEMANTIC_TOPIC}: SRDF refused, keeping the one in use: {exc}')
             self.refused += 1
