@@ -52,7 +52,7 @@ from typing import Callable
 DISABLE_VARIABLE = 'TRAJGA_NO_COMPILE'
 #: The modules holding the kernels, imported by :func:`kernels` (numba caches each one).
 KERNEL_MODULES = ('paths', 'certify', 'population', 'ga_kernel', 'ga_loop', 'timing_kernels',
-                  'polish_kernel', 'grid_kernel', 'chain_mesh', 'chain_kernels')
+                  'polish_kernel', 'grid_kernel', 'chain_mesh', 'chain_geometry', 'chain_kernels')
 #: Modules whose source the kernels read (constants): hashed with them, never compiled.
 SHARED_SOURCES = ('interface', 'quintic')
 

@@ -17,8 +17,6 @@ from trajga_ros.robot.obstacles import Obstacles
 
 FloatArray = NDArray[np.float64]
 
-#: Beyond this distance (m) above the clearance a link's bounding sphere stands for its spheres.
-CUTOFF = 0.1
 
 
 def _f(array: object) -> FloatArray:
@@ -65,6 +63,11 @@ class Packed:
                       _i(clusters[2]), _f(clusters[0]), _f(clusters[1]), _i(links[2]),
                       _f(links[0]), _f(links[1]), _i(spheres.pairs.reshape(-1, 2)))
         self.levers = _f(np.concatenate([spheres.levers, spheres.pair_levers], axis=1))
+        # Per link (kernel order) the largest lever of its spheres: the adaptive cutoffs'.
+        self.link_levers = _f(np.stack([spheres.levers[:, start:end].max(axis=1, initial=0.0)
+                                        for start, end in zip(link_start[:-1], link_start[1:])],
+                                       axis=1) if len(link_start) > 1
+                              else np.zeros((chain.dof, 0)))
         self.dof = chain.dof
 
     @staticmethod
@@ -101,18 +104,19 @@ class Packed:
                                             float(cutoff)).reshape(np.shape(q)[:-1])
 
     def certify(self, q_path: FloatArray, table: tuple, clearance: float, max_depth: int,
-                cutoff: float | None = None) -> NDArray[np.bool_]:
+                cutoff: float | None = None, span: bool = False) -> NDArray[np.bool_]:
         """
-        Certify every segment of ``(..., steps + 1, n)``: ``(..., steps)``.
+        Certify the segments of ``(..., steps + 1, n)``: ``(..., steps)``.
 
         :param cutoff: distance (m) from which bounding spheres stand for their spheres
-            (default ``clearance + CUTOFF``; ``inf``: the reference's verdicts exactly; any
-            value certifies only what the reference certifies).
+            (default: adaptive, :mod:`trajga_ros.fast.chain_kernels`; ``inf``: the reference's
+            verdicts exactly; any value certifies only what the reference certifies).
+        :param span: from each end up to the first refused segment only (the rest False).
         """
-        cutoff = float(clearance) + CUTOFF if cutoff is None else float(cutoff)
         shape = np.shape(q_path)
         flat = _f(np.reshape(q_path, (-1, shape[-2], self.dof)))
         out = chain_kernels.certify_paths(flat, self.model, table, self.levers,
-                                          float(clearance), cutoff,
-                                          int(max_depth))
+                                          self.link_levers, float(clearance),
+                                          np.inf if cutoff is None else float(cutoff),
+                                          cutoff is None, int(max_depth), bool(span))
         return out.reshape(shape[:-2] + (shape[-2] - 1,))

@@ -174,16 +174,19 @@ class ChainRobot:
         return np.min(values, axis=-1) if values.shape[-1] else np.full(q.shape[:-1], np.inf)
 
     def certify(self, q_path: ArrayLike, obstacles: Obstacles, clearance: float,
-                max_depth: int = certificate.MAX_DEPTH) -> NDArray[np.bool_]:
+                max_depth: int = certificate.MAX_DEPTH, span: bool = False) -> NDArray[np.bool_]:
         """
         Certify each straight segment of ``(..., steps + 1, n)``.
 
+        :param span: the compiled kernels may stop at the first refused segment from each end
+            of a path (those between are then False, not certified); for callers that need
+            only whether a path is whole, or how far from its ends it is certified.
         :return: ``(..., steps)``: True where proven to keep ``clearance`` (m) throughout.
         """
         q_path = np.asarray(q_path, dtype=float)
         if self._kernels is not None:
             return self._kernels.certify(q_path, self.bind(obstacles), float(clearance),
-                                         int(max_depth))
+                                         int(max_depth), span=span)
         return certificate.certify(self.model, self.spheres, q_path, obstacles,
                                    float(clearance), max_depth)
 
