@@ -28,6 +28,7 @@ from trajga_ros.cli.plan_chain import chain_config, chain_problem, load_robot
 from trajga_ros.core.timing import time_parameterise
 from trajga_ros.io.chain_scenario import ChainScenario, load_any_scenario
 from trajga_ros.planning.joint_space import plan
+from trajga_ros.planning.warm import warm_up
 
 from benchmarks.chain_check import check_path
 
@@ -146,6 +147,8 @@ def certified(path: np.ndarray, scenario: ChainScenario) -> bool:
 def run(files: list[Path], budget: float, seed: int) -> list[dict[str, Any]]:
     """Plan every scene with both planners; one row per scene and planner."""
     rows = []
+    # Compile (or load) every kernel first: no plan pays for it.
+    warm_up()
     for path in files:
         scenario = load_any_scenario(path)
         if not isinstance(scenario, ChainScenario) or scenario.target_joints is None:
@@ -156,9 +159,9 @@ def run(files: list[Path], budget: float, seed: int) -> list[dict[str, Any]]:
         config = chain_config(scenario, 'default', seed=seed, max_planning_time=budget)
         result = plan(problem, config)
         attempts = [('trajga', result.joint_path if result.feasible else None,
-                     result.plan_time_s)]
-        attempts.append(('OMPL RRTConnect+simplify', *ompl_rrt_connect(problem, budget)))
-        for planner, q, seconds in attempts:
+                     result.plan_time_s, result.path_source)]
+        attempts.append(('OMPL RRTConnect+simplify', *ompl_rrt_connect(problem, budget), ''))
+        for planner, q, seconds, source in attempts:
             row = {'scene': scenario.name, 'group': group, 'planner': planner,
                    'success': q is not None, 'time': seconds}
             if q is not None:
@@ -166,7 +169,8 @@ def run(files: list[Path], budget: float, seed: int) -> list[dict[str, Any]]:
                            certified=certified(q, scenario))
             rows.append(row)
             print(f'{scenario.name:28s} {planner:26s} '
-                  f'{"ok " if q is not None else "--"} {seconds:7.3f} s', file=sys.stderr)
+                  f'{"ok " if q is not None else "--"} {seconds:7.3f} s {source}',
+                  file=sys.stderr)
     return rows
 
 

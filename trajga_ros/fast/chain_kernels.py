@@ -15,7 +15,9 @@ Work saved against the reference, none of it optimistic:
   interval passes over every part of it: with exact values ``f_m >= max(f_a, f_b) - M / 2``);
 - with the adaptive cutoff, a sample's entries are refined only while they could fail: a link's
   (pair's) coarse value at least ``c + M`` (``M`` its motion bound over the sample's two
-  segments) passes the test whatever the other end holds (``f_a + f_b - M >= f_b + SLACK``);
+  segments) passes the test whatever the other end holds (``f_a + f_b - M >= f_b + SLACK``),
+  so the verdicts are the exact ones; the cutoff follows ``M`` up to :data:`CAP` only (a
+  longer segment is halved anyway, and finer values at its ends cost more than they save);
 - ``span``: a path is certified from its start forward and from its goal backward, each
   stopping at its first refuted segment (the ones between are not certified: False).
 """
@@ -32,21 +34,29 @@ __all__ = ['certify_paths', 'clearance_many', 'distances_many', 'point_distance'
 
 #: Relative and absolute (m) slack of the adaptive cutoffs, against rounding.
 SLACK = 1e-9
+#: Largest motion bound (m) an adaptive cutoff follows: beyond it a segment is halved anyway,
+#: and finer values at its ends cost more than the halvings they save.
+CAP = 0.05
+#: Share of the entries in doubt beyond which a halving evaluates the whole distance vector.
+DENSE = 0.125
 
 
 @numba.njit(cache=True)
 def _segment(qa: np.ndarray, qb: np.ndarray, fa: np.ndarray, fb: np.ndarray, model: tuple,
-             table: tuple, levers: np.ndarray, clearance: float, max_depth: int,
-             scratch: tuple, work: tuple) -> bool:
+             table: tuple, levers: np.ndarray, link_levers: np.ndarray, clearance: float,
+             cutoff: float, adaptive: bool, max_depth: int, space: tuple, work: tuple) -> bool:
     """
     Certify one segment by depth-first halving, entry by entry (module docstring).
 
     A stack of right ends, each with the entries still in doubt over ``[left, end]``: the
     entries that pass the test there hold on every part of it, so a halving evaluates and
-    tests only the entries that failed (:func:`entries`). Refused when an end breaks the
-    clearance or the interval has been halved ``max_depth`` times.
+    tests only the entries that failed (:func:`entries`; the whole vector through the
+    hierarchy, :func:`distance_vector`, when more than :data:`DENSE` of them are in doubt).
+    Refused when an end breaks the clearance or the interval has been halved ``max_depth``
+    times. ``space``: as :func:`certify_paths` makes it.
     """
     stack_q, stack_f, active, count, level, left_q, left_f, dq, cut = work
+    link_cut, pair_cut, scratch = space[0], space[1], space[3]
     n, size = qa.shape[0], fa.shape[0]
     left_q[:] = qa
     left_f[:] = fa
@@ -94,12 +104,48 @@ def _segment(qa: np.ndarray, qb: np.ndarray, fa: np.ndarray, fb: np.ndarray, mod
             motion = 0.0
             for i in range(n):
                 motion += 0.5 * dq[i] * levers[i, e]
-            cut[e] = clearance + motion * (1.0 + SLACK) + SLACK
+            cut[e] = clearance + min(motion, CAP) * (1.0 + SLACK) + SLACK
         top += 1
-        if entries(stack_q[top], active[top], doubt, model, table, scratch, stack_f[top],
-                   clearance, cut) < clearance:
+        if doubt > DENSE * size:
+            link_cut[:] = 0.0
+            pair_cut[:] = 0.0
+            _cutoffs(dq, 0.5, levers, link_levers, clearance, cutoff, adaptive, link_cut,
+                     pair_cut)
+            if distance_vector(stack_q[top], model, table, link_cut, pair_cut, False, scratch,
+                               stack_f[top], clearance) < clearance:
+                return False
+        elif entries(stack_q[top], active[top], doubt, model, table, scratch, stack_f[top],
+                     clearance, cut) < clearance:
             return False
     return True
+
+
+@numba.njit(cache=True)
+def _cutoffs(dq: np.ndarray, share: float, levers: np.ndarray, link_levers: np.ndarray,
+             clearance: float, cutoff: float, adaptive: bool, link_cut: np.ndarray,
+             pair_cut: np.ndarray) -> None:
+    """
+    Raise the cutoffs to ``c + M`` (adaptive), ``M`` the motion bound of ``share * dq``.
+
+    ``dq`` (n,) the joint motions' magnitudes; fixed cutoffs are ``cutoff`` everywhere.
+    """
+    n, links, pairs = dq.shape[0], link_levers.shape[1], pair_cut.shape[0]
+    spheres = levers.shape[1] - pairs
+    if not adaptive:
+        link_cut[:] = cutoff
+        pair_cut[:] = cutoff
+        return
+    for link in range(links):
+        motion = 0.0
+        for i in range(n):
+            motion += share * dq[i] * link_levers[i, link]
+        link_cut[link] = max(link_cut[link], clearance + min(motion, CAP) * (1.0 + SLACK)
+                             + SLACK)
+    for p in range(pairs):
+        motion = 0.0
+        for i in range(n):
+            motion += share * dq[i] * levers[i, spheres + p]
+        pair_cut[p] = max(pair_cut[p], clearance + min(motion, CAP) * (1.0 + SLACK) + SLACK)
 
 
 @numba.njit(cache=True)
@@ -111,32 +157,14 @@ def _sample(path: np.ndarray, s: int, model: tuple, table: tuple, levers: np.nda
         return
     link_cut, pair_cut, dq = space[0], space[1], space[2]
     samples, n = path.shape
-    links, spheres = link_levers.shape[1], levers.shape[1] - pair_cut.shape[0]
-    if adaptive:
-        link_cut[:] = 0.0
-        pair_cut[:] = 0.0
-        for t in (s - 1, s):
-            if t < 0 or t >= samples - 1:
-                continue
+    link_cut[:] = 0.0
+    pair_cut[:] = 0.0
+    for t in (s - 1, s):
+        if 0 <= t < samples - 1:
             for i in range(n):
                 dq[i] = abs(path[t + 1, i] - path[t, i])
-            for link in range(links):
-                motion = 0.0
-                for i in range(n):
-                    motion += dq[i] * link_levers[i, link]
-                link_cut[link] = max(link_cut[link], motion)
-            for p in range(pair_cut.shape[0]):
-                motion = 0.0
-                for i in range(n):
-                    motion += dq[i] * levers[i, spheres + p]
-                pair_cut[p] = max(pair_cut[p], motion)
-        for link in range(links):
-            link_cut[link] = clearance + link_cut[link] * (1.0 + SLACK) + SLACK
-        for p in range(pair_cut.shape[0]):
-            pair_cut[p] = clearance + pair_cut[p] * (1.0 + SLACK) + SLACK
-    else:
-        link_cut[:] = cutoff
-        pair_cut[:] = cutoff
+            _cutoffs(dq, 1.0, levers, link_levers, clearance, cutoff, adaptive, link_cut,
+                     pair_cut)
     least[s] = distance_vector(path[s], model, table, link_cut, pair_cut, False, space[3],
                                values[s], clearance)
     done[s] = True
@@ -182,8 +210,8 @@ def certify_paths(paths: np.ndarray, model: tuple, table: tuple, levers: np.ndar
                         adaptive, space, values, least, done)
             if least[s] >= clearance and least[s + 1] >= clearance:
                 out[p, s] = _segment(paths[p, s], paths[p, s + 1], values[s], values[s + 1],
-                                     model, table, levers, clearance, max_depth, space[3],
-                                     work)
+                                     model, table, levers, link_levers, clearance, cutoff,
+                                     adaptive, max_depth, space, work)
             if span and not out[p, s]:
                 refused = s
                 break
@@ -195,7 +223,7 @@ def certify_paths(paths: np.ndarray, model: tuple, table: tuple, levers: np.ndar
                         adaptive, space, values, least, done)
             if least[s] < clearance or least[s + 1] < clearance or not _segment(
                     paths[p, s], paths[p, s + 1], values[s], values[s + 1], model, table,
-                    levers, clearance, max_depth, space[3], work):
+                    levers, link_levers, clearance, cutoff, adaptive, max_depth, space, work):
                 break
             out[p, s] = True
     return out

@@ -21,13 +21,13 @@ from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
+from trajga_ros.planning.joint_space.problem import certify_spans
 from trajga_ros.robot import Obstacles, Robot
 
 FloatArray = NDArray[np.float64]
 
-#: Longest straight piece (rad, L-infinity) of an edge given to the certificate (0.25 rad
-#: searches about 1.5x faster than 0.1 on the Panda's problems: fewer pieces, the certificate
-#: halves those that need it).
+#: Longest straight piece (rad, L-infinity) of an edge given to the certificate (the
+#: certificate halves those that need it; a greedy connection keeps whole pieces only).
 PIECE = 0.25
 #: Longest piece (rad) of a reported polyline: points dense enough for the controller.
 REPORT_PIECE = 0.05
@@ -51,7 +51,8 @@ class EdgeChecker:
         """Return the certified part of ``a -> b`` from ``a`` and whether it is whole."""
         points = self.pieces(a, b)
         self.calls += 1
-        ok = np.asarray(self.robot.certify(points, self.obstacles, self.clearance), dtype=bool)
+        ok = np.asarray(certify_spans(self.robot, points, self.obstacles, self.clearance),
+                        dtype=bool)
         bad = np.flatnonzero(~ok)
         last = len(ok) if len(bad) == 0 else int(bad[0])
         return points[:last + 1], len(bad) == 0

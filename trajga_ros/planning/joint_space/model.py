@@ -11,7 +11,10 @@ joints); it is feasible when every sample is within the joint limits and the rob
 every straight segment between consecutive samples (``robot.certify``) with the clearance and
 the execution margin. Infeasible candidates get a violation: ``1 +`` the limit excess (rad)
 when a sample leaves the limits (not certified, that is not needed to rank them), else the
-fraction of segments not certified. (A first filter by ``robot.clearance`` at the samples was
+fraction of segments not certified from the ends: a chain's certificate goes from the start
+forward and from the goal backward, each up to its first refused segment (those between count
+as not certified; :func:`~trajga_ros.planning.joint_space.problem.certify_spans`), so a
+refuted path costs about what its certified ends cost. (A first filter by ``robot.clearance`` at the samples was
 tried and dropped: on the Panda it costs more than the certificate itself.)
 
 With the interior points evenly spaced on the straight line the cubic is that line (the rule
@@ -23,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 from trajga_ros.core.hermite import sampling_matrix
-from trajga_ros.planning.joint_space.problem import JointSpaceProblem
+from trajga_ros.planning.joint_space.problem import certify_spans, JointSpaceProblem
 
 FloatArray = NDArray[np.float64]
 
@@ -94,10 +97,15 @@ class HermiteJointModel:
         return np.sum(over, axis=(1, 2))
 
     def certify(self, paths: FloatArray) -> FloatArray:
-        """``robot.certify`` of paths ``(p, N, n)`` at the check clearance, ``(p, N - 1)``."""
+        """
+        Certify paths ``(p, N, n)`` at the check clearance from their ends, ``(p, N - 1)``.
+
+        :func:`~trajga_ros.planning.joint_space.problem.certify_spans`: True only where
+        certified; a chain stops at the first refusal from each end.
+        """
         self.evaluations += len(paths)
-        return np.asarray(self.robot.certify(paths, self.problem.obstacles,
-                                             self.check_clearance), dtype=bool)
+        return np.asarray(certify_spans(self.robot, paths, self.problem.obstacles,
+                                        self.check_clearance), dtype=bool)
 
     def quantise(self, values: FloatArray, bits: int) -> FloatArray:
         """

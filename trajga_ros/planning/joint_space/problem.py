@@ -14,6 +14,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 from trajga_ros.robot import Obstacles, PoseGoal, Robot
+from trajga_ros.robot.chain.robot import ChainRobot
 
 FloatArray = NDArray[np.float64]
 
@@ -126,3 +127,20 @@ class JointSpaceProblem:
     def cost(self, q_path: FloatArray) -> FloatArray:
         """Compute ``T = sum_i w_i sum_j |q_(j+1),i - q_j,i|`` (rad) of paths ``(..., N, n)``."""
         return np.sum(np.abs(np.diff(q_path, axis=-2)), axis=-2) @ self.weights
+
+
+def certify_spans(robot: Robot, q_path: FloatArray, obstacles: Obstacles,
+                  clearance: float) -> NDArray[np.bool_]:
+    """
+    ``robot.certify``, allowed to stop at the first refused segment from each end of a path.
+
+    For callers that need only whether a path is whole, how far from its ends it is certified,
+    or the fraction certified from the ends (the segments between the first refusals from the
+    start and from the goal are then False: not certified). A
+    :class:`~trajga_ros.robot.chain.robot.ChainRobot` stops there (``span=True``); other
+    robots certify every segment (also a valid answer). ``(..., steps + 1, n)`` to
+    ``(..., steps)`` bool.
+    """
+    if isinstance(robot, ChainRobot):
+        return robot.certify(q_path, obstacles, clearance, span=True)
+    return robot.certify(q_path, obstacles, clearance)

@@ -18,7 +18,6 @@ from trajga_ros.robot.obstacles import Obstacles
 FloatArray = NDArray[np.float64]
 
 
-
 def _f(array: object) -> FloatArray:
     return np.require(array, np.float64, ['C', 'W', 'A'])
 
