@@ -30,7 +30,7 @@ def robots(request):
 def free_scene(robot: ChainRobot, rng: np.random.Generator, count: int, steps: int
                ) -> tuple[Obstacles, np.ndarray]:
     """
-    A scene near the arm with ``count`` free random starts, and paths from them.
+    Draw a scene near the arm with ``count`` free random starts, and paths from them.
 
     Paths ``(count, steps + 1, n)``: each start, then a random walk of small steps.
     """

@@ -14,8 +14,8 @@ when a sample leaves the limits (not certified, that is not needed to rank them)
 fraction of segments not certified from the ends: a chain's certificate goes from the start
 forward and from the goal backward, each up to its first refused segment (those between count
 as not certified; :func:`~trajga_ros.planning.joint_space.problem.certify_spans`), so a
-refuted path costs about what its certified ends cost. (A first filter by ``robot.clearance`` at the samples was
-tried and dropped: on the Panda it costs more than the certificate itself.)
+refuted path costs about what its certified ends cost. (A first filter by ``robot.clearance``
+at the samples was tried and dropped: on the Panda it costs more than the certificate itself.)
 
 With the interior points evenly spaced on the straight line the cubic is that line (the rule
 reproduces linear functions): the least ``T`` of all paths is in the model.
