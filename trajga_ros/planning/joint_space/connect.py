@@ -146,11 +146,14 @@ def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limit
 
 def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
              deadline: float, attempts: int = 100,
-             clock: Callable[[], float] = time.perf_counter) -> FloatArray:
+             clock: Callable[[], float] = time.perf_counter,
+             cost: Callable[[FloatArray], float] | None = None,
+             good_enough: float = 0.0) -> FloatArray:
     """
     Shorten a certified polyline by random shortcuts, each a certified straight line.
 
-    No shortcut is tried after ``deadline`` on ``clock`` (s).
+    No shortcut is tried after ``deadline`` on ``clock`` (s), nor once ``cost(path)`` (rad,
+    e.g. ``T``) is at most ``good_enough``.
 
     :return: the shortened waypoints (the ends kept); every segment certified.
     """
@@ -169,7 +172,8 @@ def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
         kept.extend(path[i + 1:])
     path = np.array(kept)
     for _ in range(attempts):
-        if len(path) < 3 or clock() > deadline:
+        if len(path) < 3 or clock() > deadline or (cost is not None
+                                                    and cost(path) <= good_enough):
             break
         # Two points on the polyline (anywhere along two segments) joined directly.
         a, b = np.sort(rng.choice(len(path) - 1, size=2, replace=len(path) == 2))

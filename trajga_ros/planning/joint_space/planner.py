@@ -72,6 +72,8 @@ FINISH_SHARE = 0.15
 GA_SHARE = 0.4
 #: A seed whose ``T`` is within this factor of the straight line's is polished without a GA.
 GOOD_ENOUGH = 1.005
+#: The polish stops once ``T`` is within this factor of the straight line's.
+POLISH_ENOUGH = 1.002
 #: The GA gives way to the fallback search after this many generations without a feasible path.
 #: The first generation is the seeds' (scored already, free): with 1 the GA goes on only from a
 #: feasible seed. On the Panda a generation costs 0.1-0.3 s of certificates, while RRT-Connect
@@ -170,10 +172,11 @@ class _Run:
                 and self.budget.another_generation():
             config = self.config.with_overrides(max_planning_time=budget,
                                                 seed=int(self.rng.integers(2 ** 31)))
-            barren, last = [0], [-1.0]
+            barren, last, done = [0], [-1.0], [False]
 
             def progress(generation: int, best: float, feasible: bool, elapsed: float) -> None:
                 barren[0] = 0 if feasible else generation
+                done[0] = feasible and best <= good_enough
                 now = self.budget.clock()
                 if last[0] >= 0:  # the first generation is the seeds' (memoised, free)
                     self.budget.generation_done(now - last[0])
@@ -182,14 +185,16 @@ class _Run:
                     self.on_generation(generation, best, feasible, elapsed)
 
             def stop() -> bool:
-                return self.stop() or barren[0] >= BARREN_GENERATIONS \
+                # A feasible best within GOOD_ENOUGH of the straight line: no need for more.
+                return self.stop() or barren[0] >= BARREN_GENERATIONS or done[0] \
                     or not self.budget.another_generation()
 
             ga = run_ga(model.score, model.lower, model.upper, config, self.rng,
                         should_stop=stop, on_generation=progress,
                         seeds=seeds[:config.population_size])
             if ga.stop_reason == 'cancelled' and not self.cancelled:
-                ga.stop_reason = 'barren' if barren[0] >= BARREN_GENERATIONS else 'time'
+                ga.stop_reason = 'barren' if barren[0] >= BARREN_GENERATIONS \
+                    else 'good_enough' if done[0] else 'time'
             self.ga = self.ga or ga
             feasible = ga.candidate_violations == 0
             pool += list(zip(ga.candidate_costs[feasible].tolist(), ga.candidates[feasible]))
@@ -200,7 +205,8 @@ class _Run:
             if index and not self.budget.searching():
                 break
             if index == 0:
-                values, cost_ = polish(model, values, cost_, self.deadline, clock=self.budget.now)
+                values, cost_ = polish(model, values, cost_, self.deadline, clock=self.budget.now,
+                                       good_enough=POLISH_ENOUGH)
             found = self.finish(model, values, source, ga)
             if found is not None:
                 return found
@@ -231,7 +237,9 @@ class _Run:
         now = self.budget.now()
         polyline = shortcut(checker, polyline, self.rng,
                             now + SHORTCUT_SHARE * max(0.0, self.deadline - now),
-                            clock=self.budget.now)
+                            clock=self.budget.now, cost=problem.cost,
+                            good_enough=GOOD_ENOUGH * float(np.abs(goal - start)
+                                                            @ problem.weights))
         interior = spread_knots(polyline, MAX_SEEDED_POINTS)
         model = HermiteJointModel(problem, start, goal, clearance, len(interior))
         values = np.clip(interior.reshape(-1), model.lower, model.upper)

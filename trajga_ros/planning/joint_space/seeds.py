@@ -74,7 +74,8 @@ def initial_seeds(model: HermiteJointModel, rng: np.random.Generator,
 
 def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: float,
            step: float = 0.2, min_step: float = 0.01, rounds: int = 40,
-           clock: Callable[[], float] = time.perf_counter) -> tuple[FloatArray, float]:
+           clock: Callable[[], float] = time.perf_counter,
+           good_enough: float = 1.0 + 1e-4) -> tuple[FloatArray, float]:
     """
     Lower the ``T`` of a certified candidate by a compass search (module docstring).
 
@@ -84,6 +85,8 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
         that would end after it, were it as long as the last one.
     :param step: first step (rad) of every gene.
     :param min_step: the search ends when the step falls below this (rad).
+    :param good_enough: the search ends when ``T`` is at most this factor of the straight
+        line's.
     :return: the best genes and their ``T``; the input when nothing better was certified.
     """
     x = np.asarray(values, dtype=float).copy()
@@ -95,7 +98,7 @@ def polish(model: HermiteJointModel, values: FloatArray, cost: float, deadline: 
     round_time = chunk_time = 0.0
     for _ in range(rounds):
         began = clock()
-        if step < min_step or began + round_time > deadline or cost <= floor * (1 + 1e-4):
+        if step < min_step or began + round_time > deadline or cost <= floor * good_enough:
             break
         pulls = x + np.array(PULLS)[:, None] * (straight - x)
         # Each interior point alone pulled half way to its place on the straight line.
