@@ -10,6 +10,7 @@ from test_joint_space_planner import independent_distance, wall
 from trajga_ros.planning.joint_space import JointSpaceProblem
 from trajga_ros.planning.joint_space.connect import (
     EdgeChecker,
+    partial_shortcut,
     rrt_connect,
     shortcut,
     spread_knots,
@@ -93,7 +94,11 @@ def test_rrt_connect_and_shortcut_give_certified_polylines():
     assert why == '' and np.allclose(path[0], start) and np.allclose(path[-1], goal)
     short = shortcut(checker, path, rng, np.inf)
     assert np.allclose(short[0], start) and np.allclose(short[-1], goal)
-    for polyline in (path, short):
+    cost = lambda q: float(np.abs(np.diff(q, axis=0)).sum())  # noqa: E731
+    partial = partial_shortcut(checker, short, rng, np.inf, cost, 0.0)
+    assert np.allclose(partial[0], start) and np.allclose(partial[-1], goal)
+    assert cost(partial) <= cost(short) + 1e-9
+    for polyline in (path, short, partial):
         dense = np.concatenate([checker.pieces(a, b)[:-1] for a, b in zip(polyline[:-1],
                                                                           polyline[1:])]
                                + [polyline[-1:]])

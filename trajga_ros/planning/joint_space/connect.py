@@ -61,6 +61,13 @@ class EdgeChecker:
         """Tell whether the whole line ``a -> b`` is certified."""
         return self.prefix(a, b)[1]
 
+    def polyline_free(self, points: FloatArray) -> bool:
+        """Tell whether every segment of a polyline ``(N, n)`` is certified (one call)."""
+        pieces = [self.pieces(a, b)[:-1] for a, b in zip(points[:-1], points[1:])]
+        self.calls += 1
+        return bool(np.all(certify_spans(self.robot, np.concatenate(pieces + [points[-1:]]),
+                                         self.obstacles, self.clearance)))
+
 
 class _Tree:
     def __init__(self, root: FloatArray, capacity: int) -> None:
@@ -185,6 +192,47 @@ def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
         if checker.free(pa, pb):
             path = np.concatenate([path[:a + 1], [pa, pb], path[b + 1:]])
     return path
+
+
+def partial_shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
+                     deadline: float, cost: Callable[[FloatArray], float], good_enough: float,
+                     attempts: int = 60, points: int = 33,
+                     clock: Callable[[], float] = time.perf_counter) -> FloatArray:
+    """
+    Lower a certified polyline's ``cost`` by shortcuts of one joint at a time.
+
+    The partial shortcut of Geraerts & Overmars (2007): the path's segments are split into about
+    ``points`` points in all (the same polyline); an attempt picks two of them and one joint, and moves that joint
+    linearly between them while the others keep their motion. ``T`` sums each joint's own
+    travel, so this removes a joint's detours where a full shortcut would be blocked. An
+    attempt is kept when the changed part is certified and ``cost`` drops. None starts after
+    ``deadline`` on ``clock`` (s) or once ``cost`` is at most ``good_enough``.
+
+    :return: the new waypoints (ends kept); every segment certified.
+    """
+    path = np.asarray(path, dtype=float)
+    lengths = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    if len(path) < 3 or lengths.sum() <= 0.0:
+        return path
+    # The same polyline (its waypoints kept), each segment split in proportion to its length.
+    split = np.maximum(1, np.rint(points * lengths / lengths.sum())).astype(int)
+    dense = np.concatenate([a + (b - a) * (np.arange(k) / k)[:, None]
+                            for a, b, k in zip(path[:-1], path[1:], split)] + [path[-1:]])
+    points = len(dense)
+    best = cost(dense)
+    for _ in range(attempts):
+        if clock() > deadline or best <= good_enough:
+            break
+        a, b = np.sort(rng.choice(points, size=2, replace=False))
+        if b - a < 2:
+            continue
+        joint = int(rng.integers(path.shape[1]))
+        trial = dense.copy()
+        trial[a:b + 1, joint] = np.linspace(dense[a, joint], dense[b, joint], b - a + 1)
+        value = cost(trial)
+        if value < best - 1e-12 and checker.polyline_free(trial[a:b + 1]):
+            dense, best = trial, value
+    return dense
 
 
 def spread_knots(polyline: FloatArray, most: int) -> FloatArray:

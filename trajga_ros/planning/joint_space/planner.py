@@ -47,6 +47,7 @@ from trajga_ros.ga import GAConfig, GAResult, PRESETS, rank_order, run_ga
 from trajga_ros.planning.joint_space.budget import Budget
 from trajga_ros.planning.joint_space.connect import (
     EdgeChecker,
+    partial_shortcut,
     REPORT_PIECE,
     rrt_connect,
     shortcut,
@@ -235,11 +236,14 @@ class _Run:
         if polyline is None:
             return None, why
         now = self.budget.now()
+        good_enough = GOOD_ENOUGH * float(np.abs(goal - start) @ problem.weights)
         polyline = shortcut(checker, polyline, self.rng,
                             now + SHORTCUT_SHARE * max(0.0, self.deadline - now),
-                            clock=self.budget.now, cost=problem.cost,
-                            good_enough=GOOD_ENOUGH * float(np.abs(goal - start)
-                                                            @ problem.weights))
+                            clock=self.budget.now, cost=problem.cost, good_enough=good_enough)
+        now = self.budget.now()
+        polyline = partial_shortcut(checker, polyline, self.rng,
+                                    now + SHORTCUT_SHARE * max(0.0, self.deadline - now),
+                                    problem.cost, good_enough, clock=self.budget.now)
         interior = spread_knots(polyline, MAX_SEEDED_POINTS)
         model = HermiteJointModel(problem, start, goal, clearance, len(interior))
         values = np.clip(interior.reshape(-1), model.lower, model.upper)
