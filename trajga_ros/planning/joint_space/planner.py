@@ -15,11 +15,16 @@ first, while that bound can still beat the best plan):
    :data:`GA_SHARE` of the budget; its best certified candidate is polished by the compass
    search;
 3. when no goal gave a path, RRT-Connect (:mod:`~trajga_ros.planning.joint_space.connect`)
-   searches the joint space with the rest of the budget; its shortcut polyline's waypoints
+   searches the joint space with the rest of the budget; its polyline is shortened by full
+   shortcuts, then partial ones (one joint at a time); the shortened polyline's waypoints
    become the interior points of a Hermite path (up to :data:`MAX_SEEDED_POINTS`), which the GA
    and the polish refine (``'seeded_ga'``, ``'rrt_connect_smoothed'``); when that smooth path
    cannot be certified, the polyline itself is reported (``'rrt_connect'``), as it is when the
    smooth path's ``T`` is over :data:`SMOOTH_PREMIUM` times the polyline's.
+
+The GA stops once its feasible best is within :data:`GOOD_ENOUGH` of the straight line's
+``T`` (``stop_reason`` ``'good_enough'``), the polish within :data:`POLISH_ENOUGH`, the
+shortcuts within :data:`GOOD_ENOUGH`: nothing is searched for longer than it can still gain.
 
 ``path_source`` (:data:`JOINT_SPACE_SOURCES`, all in :data:`trajga_ros.planning.PATH_SOURCES`)
 says what produced the path: ``'trivial'`` (start is goal), ``'straight_joint_motion'`` (step
@@ -62,11 +67,15 @@ from trajga_ros.planning.result import PlanResult
 
 FloatArray = NDArray[np.float64]
 
+#: Generations without a better best after which the chains' GA stops: on the Panda's problems
+#: the GA rarely improves on its best seed after the first two (the polish does), and each
+#: generation costs 15-25 ms of certificates.
+STAGNATION = 2
 #: The GA settings for chains: a small memetic GA, 1 s budget.
 JOINT_SPACE_CONFIG = GAConfig(
     population_size=16, bits=12, crossover_rate=0.9, mutation_rate=0.01, generations=40,
     selection='tournament', tournament_size=2, crossover='uniform', elitism=2, gray_code=True,
-    stagnation_generations=6, max_planning_time=1.0, memetic=True)
+    stagnation_generations=STAGNATION, max_planning_time=1.0, memetic=True)
 #: Share of the budget kept for the final dense certificate and the report.
 FINISH_SHARE = 0.15
 #: Share of the remaining budget the GA of the first goal gets before the fallback search.
@@ -75,6 +84,8 @@ GA_SHARE = 0.4
 GOOD_ENOUGH = 1.005
 #: The polish stops once ``T`` is within this factor of the straight line's.
 POLISH_ENOUGH = 1.002
+#: Share of the search time left that the polish may take.
+POLISH_SHARE = 0.5
 #: The GA gives way to the fallback search after this many generations without a feasible path.
 #: The first generation is the seeds' (scored already, free): with 1 the GA goes on only from a
 #: feasible seed. On the Panda a generation costs 0.1-0.3 s of certificates, while RRT-Connect
@@ -206,8 +217,10 @@ class _Run:
             if index and not self.budget.searching():
                 break
             if index == 0:
-                values, cost_ = polish(model, values, cost_, self.deadline, clock=self.budget.now,
-                                       good_enough=POLISH_ENOUGH)
+                now = self.budget.now()
+                values, cost_ = polish(model, values, cost_,
+                                       now + POLISH_SHARE * max(0.0, self.deadline - now),
+                                       clock=self.budget.now, good_enough=POLISH_ENOUGH)
             found = self.finish(model, values, source, ga)
             if found is not None:
                 return found
