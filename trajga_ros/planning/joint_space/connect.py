@@ -201,10 +201,11 @@ def partial_shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Gene
     """
     Lower a certified polyline's ``cost`` by shortcuts of one joint at a time.
 
-    The partial shortcut of Geraerts & Overmars (2007): the path's segments are split into about
-    ``points`` points in all (the same polyline); an attempt picks two of them and one joint, and moves that joint
-    linearly between them while the others keep their motion. ``T`` sums each joint's own
-    travel, so this removes a joint's detours where a full shortcut would be blocked. An
+    The partial shortcut of Geraerts & Overmars (2007): the path's segments are split into
+    about ``points`` points in all (the same polyline); an attempt picks two of them and one
+    joint, and moves that joint linearly between them while the others keep their motion.
+    ``T`` sums each joint's own travel, so this removes a joint's detours where a full shortcut
+    would be blocked. An
     attempt is kept when the changed part is certified and ``cost`` drops. None starts after
     ``deadline`` on ``clock`` (s) or once ``cost`` is at most ``good_enough``.
 
