@@ -114,25 +114,33 @@ def _gap(world: np.ndarray, radii: np.ndarray, a: int, b: int) -> float:
 @numba.njit(cache=True)
 def _pair(world: np.ndarray, radii: np.ndarray, cluster_world: np.ndarray,
           cluster_radii: np.ndarray, cluster_start: np.ndarray, link_clusters: np.ndarray,
-          first: int, second: int, cutoff: float, stop: float, other: np.ndarray,
-          other_radius: float) -> float:
+          first: int, second: int, cutoff: float, stop: float, bounds: np.ndarray,
+          bound_radii: np.ndarray, near: np.ndarray) -> float:
     """
     Least sphere-sphere distance of two links, clusters first (lower bounds >= cutoff).
 
-    Each cluster of ``first`` is held against the bounding sphere of ``second`` (centre
-    ``other`` (3,), radius ``other_radius``), then against its clusters, then sphere by
+    Each link's clusters are held against the other link's bounding sphere (``bounds`` (L, 3)
+    centres, ``bound_radii`` (L,)), the clusters near it against each other, then sphere by
     sphere: a gap at least the cutoff or the best found stands for what it bounds. Returned as
-    soon as a distance under ``stop`` is found (then only an upper bound of it).
+    soon as a distance under ``stop`` is found (then only an upper bound of it). ``near``:
+    room for one link's clusters.
     """
     best = np.inf
+    count = 0
+    for c2 in range(link_clusters[second], link_clusters[second + 1]):
+        coarse = _between(cluster_world, cluster_radii, c2, bounds, bound_radii, first)
+        if coarse >= cutoff:
+            best = min(best, coarse)
+        else:
+            near[count] = c2
+            count += 1
     for c1 in range(link_clusters[first], link_clusters[first + 1]):
-        dx, dy = cluster_world[c1, 0] - other[0], cluster_world[c1, 1] - other[1]
-        dz = cluster_world[c1, 2] - other[2]
-        coarse = math.sqrt(dx * dx + dy * dy + dz * dz) - cluster_radii[c1] - other_radius
+        coarse = _between(cluster_world, cluster_radii, c1, bounds, bound_radii, second)
         if coarse >= min(cutoff, best):
             best = min(best, coarse)
             continue
-        for c2 in range(link_clusters[second], link_clusters[second + 1]):
+        for j in range(count):
+            c2 = near[j]
             coarse = _gap(cluster_world, cluster_radii, c1, c2)
             if coarse >= min(cutoff, best):
                 best = min(best, coarse)
@@ -145,6 +153,14 @@ def _pair(world: np.ndarray, radii: np.ndarray, cluster_world: np.ndarray,
                         if best < stop:
                             return best
     return best
+
+
+@numba.njit(cache=True)
+def _between(world: np.ndarray, radii: np.ndarray, a: int, other: np.ndarray,
+             other_radii: np.ndarray, b: int) -> float:
+    """Distance (m) between ball ``a`` of one table and ball ``b`` of another."""
+    dx, dy, dz = world[a, 0] - other[b, 0], world[a, 1] - other[b, 1], world[a, 2] - other[b, 2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz) - radii[a] - other_radii[b]
 
 
 @numba.njit(cache=True)
@@ -185,7 +201,7 @@ def distance_vector(q: np.ndarray, model: tuple, table: tuple, link_cut: np.ndar
      cluster_segment, cluster_local, cluster_radii, link_segment, link_local, link_radii,
      pairs) = model
     kinds, points, sizes, rotations = table
-    rot, org, world, cluster_world, link_world, placed, link_floor, cluster_floor = scratch
+    rot, org, world, cluster_world, link_world, placed, link_floor, cluster_floor = scratch[:8]
     frames(q, prismatic, axes, offsets, rot, org)
     _place(rot, org, link_segment, link_local, link_world)
     count = kinds.shape[0]
@@ -238,8 +254,8 @@ def distance_vector(q: np.ndarray, model: tuple, table: tuple, link_cut: np.ndar
                     _place_link(rot, org, model, link, world, cluster_world)
                     placed[link] = True
             best = _pair(world, radii, cluster_world, cluster_radii, cluster_start,
-                         link_clusters, first, second, limit, stop, link_world[second],
-                         link_radii[second])
+                         link_clusters, first, second, limit, stop, link_world, link_radii,
+                         scratch[8])
         out[spheres + p] = best
         least = min(least, best)
         if best < stop:
@@ -252,9 +268,10 @@ def scratch(model: tuple, n: int) -> tuple:
     """Frames, world positions, flags and floors for :func:`distance_vector`."""
     radii, cluster_radii, link_radii = model[5], model[10], model[13]
     links, clusters = link_radii.shape[0], cluster_radii.shape[0]
+    most = np.max(np.diff(model[7])) if links else 0  # clusters of the largest link
     return (np.empty((n + 1, 3, 3)), np.empty((n + 1, 3)), np.empty((radii.shape[0], 3)),
             np.empty((clusters, 3)), np.empty((links, 3)), np.zeros(links, np.bool_),
-            np.empty(links), np.empty(clusters))
+            np.empty(links), np.empty(clusters), np.empty(most, np.int64))
 
 
 @numba.njit(cache=True)
@@ -295,14 +312,15 @@ def entries(q: np.ndarray, active: np.ndarray, count: int, model: tuple, table: 
             first, second = pairs[e - spheres, 0], pairs[e - spheres, 1]
             _place_link(rot, org, model, first, world, cluster_world)
             _place_link(rot, org, model, second, world, cluster_world)
-            t = link_segment[second] + 1
-            for i in range(3):
-                link_world[second, i] = (org[t, i] + rot[t, i, 0] * link_local[second, 0]
-                                         + rot[t, i, 1] * link_local[second, 1]
-                                         + rot[t, i, 2] * link_local[second, 2])
+            for link in (first, second):
+                t = link_segment[link] + 1
+                for i in range(3):
+                    link_world[link, i] = (org[t, i] + rot[t, i, 0] * link_local[link, 0]
+                                           + rot[t, i, 1] * link_local[link, 1]
+                                           + rot[t, i, 2] * link_local[link, 2])
             value = _pair(world, radii, cluster_world, cluster_radii, cluster_start,
-                          link_clusters, first, second, pair_cut[e], stop,
-                          link_world[second], link_radii[second])
+                          link_clusters, first, second, pair_cut[e], stop, link_world,
+                          link_radii, scratch[8])
         out[e] = value
         least = min(least, value)
         if value < stop:
