@@ -6,7 +6,8 @@ given), both planners use the same robot model, :class:`trajga_ros.robot.chain.C
 OMPL's state validity is ``robot.clearance(q) > clearance`` and its edges are checked by
 ``robot.certify`` (a continuous certificate, stricter than MoveIt's discrete check at a
 resolution), so the comparison is of the planners, not of the collision models. Per robot it
-prints a Markdown table: success; plan time median and p90 (s); joint travel ``sum |dq|`` and
+prints a Markdown table: success; plan time median and p90 (s) and the CPU time's median (the
+process's, which other load on a shared machine changes less); joint travel ``sum |dq|`` and
 the L2 length over the straight joint line's (a lower bound); ``T`` (weighted); the duration
 (s) of the time-optimal trajectory along each path under the same velocity and acceleration
 limits (:func:`trajga_ros.core.timing.time_parameterise`; OMPL's polyline is sampled densely
@@ -64,11 +65,12 @@ def ompl_rrt_connect(problem: Any, budget: float) -> tuple[np.ndarray | None, fl
     """
     Plan with OMPL RRTConnect, then ``simplifySolution`` (MoveIt's default pipeline).
 
-    :return: the polyline ``(m, n)`` (None when no exact solution) and the wall time (s).
+    :return: the polyline ``(m, n)`` (None when no exact solution), the wall time and the
+        process's CPU time (s).
     """
     from benchmarks.peers.ompl_planners import _ompl
     ob, og, _ = _ompl()
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     robot, obstacles, clearance = problem.robot, problem.obstacles, problem.clearance
     n = robot.dof
     space = ob.RealVectorStateSpace(n)
@@ -109,7 +111,7 @@ def ompl_rrt_connect(problem: Any, budget: float) -> tuple[np.ndarray | None, fl
         solution = setup.getSolutionPath()
         path = np.array([array(solution.getState(i)) for i in range(solution.getStateCount())])
     del validator
-    return path, time.perf_counter() - started
+    return path, time.perf_counter() - started, time.process_time() - cpu
 
 
 def measures(path: np.ndarray, problem: Any, polyline: bool) -> dict[str, float]:
@@ -157,19 +159,21 @@ def run(files: list[Path], budget: float, seed: int) -> list[dict[str, Any]]:
         problem = chain_problem(scenario, robot)
         group = 'planar' if 'planar' in str(path) else robot.name
         config = chain_config(scenario, 'default', seed=seed, max_planning_time=budget)
+        cpu = time.process_time()
         result = plan(problem, config)
         attempts = [('trajga', result.joint_path if result.feasible else None,
-                     result.plan_time_s, result.path_source)]
+                     result.plan_time_s, time.process_time() - cpu, result.path_source)]
         attempts.append(('OMPL RRTConnect+simplify', *ompl_rrt_connect(problem, budget), ''))
-        for planner, q, seconds, source in attempts:
+        for planner, q, seconds, cpu, source in attempts:
             row = {'scene': scenario.name, 'group': group, 'planner': planner,
-                   'success': q is not None, 'time': seconds}
+                   'success': q is not None, 'time': seconds, 'cpu': cpu}
             if q is not None:
                 row.update(measures(q, problem, planner != 'trajga'),
                            certified=certified(q, scenario))
             rows.append(row)
             print(f'{scenario.name:28s} {planner:26s} '
-                  f'{"ok " if q is not None else "--"} {seconds:7.3f} s {source}',
+                  f'{"ok " if q is not None else "--"} {seconds:7.3f} s (cpu {cpu:6.3f} s) '
+                  f'{source}',
                   file=sys.stderr)
     return rows
 
@@ -183,10 +187,10 @@ def table(rows: list[dict[str, Any]]) -> str:
     for group, items in groups.items():
         scenes_count = len({r['scene'] for r in items})
         lines += [f'### {group} ({scenes_count} problems)', '',
-                  '| planner | success | time median (s) | time p90 (s) | travel / straight '
-                  'median | p90 | L2 / straight median | T median (rad) | duration median (s) '
-                  '| certified by the checker |',
-                  '|---|---|---|---|---|---|---|---|---|---|']
+                  '| planner | success | time median (s) | time p90 (s) | CPU median (s) | '
+                  'travel / straight median | p90 | L2 / straight median | T median (rad) | '
+                  'duration median (s) | certified by the checker |',
+                  '|---|---|---|---|---|---|---|---|---|---|---|']
         for planner in dict.fromkeys(r['planner'] for r in items):
             mine = [r for r in items if r['planner'] == planner]
             ok = [r for r in mine if r['success']]
@@ -196,7 +200,8 @@ def table(rows: list[dict[str, Any]]) -> str:
                 return f'{np.percentile(values, p):.3g}' if values else '-'
 
             lines.append(f'| {planner} | {len(ok)}/{len(mine)} | {q("time", 50, mine)} | '
-                         f'{q("time", 90, mine)} | {q("travel_ratio", 50)} | '
+                         f'{q("time", 90, mine)} | {q("cpu", 50, mine)} | '
+                         f'{q("travel_ratio", 50)} | '
                          f'{q("travel_ratio", 90)} | {q("l2_ratio", 50)} | {q("T", 50)} | '
                          f'{q("duration", 50)} | {sum(r["certified"] for r in ok)}/{len(ok)} |')
         lines.append('')
