@@ -205,7 +205,8 @@ def partial_shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Gene
     about ``points`` points in all (the same polyline); an attempt picks two of them and one
     joint, and moves that joint linearly between them while the others keep their motion.
     ``T`` sums each joint's own travel, so this removes a joint's detours where a full shortcut
-    would be blocked. An
+    would be blocked. The joint is drawn by its wasted travel (beyond its net motion), the span
+    at random or, one time in three, the whole path. An
     attempt is kept when the changed part is certified and ``cost`` drops. None starts after
     ``deadline`` on ``clock`` (s) or once ``cost`` is at most ``good_enough``.
 
@@ -224,10 +225,17 @@ def partial_shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Gene
     for _ in range(attempts):
         if clock() > deadline or best <= good_enough:
             break
-        a, b = np.sort(rng.choice(points, size=2, replace=False))
+        # The joint by its wasted travel (travel beyond its net motion), the span at random or,
+        # one time in three, the whole path.
+        steps = np.abs(np.diff(dense, axis=0))
+        excess = np.maximum(steps.sum(axis=0) - np.abs(dense[-1] - dense[0]), 0.0)
+        if excess.sum() <= 1e-12:
+            break
+        joint = int(rng.choice(len(excess), p=excess / excess.sum()))
+        a, b = (0, points - 1) if rng.random() < 1 / 3 else \
+            np.sort(rng.choice(points, size=2, replace=False))
         if b - a < 2:
             continue
-        joint = int(rng.integers(path.shape[1]))
         trial = dense.copy()
         trial[a:b + 1, joint] = np.linspace(dense[a, joint], dense[b, joint], b - a + 1)
         value = cost(trial)
