@@ -24,7 +24,7 @@ first, while that bound can still beat the best plan):
 
 The GA stops once its feasible best is within :data:`GOOD_ENOUGH` of the straight line's
 ``T`` (``stop_reason`` ``'good_enough'``), the polish within :data:`POLISH_ENOUGH`, the
-shortcuts within :data:`GOOD_ENOUGH`: nothing is searched for longer than it can still gain.
+shortcuts within :data:`GOOD_ENOUGH`.
 
 ``path_source`` (:data:`JOINT_SPACE_SOURCES`, all in :data:`trajga_ros.planning.PATH_SOURCES`)
 says what produced the path: ``'trivial'`` (start is goal), ``'straight_joint_motion'`` (step
@@ -67,9 +67,8 @@ from trajga_ros.planning.result import PlanResult
 
 FloatArray = NDArray[np.float64]
 
-#: Generations without a better best after which the chains' GA stops: on the Panda's problems
-#: the GA rarely improves on its best seed after the first two (the polish does), and each
-#: generation costs 15-25 ms of certificates.
+#: Generations without a better best that stop the chains' GA (on the Panda it rarely improves
+#: on its best seed after two, the polish does; a generation costs 15-25 ms).
 STAGNATION = 2
 #: The GA settings for chains: a small memetic GA, 1 s budget.
 JOINT_SPACE_CONFIG = GAConfig(
