@@ -21,13 +21,13 @@ from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
+from trajga_ros.planning.joint_space.problem import certify_spans
 from trajga_ros.robot import Obstacles, Robot
 
 FloatArray = NDArray[np.float64]
 
-#: Longest straight piece (rad, L-infinity) of an edge given to the certificate (0.25 rad
-#: searches about 1.5x faster than 0.1 on the Panda's problems: fewer pieces, the certificate
-#: halves those that need it).
+#: Longest straight piece (rad, L-infinity) of an edge given to the certificate (the
+#: certificate halves those that need it; a greedy connection keeps whole pieces only).
 PIECE = 0.25
 #: Longest piece (rad) of a reported polyline: points dense enough for the controller.
 REPORT_PIECE = 0.05
@@ -51,7 +51,8 @@ class EdgeChecker:
         """Return the certified part of ``a -> b`` from ``a`` and whether it is whole."""
         points = self.pieces(a, b)
         self.calls += 1
-        ok = np.asarray(self.robot.certify(points, self.obstacles, self.clearance), dtype=bool)
+        ok = np.asarray(certify_spans(self.robot, points, self.obstacles, self.clearance),
+                        dtype=bool)
         bad = np.flatnonzero(~ok)
         last = len(ok) if len(bad) == 0 else int(bad[0])
         return points[:last + 1], len(bad) == 0
@@ -59,6 +60,13 @@ class EdgeChecker:
     def free(self, a: FloatArray, b: FloatArray) -> bool:
         """Tell whether the whole line ``a -> b`` is certified."""
         return self.prefix(a, b)[1]
+
+    def polyline_free(self, points: FloatArray) -> bool:
+        """Tell whether every segment of a polyline ``(N, n)`` is certified (one call)."""
+        pieces = [self.pieces(a, b)[:-1] for a, b in zip(points[:-1], points[1:])]
+        self.calls += 1
+        return bool(np.all(certify_spans(self.robot, np.concatenate(pieces + [points[-1:]]),
+                                         self.obstacles, self.clearance)))
 
 
 class _Tree:
@@ -145,11 +153,14 @@ def rrt_connect(checker: EdgeChecker, start: FloatArray, goal: FloatArray, limit
 
 def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
              deadline: float, attempts: int = 100,
-             clock: Callable[[], float] = time.perf_counter) -> FloatArray:
+             clock: Callable[[], float] = time.perf_counter,
+             cost: Callable[[FloatArray], float] | None = None,
+             good_enough: float = 0.0) -> FloatArray:
     """
     Shorten a certified polyline by random shortcuts, each a certified straight line.
 
-    No shortcut is tried after ``deadline`` on ``clock`` (s).
+    No shortcut is tried after ``deadline`` on ``clock`` (s), nor once ``cost(path)`` (rad,
+    e.g. ``T``) is at most ``good_enough``.
 
     :return: the shortened waypoints (the ends kept); every segment certified.
     """
@@ -168,7 +179,8 @@ def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
         kept.extend(path[i + 1:])
     path = np.array(kept)
     for _ in range(attempts):
-        if len(path) < 3 or clock() > deadline:
+        if len(path) < 3 or clock() > deadline or (cost is not None
+                                                    and cost(path) <= good_enough):
             break
         # Two points on the polyline (anywhere along two segments) joined directly.
         a, b = np.sort(rng.choice(len(path) - 1, size=2, replace=len(path) == 2))
@@ -180,6 +192,56 @@ def shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
         if checker.free(pa, pb):
             path = np.concatenate([path[:a + 1], [pa, pb], path[b + 1:]])
     return path
+
+
+def partial_shortcut(checker: EdgeChecker, path: FloatArray, rng: np.random.Generator,
+                     deadline: float, cost: Callable[[FloatArray], float], good_enough: float,
+                     attempts: int = 60, points: int = 33,
+                     clock: Callable[[], float] = time.perf_counter) -> FloatArray:
+    """
+    Lower a certified polyline's ``cost`` by shortcuts of one joint at a time.
+
+    The partial shortcut of Geraerts & Overmars (2007): the path's segments are split into
+    about ``points`` points in all (the same polyline); an attempt picks two of them and one
+    joint, and moves that joint linearly between them while the others keep their motion.
+    ``T`` sums each joint's own travel, so this removes a joint's detours where a full shortcut
+    would be blocked. The joint is drawn by its wasted travel (beyond its net motion), the span
+    at random or, one time in three, the whole path. An
+    attempt is kept when the changed part is certified and ``cost`` drops. None starts after
+    ``deadline`` on ``clock`` (s) or once ``cost`` is at most ``good_enough``.
+
+    :return: the new waypoints (ends kept); every segment certified.
+    """
+    path = np.asarray(path, dtype=float)
+    lengths = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    if len(path) < 3 or lengths.sum() <= 0.0:
+        return path
+    # The same polyline (its waypoints kept), each segment split in proportion to its length.
+    split = np.maximum(1, np.rint(points * lengths / lengths.sum())).astype(int)
+    dense = np.concatenate([a + (b - a) * (np.arange(k) / k)[:, None]
+                            for a, b, k in zip(path[:-1], path[1:], split)] + [path[-1:]])
+    points = len(dense)
+    best = cost(dense)
+    for _ in range(attempts):
+        if clock() > deadline or best <= good_enough:
+            break
+        # The joint by its wasted travel (travel beyond its net motion), the span at random or,
+        # one time in three, the whole path.
+        steps = np.abs(np.diff(dense, axis=0))
+        excess = np.maximum(steps.sum(axis=0) - np.abs(dense[-1] - dense[0]), 0.0)
+        if excess.sum() <= 1e-12:
+            break
+        joint = int(rng.choice(len(excess), p=excess / excess.sum()))
+        a, b = (0, points - 1) if rng.random() < 1 / 3 else \
+            np.sort(rng.choice(points, size=2, replace=False))
+        if b - a < 2:
+            continue
+        trial = dense.copy()
+        trial[a:b + 1, joint] = np.linspace(dense[a, joint], dense[b, joint], b - a + 1)
+        value = cost(trial)
+        if value < best - 1e-12 and checker.polyline_free(trial[a:b + 1]):
+            dense, best = trial, value
+    return dense
 
 
 def spread_knots(polyline: FloatArray, most: int) -> FloatArray:

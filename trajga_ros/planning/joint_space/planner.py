@@ -15,11 +15,16 @@ first, while that bound can still beat the best plan):
    :data:`GA_SHARE` of the budget; its best certified candidate is polished by the compass
    search;
 3. when no goal gave a path, RRT-Connect (:mod:`~trajga_ros.planning.joint_space.connect`)
-   searches the joint space with the rest of the budget; its shortcut polyline's waypoints
+   searches the joint space with the rest of the budget; its polyline is shortened by full
+   shortcuts, then partial ones (one joint at a time); the shortened polyline's waypoints
    become the interior points of a Hermite path (up to :data:`MAX_SEEDED_POINTS`), which the GA
    and the polish refine (``'seeded_ga'``, ``'rrt_connect_smoothed'``); when that smooth path
    cannot be certified, the polyline itself is reported (``'rrt_connect'``), as it is when the
    smooth path's ``T`` is over :data:`SMOOTH_PREMIUM` times the polyline's.
+
+The GA stops once its feasible best is within :data:`GOOD_ENOUGH` of the straight line's
+``T`` (``stop_reason`` ``'good_enough'``), the polish within :data:`POLISH_ENOUGH`, the
+shortcuts within :data:`GOOD_ENOUGH`.
 
 ``path_source`` (:data:`JOINT_SPACE_SOURCES`, all in :data:`trajga_ros.planning.PATH_SOURCES`)
 says what produced the path: ``'trivial'`` (start is goal), ``'straight_joint_motion'`` (step
@@ -47,6 +52,7 @@ from trajga_ros.ga import GAConfig, GAResult, PRESETS, rank_order, run_ga
 from trajga_ros.planning.joint_space.budget import Budget
 from trajga_ros.planning.joint_space.connect import (
     EdgeChecker,
+    partial_shortcut,
     REPORT_PIECE,
     rrt_connect,
     shortcut,
@@ -61,17 +67,24 @@ from trajga_ros.planning.result import PlanResult
 
 FloatArray = NDArray[np.float64]
 
+#: Generations without a better best that stop the chains' GA (on the Panda it rarely improves
+#: on its best seed after two, the polish does; a generation costs 15-25 ms).
+STAGNATION = 2
 #: The GA settings for chains: a small memetic GA, 1 s budget.
 JOINT_SPACE_CONFIG = GAConfig(
     population_size=16, bits=12, crossover_rate=0.9, mutation_rate=0.01, generations=40,
     selection='tournament', tournament_size=2, crossover='uniform', elitism=2, gray_code=True,
-    stagnation_generations=6, max_planning_time=1.0, memetic=True)
+    stagnation_generations=STAGNATION, max_planning_time=1.0, memetic=True)
 #: Share of the budget kept for the final dense certificate and the report.
 FINISH_SHARE = 0.15
 #: Share of the remaining budget the GA of the first goal gets before the fallback search.
 GA_SHARE = 0.4
 #: A seed whose ``T`` is within this factor of the straight line's is polished without a GA.
 GOOD_ENOUGH = 1.005
+#: The polish stops once ``T`` is within this factor of the straight line's.
+POLISH_ENOUGH = 1.002
+#: Share of the search time left that the polish may take.
+POLISH_SHARE = 0.5
 #: The GA gives way to the fallback search after this many generations without a feasible path.
 #: The first generation is the seeds' (scored already, free): with 1 the GA goes on only from a
 #: feasible seed. On the Panda a generation costs 0.1-0.3 s of certificates, while RRT-Connect
@@ -170,10 +183,11 @@ class _Run:
                 and self.budget.another_generation():
             config = self.config.with_overrides(max_planning_time=budget,
                                                 seed=int(self.rng.integers(2 ** 31)))
-            barren, last = [0], [-1.0]
+            barren, last, done = [0], [-1.0], [False]
 
             def progress(generation: int, best: float, feasible: bool, elapsed: float) -> None:
                 barren[0] = 0 if feasible else generation
+                done[0] = feasible and best <= good_enough
                 now = self.budget.clock()
                 if last[0] >= 0:  # the first generation is the seeds' (memoised, free)
                     self.budget.generation_done(now - last[0])
@@ -182,14 +196,16 @@ class _Run:
                     self.on_generation(generation, best, feasible, elapsed)
 
             def stop() -> bool:
-                return self.stop() or barren[0] >= BARREN_GENERATIONS \
+                # A feasible best within GOOD_ENOUGH of the straight line: no need for more.
+                return self.stop() or barren[0] >= BARREN_GENERATIONS or done[0] \
                     or not self.budget.another_generation()
 
             ga = run_ga(model.score, model.lower, model.upper, config, self.rng,
                         should_stop=stop, on_generation=progress,
                         seeds=seeds[:config.population_size])
             if ga.stop_reason == 'cancelled' and not self.cancelled:
-                ga.stop_reason = 'barren' if barren[0] >= BARREN_GENERATIONS else 'time'
+                ga.stop_reason = 'barren' if barren[0] >= BARREN_GENERATIONS \
+                    else 'good_enough' if done[0] else 'time'
             self.ga = self.ga or ga
             feasible = ga.candidate_violations == 0
             pool += list(zip(ga.candidate_costs[feasible].tolist(), ga.candidates[feasible]))
@@ -200,7 +216,10 @@ class _Run:
             if index and not self.budget.searching():
                 break
             if index == 0:
-                values, cost_ = polish(model, values, cost_, self.deadline, clock=self.budget.now)
+                now = self.budget.now()
+                values, cost_ = polish(model, values, cost_,
+                                       now + POLISH_SHARE * max(0.0, self.deadline - now),
+                                       clock=self.budget.now, good_enough=POLISH_ENOUGH)
             found = self.finish(model, values, source, ga)
             if found is not None:
                 return found
@@ -229,9 +248,14 @@ class _Run:
         if polyline is None:
             return None, why
         now = self.budget.now()
+        good_enough = GOOD_ENOUGH * float(np.abs(goal - start) @ problem.weights)
         polyline = shortcut(checker, polyline, self.rng,
                             now + SHORTCUT_SHARE * max(0.0, self.deadline - now),
-                            clock=self.budget.now)
+                            clock=self.budget.now, cost=problem.cost, good_enough=good_enough)
+        now = self.budget.now()
+        polyline = partial_shortcut(checker, polyline, self.rng,
+                                    now + SHORTCUT_SHARE * max(0.0, self.deadline - now),
+                                    problem.cost, good_enough, clock=self.budget.now)
         interior = spread_knots(polyline, MAX_SEEDED_POINTS)
         model = HermiteJointModel(problem, start, goal, clearance, len(interior))
         values = np.clip(interior.reshape(-1), model.lower, model.upper)
