@@ -44,7 +44,11 @@ def fast_of(robot: ChainRobot) -> ChainRobot:
 @pytest.fixture(scope='module', params=sorted(SPECS))
 def robots(request):
     source, base, tip, srdf = SPECS[request.param]
-    numpy_robot = ChainRobot.from_urdf(source, base, tip, srdf=srdf, compiled=False)
+    loaded = ChainRobot.from_urdf(source, base, tip, srdf=srdf, compiled=False)
+    # One covering, the coarse one: the certificate is the same for any covering, and the fine
+    # one's thousands of spheres make the numpy reference too slow here (the two-level robot
+    # is held to the exact meshes in test_chain_check_model.py).
+    numpy_robot = ChainRobot(loaded.model, loaded.coarse, compiled=False)
     return request.param, numpy_robot, fast_of(numpy_robot)
 
 

@@ -14,7 +14,25 @@ from benchmarks.chain_check import Checker, load_model
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 SCENES = [CONFIG / 'arms' / 'panda' / 'box' / '0001.yaml',
           CONFIG / 'arms' / 'panda' / 'bookshelf_small' / '0001.yaml',
+          CONFIG / 'arms' / 'ur5' / 'table_pick' / '0001.yaml',
           CONFIG / 'planar_chains' / 'example_planar4_004.yaml']
+#: Every shipped MotionBenchMaker problem (their ends sit 2-30 mm from the obstacles).
+ARMS = sorted((CONFIG / 'arms').glob('*/*/*.yaml'))
+#: An end farther than this (m) from collision, by the exact mesh distance, is accepted.
+ACCEPTED = 0.001
+
+
+_ROBOTS: dict = {}
+
+
+def _robot(scenario):
+    """Load a scenario's robot once per robot description (the shipped scenes share two)."""
+    spec = scenario.robot
+    key = (str(spec.urdf), str(spec.srdf), spec.base_link, spec.tip_link, tuple(spec.joints),
+           tuple(sorted(spec.fixed_joints.items())))
+    if key not in _ROBOTS:
+        _ROBOTS[key] = load_robot(scenario)
+    return _ROBOTS[key]
 
 
 def _both(path: Path):
@@ -67,3 +85,40 @@ def test_a_segment_the_model_certifies_passes_the_checker(path):
                 np.stack([a, b]))
             assert verdict.ok, verdict.reason
     assert checked >= 1
+
+
+@pytest.mark.parametrize('path', ARMS, ids=lambda p: '-'.join(p.parts[-3:]))
+def test_ends_clear_of_the_meshes_are_accepted(path):
+    """The model accepts every end the meshes keep over a millimetre clear, never one closer."""
+    scenario = load_any_scenario(path)
+    spec = scenario.robot
+    robot = _robot(scenario)
+    model = load_model(str(spec.urdf), None if spec.srdf is None else str(spec.srdf),
+                       tuple(robot.joint_names), tuple(sorted(spec.fixed_joints.items())),
+                       spec.base_link)
+    checker = Checker(model, scenario.obstacles, 0.0)
+    for q in (scenario.start, scenario.target_joints):
+        exact = checker.min_distance(q)[0]
+        fine = float(robot.clearance(q, scenario.obstacles))
+        assert fine <= exact + 1e-6
+        if exact > ACCEPTED:
+            assert fine >= scenario.clearance, (exact, fine, robot.colliding_pairs(
+                q, scenario.obstacles, scenario.clearance))
+
+
+@pytest.mark.parametrize('path', SCENES[:3], ids=lambda p: p.stem)
+def test_two_coverings_give_the_larger_lower_bound(path):
+    scenario, robot, checker = _both(path)
+    assert robot.coarse is not None
+    assert np.all(robot.coarse.bounds >= 0.0) and np.all(robot.spheres.bounds <= 0.005 + 1e-9)
+    rng = np.random.default_rng(3)
+    q = _near(scenario, robot, rng, 60, 0.2)
+    both = robot.clearance(q, scenario.obstacles)
+    coarse = robot._clearance(q, scenario.obstacles, np.inf, True)
+    fine = robot._clearance(q, scenario.obstacles, np.inf, False)
+    assert np.allclose(both, np.where(coarse < robot.fine_band, np.maximum(coarse, fine),
+                                      coarse))
+    assert np.all(both[both < robot.fine_band] >= fine[both < robot.fine_band])
+    exact = np.array([checker.min_distance(c)[0] for c in q])
+    free = exact > 0.0
+    assert np.all(both[free] <= exact[free] + 1e-6)

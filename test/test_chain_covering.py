@@ -9,11 +9,13 @@ distances, else brute force).
 
 from __future__ import annotations
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 from support.kernels import COMPILED
 from trajga_ros.io.paths import config_path
-from trajga_ros.robot.chain import covering, meshes, urdf
+from trajga_ros.robot.chain import cover_sets, covering, meshes, urdf
 from trajga_ros.robot.chain.cache import cover_element, EDGE
 
 ROBOTS = str(config_path('robots'))
@@ -109,7 +111,8 @@ def test_every_triangle_in_one_sphere(case):
         return
     # The pieces the fit assigned (same bisection): each within one sphere, so the union holds
     # every piece, and the pieces tile the element's triangles.
-    pieces = meshes.subdivide(triangles, max(EDGE, np.sqrt(covering._area(triangles) / 2e4)))
+    pieces = covering.pieces(triangles, EDGE)
+    assert np.isclose(covering._area(pieces), covering._area(triangles), rtol=1e-9)
     gap = (np.linalg.norm(pieces[:, :, None, :] - cover.centers[None, None], axis=3)
            - cover.radii)
     holds = np.all(gap <= 1e-12, axis=1)  # (t, s): the sphere holds all three vertices
@@ -170,3 +173,55 @@ def test_signed_depth_compiled_matches_reference():
     assert np.allclose(reference, compiled, atol=1e-12)
     # and the inside test agrees with an independent ray-parity one
     assert np.array_equal(reference > 0, inside_by_rays(points, triangles))
+
+
+@COMPILED
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), balls=st.integers(1, 40), faces=st.integers(1, 60))
+def test_held_sets_and_greedy_compiled_match_reference(seed, balls, faces):
+    from trajga_ros.fast import chain_mesh
+    rng = np.random.default_rng(seed)
+    vertices = rng.uniform(-0.05, 0.05, (faces + 2, 3))
+    triangles = np.stack([rng.choice(len(vertices), 3, replace=False) for _ in range(faces)])
+    centres = rng.uniform(-0.05, 0.05, (balls, 3))
+    radii = rng.uniform(0.0, 0.08, balls)
+    indptr, index, need = cover_sets.held_sets_reference(centres, radii, vertices, triangles)
+    fast_sets = cover_sets.held_sets(centres, radii, vertices, triangles)
+    assert np.array_equal(indptr, fast_sets[0])
+    for p in range(balls):
+        row = slice(indptr[p], indptr[p + 1])
+        order = np.argsort(fast_sets[1][row])
+        assert np.array_equal(index[row], fast_sets[1][row][order])
+        assert np.allclose(need[row], fast_sets[2][row][order], atol=1e-15)
+        assert np.all(need[row] <= radii[p])
+    for budget in (1, 3, balls):
+        reference = cover_sets.greedy_reference(indptr, index, faces, budget)
+        rows = chain_mesh.greedy_cover(indptr, index, faces, budget)
+        assert (reference is None) == (len(rows) == 1 and rows[0] < 0)
+        if reference is not None:
+            assert reference == rows.tolist()
+            taken = np.zeros(faces, dtype=bool)
+            for row in reference:
+                taken[index[indptr[row]:indptr[row + 1]]] = True
+            assert np.array_equal(taken, np.isin(np.arange(faces), index))
+
+
+def test_cache_key_changes_with_the_fit(tmp_path):
+    from trajga_ros.robot.chain import cache
+    geometry = CASES['box']
+    key = cache._key(geometry, 64, 0.003, 0.002)
+    assert key != cache._key(geometry, 65, 0.003, 0.002)
+    assert key != cache._key(geometry, 64, 0.003, 0.0025)
+    assert key != cache._key(geometry, 64, 0.004, 0.002)
+    names = [p.split('/')[-1] for p in cache.sources()]
+    assert names == ['covering.py', 'cover_sets.py', 'meshes.py', 'chain_mesh.py']
+    copies = []
+    for k, path in enumerate(cache.sources()):
+        copy = tmp_path / f'{k}.py'
+        copy.write_bytes(open(path, 'rb').read())
+        copies.append(str(copy))
+    before = cache.hash_files(tuple(copies))
+    assert before == cache._code_hash()
+    with open(copies[1], 'a') as stream:
+        stream.write('# a changed fit\n')
+    assert cache.hash_files(tuple(copies)) != before

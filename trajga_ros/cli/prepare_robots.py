@@ -1,11 +1,11 @@
 """
 ``python -m trajga_ros.cli.prepare_robots SCENARIO.yaml ...``: fit the robots' coverings once.
 
-A serial arm's collision covering (:mod:`trajga_ros.robot.chain.covering`) is fitted the first
-time its URDF is loaded on a machine (one to a few minutes for a Panda or a UR5 on 2 cores) and
-kept on disk (:mod:`trajga_ros.robot.chain.cache`). ``make kernels`` runs this before the tests,
-the demo and the benchmarks, as it compiles the kernels, so that no test's timeout and no
-measured plan includes a fit.
+A serial arm's collision coverings (:mod:`trajga_ros.robot.chain.covering`: a fine one and a
+coarse first test) are fitted the first time its URDF is loaded on a machine (a few minutes
+for a Panda or a UR5 on 2 cores) and kept on disk (:mod:`trajga_ros.robot.chain.cache`).
+``make kernels`` runs this before the tests, the demo and the benchmarks, as it compiles the
+kernels, so that no test's timeout and no measured plan includes a fit.
 """
 
 from __future__ import annotations
@@ -35,8 +35,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f'prepare_robots: {path}: {error}', file=sys.stderr)
             return 2
         worst = 1000.0 * max(robot.covering_bounds().values())
-        print(f'robot {robot.name}: {robot.dof} joints, covering ready in '
-              f'{time.perf_counter() - started:.1f} s (bound up to {worst:.1f} mm)')
+        coarse = '' if robot.coarse is None else (
+            f'; coarse: {len(robot.coarse.radii)} spheres, bound up to '
+            f'{1000.0 * float(robot.coarse.bounds.max(initial=0.0)):.1f} mm')
+        print(f'robot {robot.name}: {robot.dof} joints, coverings ready in '
+              f'{time.perf_counter() - started:.1f} s (fine: {len(robot.spheres.radii)} spheres, '
+              f'bound up to {worst:.1f} mm{coarse})')
     return 0
 
 

@@ -1,5 +1,5 @@
 """
-Compiled mesh queries for fitting chain coverings: signed depth of points in a triangle soup.
+Compiled mesh queries for fitting chain coverings: signed depth, held triangles, set cover.
 
 The same arithmetic as :func:`trajga_ros.robot.chain.meshes.signed_depth` (the reference):
 the exact point-triangle distance by Voronoi regions (Ericson, "Real-Time Collision
@@ -94,7 +94,118 @@ def signed_depth(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return out
 
 
+@numba.njit(cache=True)
+def _need(px: float, py: float, pz: float, vertices: np.ndarray, face: np.ndarray) -> float:
+    """Radius (m) a ball at the point needs to hold the triangle's three vertices."""
+    best = 0.0
+    for j in range(3):
+        v = face[j]
+        d = ((px - vertices[v, 0]) ** 2 + (py - vertices[v, 1]) ** 2
+             + (pz - vertices[v, 2]) ** 2)
+        if d > best:
+            best = d
+    return math.sqrt(best)
+
+
+@numba.njit(cache=True)
+def _held_row(p: int, centres: np.ndarray, radii: np.ndarray, vertices: np.ndarray,
+              faces: np.ndarray, order: np.ndarray, keys: np.ndarray, index: np.ndarray,
+              need: np.ndarray, start: int, write: bool) -> int:
+    """Count (and with ``write`` store from ``start``) the triangles ball ``p`` holds."""
+    px, py, pz, r = centres[p, 0], centres[p, 1], centres[p, 2], radii[p]
+    low = np.searchsorted(keys, px - r)
+    high = np.searchsorted(keys, px + r, side='right')
+    found = 0
+    for k in range(low, high):
+        t = order[k]
+        n = _need(px, py, pz, vertices, faces[t])
+        if n <= r:
+            if write:
+                index[start + found] = t
+                need[start + found] = n
+            found += 1
+    return found
+
+
+@numba.njit(cache=True)
+def held_sets(centres: np.ndarray, radii: np.ndarray, vertices: np.ndarray, faces: np.ndarray,
+              order: np.ndarray, keys: np.ndarray) -> tuple:
+    """
+    Triangles each ball holds (all three vertices within its radius), as compressed rows.
+
+    :param order: the triangles sorted by their first vertex's x (m); :param keys: those x.
+        A triangle held by a ball has that vertex within ``[x - r, x + r]``: only that slice
+        of ``order`` is read.
+    :return: ``indptr`` ``(p + 1,)``, triangle indices, and each one's need (m): the
+        radius the ball at that centre needs for that triangle.
+    """
+    count = centres.shape[0]
+    indptr = np.zeros(count + 1, dtype=np.int64)
+    index = np.empty(0, dtype=np.int64)
+    need = np.empty(0)
+    for p in range(count):
+        indptr[p + 1] = indptr[p] + _held_row(p, centres, radii, vertices, faces, order, keys,
+                                              index, need, 0, False)
+    index = np.empty(indptr[count], dtype=np.int64)
+    need = np.empty(indptr[count])
+    for p in range(count):
+        _held_row(p, centres, radii, vertices, faces, order, keys, index, need, indptr[p], True)
+    return indptr, index, need
+
+
+@numba.njit(cache=True)
+def greedy_cover(indptr: np.ndarray, index: np.ndarray, columns: int, budget: int) -> np.ndarray:
+    """
+    Greedy set cover (Chvatal 1979): the row covering most uncovered columns, each time.
+
+    Rows are compressed (``indptr``, ``index``); ties go to the lowest row. Columns no row
+    covers are left. :return: the chosen rows, or ``[-1]`` when more than ``budget`` are
+    needed.
+    """
+    rows = indptr.shape[0] - 1
+    counts = np.empty(rows, dtype=np.int64)
+    for p in range(rows):
+        counts[p] = indptr[p + 1] - indptr[p]
+    # the rows of each column (the transpose), to update the counts
+    col_count = np.zeros(columns + 1, dtype=np.int64)
+    for e in range(index.shape[0]):
+        col_count[index[e] + 1] += 1
+    for c in range(columns):
+        col_count[c + 1] += col_count[c]
+    col_rows = np.empty(index.shape[0], dtype=np.int64)
+    fill = col_count[:-1].copy()
+    for p in range(rows):
+        for e in range(indptr[p], indptr[p + 1]):
+            col_rows[fill[index[e]]] = p
+            fill[index[e]] += 1
+    covered = np.zeros(columns, dtype=np.bool_)
+    chosen = np.empty(max(budget, 0) + 1, dtype=np.int64)
+    picked = 0
+    while True:
+        best, most = -1, 0
+        for p in range(rows):
+            if counts[p] > most:
+                best, most = p, counts[p]
+        if best < 0:
+            break
+        if picked == budget:
+            return np.full(1, -1, dtype=np.int64)
+        chosen[picked] = best
+        picked += 1
+        for e in range(indptr[best], indptr[best + 1]):
+            c = index[e]
+            if not covered[c]:
+                covered[c] = True
+                for f in range(col_count[c], col_count[c + 1]):
+                    counts[col_rows[f]] -= 1
+    return chosen[:picked].copy()
+
+
 def warm_up() -> None:
-    """Compile (or load) the kernel with the argument types the covering passes."""
+    """Compile (or load) the kernels with the argument types the covering passes."""
     triangle = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]])
     signed_depth(np.zeros((1, 3)), triangle)
+    faces = np.array([[0, 1, 2]], dtype=np.int64)
+    sets = held_sets(np.zeros((1, 3)), np.ones(1), triangle[0], faces,
+                     np.zeros(1, dtype=np.int64), np.zeros(1))
+    greedy_cover(sets[0], sets[1], 1, 4)

@@ -3,8 +3,9 @@ Coverings kept on disk, so that a robot loads in milliseconds after its first ti
 
 Fitting a covering (:mod:`.covering`) takes seconds per mesh; its result depends only on the
 element (kind, sizes, origin, the mesh file's bytes), the fitting parameters and the fitting
-code. The key is a SHA-256 of all of these (the code by the source of :mod:`.covering` and
-:mod:`.meshes`), so a changed mesh or algorithm is fitted afresh, never loaded stale. The
+code. The key is a SHA-256 of all of these (the code by the source of :mod:`.covering`,
+:mod:`.cover_sets`, :mod:`.meshes` and :mod:`trajga_ros.fast.chain_mesh`), so a changed mesh
+or algorithm is fitted afresh, never loaded stale. The
 directory is ``$XDG_CACHE_HOME/trajga_ros/coverings`` (default ``~/.cache/...``), or under the
 system's temporary directory when that is not writable; ``TRAJGA_COVERING_CACHE=0`` turns the
 cache off.
@@ -14,30 +15,45 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import importlib.util
 import os
 import tempfile
 
 import numpy as np
-from trajga_ros.robot.chain import covering, meshes
+from trajga_ros.robot.chain import cover_sets, covering, meshes
 from trajga_ros.robot.chain.covering import Covering
 from trajga_ros.robot.chain.model import LinkPart
 from trajga_ros.robot.chain.urdf import Geometry
 
-#: Spheres allowed per collision element by default.
-MAX_SPHERES = 128
+#: Spheres allowed per collision element by default (the fine covering).
+MAX_SPHERES = 768
 #: Excess (m) good enough for a covering by default (a smaller one is not sought).
-TARGET = 0.004
+TARGET = 0.0015
+#: Spheres allowed per element and excess (m) good enough, for the coarse covering: the fast
+#: first test, which the fine one refines near contact (:class:`.robot.ChainRobot`).
+COARSE_MAX_SPHERES, COARSE_TARGET = 96, 0.005
 #: Longest triangle edge (m) after subdivision, by default.
-EDGE = 0.01
+EDGE = 0.003
+
+
+def sources() -> tuple[str, ...]:
+    """Return the files (paths) of the fitting code, whose bytes enter every key."""
+    kernels = importlib.util.find_spec('trajga_ros.fast.chain_mesh').origin  # not imported
+    return covering.__file__, cover_sets.__file__, meshes.__file__, kernels
+
+
+def hash_files(paths: tuple[str, ...]) -> bytes:
+    """Return the SHA-256 of the files' bytes, in order."""
+    digest = hashlib.sha256()
+    for path in paths:
+        with open(path, 'rb') as source:
+            digest.update(source.read())
+    return digest.digest()
 
 
 @functools.lru_cache(maxsize=1)
 def _code_hash() -> bytes:
-    digest = hashlib.sha256()
-    for module in (covering, meshes):
-        with open(module.__file__, 'rb') as source:
-            digest.update(source.read())
-    return digest.digest()
+    return hash_files(sources())
 
 
 def _directory() -> str | None:

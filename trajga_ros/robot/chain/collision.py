@@ -43,8 +43,6 @@ class SphereModel:
     :param levers: ``(n, S)`` the bounds ``R_i`` of each sphere's centre (m, or 1 for a
         prismatic joint); 0 for joints that do not move it.
     :param pairs: ``(P, 2)`` link indices of the self pairs; :param pair_levers: ``(n, P)``.
-    :param pair_a: ``(Q,)``, :param pair_b: ``(Q,)`` sphere indices of every sphere pair of the
-        self pairs, grouped by pair; :param pair_start: ``(P + 1,)`` group starts.
     :param bounds: ``(L,)`` each link covering's bound (m).
     :param cluster_start: ``(C + 1,)`` the spheres of each cluster (a link's spheres are
         grouped into clusters of nearby ones, contiguous); :param link_clusters: ``(L + 1,)``
@@ -59,9 +57,6 @@ class SphereModel:
     levers: FloatArray
     pairs: IntArray
     pair_levers: FloatArray
-    pair_a: IntArray
-    pair_b: IntArray
-    pair_start: IntArray
     bounds: FloatArray
     cluster_start: IntArray
     link_clusters: IntArray
@@ -110,7 +105,6 @@ def build(model: ChainModel, coverings: list[Covering]) -> SphereModel:
     levers = _levers(model, segment, local)
     pairs = np.array(model.self_pairs(), dtype=np.int64).reshape(-1, 2)
     pair_levers = np.zeros((model.dof, len(pairs)))
-    pair_a, pair_b, pair_start = [], [], [0]
     for p, (first, second) in enumerate(pairs):
         if model.links[first].segment > model.links[second].segment:
             first, second = second, first
@@ -119,16 +113,8 @@ def build(model: ChainModel, coverings: list[Covering]) -> SphereModel:
         lever = levers[:, mine].max(axis=1)
         lever[:low + 1] = 0.0  # joints up to the first link's segment move both alike
         pair_levers[:, p] = lever
-        a, b = np.meshgrid(np.flatnonzero(link == first), np.flatnonzero(mine), indexing='ij')
-        pair_a.append(a.ravel())
-        pair_b.append(b.ravel())
-        pair_start.append(pair_start[-1] + a.size)
     return SphereModel(tuple(part.name for part in model.links), segment, link, local, radii,
-                       levers, pairs, pair_levers,
-                       np.concatenate(pair_a).astype(np.int64) if pair_a else np.zeros(0, int),
-                       np.concatenate(pair_b).astype(np.int64) if pair_b else np.zeros(0, int),
-                       np.array(pair_start, dtype=np.int64),
-                       np.array([c.bound for c in coverings]),
+                       levers, pairs, pair_levers, np.array([c.bound for c in coverings]),
                        np.array(cluster_start, dtype=np.int64),
                        np.array(link_clusters, dtype=np.int64))
 
@@ -140,14 +126,17 @@ def _levers(model: ChainModel, segment: IntArray, local: FloatArray) -> FloatArr
     travel = np.where(model.prismatic, np.max(np.abs(model.limits), axis=1), 0.0)
     levers = np.zeros((n, len(segment)))
     reach = np.linalg.norm(local, axis=1)
-    for k, s in enumerate(segment):
+    for s in range(n):  # the spheres of each segment at once
+        mine = np.flatnonzero(segment == s)
+        if not len(mine):
+            continue
         for i in range(s + 1):
             if model.prismatic[i]:
-                levers[i, k] = 1.0
+                levers[i, mine] = 1.0
             elif i == s:
-                levers[i, k] = np.linalg.norm(np.cross(local[k], model.axes[i]))
+                levers[i, mine] = np.linalg.norm(np.cross(local[mine], model.axes[i]), axis=1)
             else:
-                levers[i, k] = (offset[i + 1:s + 1].sum() + travel[i:s + 1].sum() + reach[k])
+                levers[i, mine] = offset[i + 1:s + 1].sum() + travel[i:s + 1].sum() + reach[mine]
     return levers
 
 
@@ -162,8 +151,10 @@ def distances(model: ChainModel, spheres: SphereModel, q: ArrayLike,
     """Compute the distance vector ``(..., S + P)`` (m) of the module docstring (numpy)."""
     q = np.asarray(q, dtype=float)
     flat = q.reshape(-1, q.shape[-1])
-    # In chunks: every sphere pair of every configuration is held at once.
-    chunk = max(1, int(4e6 // max(len(spheres.pair_a) + len(spheres.radii), 1)))
+    # In chunks: the largest self pair's sphere pairs of every configuration at once.
+    sizes = np.bincount(spheres.link, minlength=len(spheres.link_names))
+    largest = max((int(sizes[a] * sizes[b]) for a, b in spheres.pairs), default=0)
+    chunk = max(1, int(4e6 // max(largest + len(spheres.radii), 1)))
     out = np.concatenate([_distances(model, spheres, flat[i:i + chunk], obstacles)
                           for i in range(0, len(flat), chunk)]) if len(flat) \
         else np.zeros((0, spheres.size))
@@ -177,9 +168,12 @@ def _distances(model: ChainModel, spheres: SphereModel, q: FloatArray,
     to_obstacles = distance.to_obstacles(world, spheres.radii, obstacles)
     if not len(spheres.pairs):
         return to_obstacles
-    gap = (np.linalg.norm(world[..., spheres.pair_a, :] - world[..., spheres.pair_b, :],
-                          axis=-1) - spheres.radii[spheres.pair_a] - spheres.radii[spheres.pair_b])
-    self_pairs = np.minimum.reduceat(gap, spheres.pair_start[:-1], axis=-1)
+    self_pairs = np.empty(world.shape[:-2] + (len(spheres.pairs),))
+    for p, (first, second) in enumerate(spheres.pairs):
+        a, b = np.flatnonzero(spheres.link == first), np.flatnonzero(spheres.link == second)
+        gap = (np.linalg.norm(world[..., a, None, :] - world[..., None, b, :], axis=-1)
+               - spheres.radii[a, None] - spheres.radii[b])
+        self_pairs[..., p] = gap.min(axis=(-2, -1))
     return np.concatenate([to_obstacles, self_pairs], axis=-1)
 
 

@@ -16,13 +16,17 @@ from ``c`` to ``x`` leaves the solid at a point ``y`` with ``|y - c| >= d``, and
 is the largest ``r - d`` over its spheres: how far (m) the union may reach beyond the geometry,
 an upper bound, not an estimate.
 
-**Fit.** Candidate centres lie inside the solid (a grid over the element's box and points
-stepped inward from the surface along the normals); a candidate ``p`` can take triangle ``t`` at
-excess ``e(p, t) = max_v |p - v| - d(p)``. For a target excess ``eps`` a greedy set cover picks
-centres until every triangle is taken (the one taking most of those left, each time); the
-smallest ``eps`` of :data:`EXCESS_LADDER` that needs at most ``max_spheres`` spheres wins, then
-each triangle goes to its chosen sphere of least excess and each radius shrinks to hold exactly
-its triangles.
+**Fit.** The element's triangles are bisected (:func:`pieces`) to edges of a few millimetres.
+Candidate centres lie inside the solid: a grid over the element's box and points stepped inward
+from the surface along the normals, kept where nearly medial (depth at least 0.7 of the step).
+At a target excess ``eps`` a candidate of depth ``d`` may take every triangle whose three
+vertices lie within ``d + eps`` (its excess ``max_v |p - v| - d`` is then at most ``eps``); a
+greedy set cover (Chvatal 1979, :mod:`.cover_sets`) picks centres until every triangle is
+taken, then the triangles left get their own candidates (stepped inward from their centroids),
+and any still left a sphere at the centroid. The smallest ``eps`` of :data:`EXCESS_LADDER`
+that needs at most ``max_spheres`` spheres wins (bisection); each triangle then goes to the
+chosen sphere of least excess and each radius shrinks to hold exactly its triangles. The bound
+is computed afresh from the final spheres, never assumed from ``eps``.
 """
 
 from __future__ import annotations
@@ -31,14 +35,18 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from trajga_ros.robot.chain import meshes
+from trajga_ros.robot.chain import cover_sets, meshes
 from trajga_ros.robot.chain.urdf import Geometry
 
 FloatArray = NDArray[np.float64]
 
 #: Target excesses (m) tried in turn, smallest first.
-EXCESS_LADDER = (0.0005, 0.001, 0.0015, 0.002, 0.0025, 0.003, 0.004, 0.005, 0.006, 0.008,
-                 0.01, 0.015, 0.02, 0.03, 0.05)
+EXCESS_LADDER = (0.0005, 0.00075, 0.001, 0.00125, 0.0015, 0.00175, 0.002, 0.0025, 0.003,
+                 0.0035, 0.004, 0.005, 0.006, 0.008, 0.01, 0.015, 0.02, 0.03, 0.05)
+#: Surface triangles whose inward normals carry candidate centres, and steps along each.
+CANDIDATE_TRIANGLES, CANDIDATE_STEPS = 2000, 16
+#: Most triangles an element is cut into for the fit.
+MAX_PIECES = 20000
 #: Radius added to every sphere (m): rounding of the vertex distances.
 ROUNDING = 1e-9
 
@@ -61,14 +69,32 @@ class Covering:
         return Covering(self.centers @ pose[:3, :3].T + pose[:3, 3], self.radii, self.bound)
 
 
-def cover_element(geometry: Geometry, max_spheres: int = 32, edge: float = 0.01,
+def pieces(triangles: FloatArray, edge: float) -> FloatArray:
+    """
+    Cut an element's triangles into the pieces the fit assigns to spheres.
+
+    ``triangles`` are bisected to edges of at most ``edge`` (m), the edge raised by a quarter
+    at a time while that makes more than :data:`MAX_PIECES` (or 1.5 times the element's own
+    count, when larger: a fine mesh's long slivers are still cut); the pieces tile the
+    element's surface exactly (:func:`~trajga_ros.robot.chain.meshes.subdivide`).
+    """
+    limit = max(MAX_PIECES, int(1.5 * len(triangles)))
+    edge = max(edge, float(np.sqrt(_area(triangles) / limit)))
+    while True:
+        split = meshes.subdivide(triangles, edge)
+        if len(split) <= limit:
+            return split
+        edge *= 1.25
+
+
+def cover_element(geometry: Geometry, max_spheres: int = 512, edge: float = 0.003,
                   target: float = 0.0, seed: int = 0) -> Covering:
     """
     Cover one collision element in its link's frame (module docstring).
 
     :param max_spheres: spheres allowed for the element.
     :param target: excess (m) good enough: no smaller one of the ladder is tried.
-    :param edge: longest triangle edge (m) after subdivision.
+    :param edge: longest triangle edge (m) after subdivision (:func:`pieces`).
     :param seed: of the subsample of candidate centres.
     """
     if geometry.kind == 'sphere':
@@ -77,116 +103,116 @@ def cover_element(geometry: Geometry, max_spheres: int = 32, edge: float = 0.01,
         return cover_rod(geometry, max_spheres, target)
     original = meshes.element_triangles(geometry)
     oriented = geometry.kind != 'mesh' or meshes.consistent(original)
-    extent = np.ptp(original.reshape(-1, 3), axis=0)
-    edge = max(edge, float(np.sqrt(_area(original) / 20000.0)))  # at most ~40000 triangles
-    triangles = meshes.subdivide(original, edge)
-    rng = np.random.default_rng(seed)
-    candidates = _candidates(original, triangles, extent, rng, oriented)
-    limit = int(np.clip(2e7 / len(triangles), 300, 2000))
-    if len(candidates) > limit:
-        candidates = candidates[rng.choice(len(candidates), limit, replace=False)]
-    depth = meshes.signed_depth(candidates, original, oriented)
-    candidates, depth = candidates[depth > 0], depth[depth > 0]
-    excess = _excess(candidates, depth, triangles)
-    vertices, faces = np.unique(triangles.reshape(-1, 3), axis=0, return_inverse=True)
-    faces = faces.reshape(-1, 3)
-    # Each triangle's own candidate: at twice its circumradius inward from its centre (excess
-    # about a quarter of that radius on a flat surface), for those the others leave (only
-    # those whose best shared candidate is above the ladder's first step can be left).
-    own = _own_candidates(triangles, oriented)
-    own_depth = np.full(len(own), -np.inf)
-    needy = excess.min(axis=0, initial=np.inf) > EXCESS_LADDER[0]
-    own_depth[needy] = meshes.signed_depth(own[needy], original, oriented)
+    triangles = pieces(original, edge)
+    fit = _Fit(original, triangles, oriented, np.random.default_rng(seed))
     best = None
     low = int(np.searchsorted(EXCESS_LADDER, target - 1e-12))
     high = len(EXCESS_LADDER) - 1
     while low <= high:  # the smallest excess of the ladder within the budget (bisection)
         middle = (low + high) // 2
-        picked = _cover(excess, own, own_depth, vertices, faces, candidates,
-                        EXCESS_LADDER[middle], max_spheres)
+        picked = fit.cover(EXCESS_LADDER[middle], max_spheres)
         if picked is not None:
             best, high = picked, middle - 1
         else:
             low = middle + 1
     if best is None:
-        best = _cover(excess, own, own_depth, vertices, faces, candidates, np.inf, None)
-    centers, owners = np.array(best[0]), best[1]
-    radii = np.array([_exact_need(center, triangles[mine]) for center, mine in
-                      zip(centers, owners)]) + ROUNDING
+        best = fit.cover(EXCESS_LADDER[-1], None)
+    centers, reach = best
+    owner = fit.assign(centers, reach)
+    mine = [np.flatnonzero(owner == k) for k in range(len(centers))]
+    keep = [k for k in range(len(centers)) if len(mine[k])]
+    centers = centers[keep]
+    radii = np.array([_exact_need(centers[j], triangles[mine[k]])
+                      for j, k in enumerate(keep)]) + ROUNDING
     bounds = radii - meshes.signed_depth(centers, original, oriented)
     return Covering(centers, radii, float(np.max(bounds)))
 
 
-def _excess(candidates: FloatArray, depth: FloatArray, triangles: FloatArray) -> NDArray:
-    """Excess ``e(p, t)`` (m, float32) of every candidate for every triangle, ``(p, t)``."""
-    vertices, faces = np.unique(triangles.reshape(-1, 3), axis=0, return_inverse=True)
-    return _need(candidates, vertices, faces.reshape(-1, 3)) \
-        - depth[:, None].astype(np.float32)
-
-
-def _own_candidates(triangles: FloatArray, oriented: bool) -> FloatArray:
-    """Place a centre per triangle, stepped inward (outward normals) by twice its circumradius."""
-    centre = triangles.mean(axis=1)
-    radius = np.max(np.linalg.norm(triangles - centre[:, None, :], axis=2), axis=1)
-    normal = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
-    if not oriented:
-        return centre
-    return centre - 2.0 * radius[:, None] * normal
-
-
-def _cover(excess: NDArray, own: FloatArray, own_depth: FloatArray, vertices: FloatArray,
-           faces: NDArray[np.int64], candidates: FloatArray, eps: float,
-           budget: int | None) -> tuple[list[FloatArray], list[NDArray[np.bool_]]] | None:
+class _Fit:
     """
-    Centres and the triangles each holds, covering every triangle within excess ``eps``.
+    One element's fit: candidate centres with their depths, and covers at a target excess.
 
-    First the shared candidates (greedy), then each triangle left to its own candidate when
-    that is within ``eps`` (greedy among those of the triangles left), else to a sphere at its
-    own centre. None when more than ``budget`` spheres are needed.
+    A candidate of depth ``d`` may take, at excess ``eps``, every triangle within ``d + eps``.
     """
-    count = len(faces)
-    limit = budget if budget is not None else count
-    chosen, owners = [], []
-    left = np.ones(count, dtype=bool)
-    if len(candidates):
-        rows = _greedy(excess <= eps, limit)
+
+    def __init__(self, original: FloatArray, triangles: FloatArray, oriented: bool,
+                 rng: np.random.Generator) -> None:
+        self.original, self.triangles, self.oriented = original, triangles, oriented
+        vertices, faces = np.unique(triangles.reshape(-1, 3), axis=0, return_inverse=True)
+        self.vertices, self.faces = vertices, faces.reshape(-1, 3).astype(np.int64)
+        points, depth = _candidates(original, triangles,
+                                    np.ptp(original.reshape(-1, 3), axis=0), rng, oriented)
+        self.points, self.depth = points[depth > 0], depth[depth > 0]
+        self.own = _own_candidates(triangles, oriented)  # (t, k, 3)
+        self.own_depth = np.full(self.own.shape[:2], np.nan)
+
+    def _own_depth(self, rows: NDArray[np.int64]) -> FloatArray:
+        todo = rows[np.isnan(self.own_depth[rows, 0])]
+        if len(todo):
+            flat = self.own[todo].reshape(-1, 3)
+            self.own_depth[todo] = meshes.signed_depth(flat, self.original, self.oriented) \
+                .reshape(len(todo), -1)
+        return self.own_depth[rows]
+
+    def cover(self, eps: float, budget: int | None) -> tuple[FloatArray, FloatArray] | None:
+        """
+        Centres and their reaches (m) taking every triangle within excess ``eps``, or None.
+
+        First the shared candidates (greedy), then the triangles left to their own candidates
+        (greedy among those), then a sphere at a left triangle's centroid (whose excess is its
+        circumradius less the centroid's depth, possibly above ``eps``). None when more than
+        ``budget`` spheres are needed.
+        """
+        count = len(self.faces)
+        limit = count if budget is None else budget
+        sets = cover_sets.held_sets(self.points, self.depth + eps, self.vertices, self.faces)
+        rows = cover_sets.greedy(sets[0], sets[1], count, limit)
         if rows is None:
             return None
-        if rows:
-            owner = np.argmin(np.where(excess[rows] <= eps, excess[rows], np.inf), axis=0)
-            covered = np.any(excess[rows] <= eps, axis=0)
-            for k, row in enumerate(rows):
-                mine = covered & (owner == k)
-                if mine.any():
-                    chosen.append(candidates[row])
-                    owners.append(mine)
-            left = ~covered
-    rest = np.flatnonzero(left)
-    if len(rest) > 4000:
-        return None  # the shared candidates leave too much: not within a small budget
-    if len(rest):
-        own_excess = _need(own[rest], vertices, faces[rest]) - own_depth[rest, None]
-        rows = _greedy(own_excess <= eps, limit - len(chosen))
-        if rows is None:
-            return None
+        left = np.ones(count, dtype=bool)
         for row in rows:
-            mine = np.zeros(count, dtype=bool)
-            mine[rest[own_excess[row] <= eps]] = True
-            mine &= left
-            if mine.any():
-                chosen.append(own[rest[row]])
-                owners.append(mine)
-                left &= ~mine
-    # Still left (a triangle whose own centre is too shallow): a sphere at its centroid.
-    for index in np.flatnonzero(left):
-        if len(chosen) >= limit:
+            left[sets[1][sets[0][row]:sets[0][row + 1]]] = False
+        centres, reach = [self.points[rows]], [self.depth[rows] + eps]
+        rest = np.flatnonzero(left)
+        if len(rest) > 8 * (limit - len(rows)):
+            return None  # the shared candidates leave too much for the budget
+        if len(rest):
+            own = self.own[rest].reshape(-1, 3)
+            depth = self._own_depth(rest).reshape(-1)
+            inside = depth > 0
+            own, depth = own[inside], depth[inside]
+            sets = cover_sets.held_sets(own, depth + eps, self.vertices, self.faces[rest])
+            extra = cover_sets.greedy(sets[0], sets[1], len(rest), limit - len(rows))
+            if extra is None:
+                return None
+            for row in extra:
+                left[rest[sets[1][sets[0][row]:sets[0][row + 1]]]] = False
+            centres.append(own[extra])
+            reach.append(depth[extra] + eps)
+        rest = np.flatnonzero(left)
+        if sum(len(r) for r in reach) + len(rest) > limit:
             return None
-        mine = np.zeros(count, dtype=bool)
-        mine[index] = True
-        chosen.append(faces_centre(vertices, faces[index]))
-        owners.append(mine)
-    return chosen, owners
+        if len(rest):  # a sphere at the centroid holding the triangle exactly
+            middle = self.triangles[rest].mean(axis=1)
+            centres.append(middle)
+            reach.append(np.max(np.linalg.norm(self.triangles[rest] - middle[:, None], axis=2),
+                                axis=1) * (1.0 + 1e-9) + 1e-12)
+        return np.concatenate(centres), np.concatenate(reach)
+
+    def assign(self, centres: FloatArray, reach: FloatArray) -> NDArray[np.int64]:
+        """Give each triangle to the sphere holding it at the least excess (need - depth)."""
+        indptr, index, need = cover_sets.held_sets(centres, reach, self.vertices, self.faces)
+        depth = meshes.signed_depth(centres, self.original, self.oriented)
+        row = np.repeat(np.arange(len(centres)), np.diff(indptr))
+        excess = need - depth[row]
+        best = np.full(len(self.faces), np.inf)
+        owner = np.full(len(self.faces), -1, dtype=np.int64)
+        order = np.argsort(excess, kind='stable')[::-1]  # the least excess written last
+        best[index[order]] = excess[order]
+        owner[index[order]] = row[order]
+        if np.any(owner < 0):
+            raise AssertionError('a triangle left without a sphere')  # never: each was taken
+        return owner
 
 
 def cover_rod(geometry: Geometry, max_spheres: int, target: float = 0.0) -> Covering:
@@ -213,20 +239,15 @@ def cover_rod(geometry: Geometry, max_spheres: int, target: float = 0.0) -> Cove
     return Covering(centers, radii, float(np.max(radii - depth)))
 
 
-def faces_centre(vertices: FloatArray, face: NDArray[np.int64]) -> FloatArray:
-    """Return the centroid (m) of one triangle."""
-    return vertices[face].mean(axis=0)
-
-
 def _area(triangles: FloatArray) -> float:
     cross = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
     return float(np.sum(np.linalg.norm(cross, axis=1)) / 2.0)
 
 
 def _candidates(original: FloatArray, triangles: FloatArray, extent: FloatArray,
-                rng: np.random.Generator, oriented: bool) -> FloatArray:
+                rng: np.random.Generator, oriented: bool) -> tuple[FloatArray, FloatArray]:
     """
-    Candidate centres: a coarse grid over the element's box, and near-medial points.
+    Place candidate centres, with their depths (m): a grid over the box, near-medial points.
 
     A near-medial point is ``s - t n`` (``s`` on the surface, ``n`` its outward normal) whose
     depth is at least ``0.7 t``: nearly the largest ball inside touching the surface at ``s``.
@@ -236,26 +257,20 @@ def _candidates(original: FloatArray, triangles: FloatArray, extent: FloatArray,
     counts = [max(1, int(np.ceil(extent[i] / step))) for i in range(3)]
     axes = [low[i] + (np.arange(counts[i]) + 0.5) * (extent[i] / counts[i]) for i in range(3)]
     grid = np.stack(np.meshgrid(*axes, indexing='ij'), axis=-1).reshape(-1, 3)
-    picked = triangles[rng.choice(len(triangles), min(800, len(triangles)), replace=False)]
+    picked = triangles[rng.choice(len(triangles), min(CANDIDATE_TRIANGLES, len(triangles)),
+                                  replace=False)]
     normal = np.cross(picked[:, 1] - picked[:, 0], picked[:, 2] - picked[:, 0])
     normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
     if not oriented:  # normals of either sign
         normal = np.concatenate([normal, -normal])
         picked = np.concatenate([picked, picked])
-    steps = np.geomspace(0.0003, max(float(extent.max()) / 2.0, 0.001), 24)
+    steps = np.geomspace(0.0002, max(float(extent.max()) / 2.0, 0.001), CANDIDATE_STEPS)
     inward = picked.mean(axis=1)[:, None, :] - steps[None, :, None] * normal[:, None, :]
     inward = inward.reshape(-1, 3)
     depth = meshes.signed_depth(inward, original, oriented)
-    medial = inward[depth >= 0.7 * np.tile(steps, len(picked))]
-    return np.concatenate([grid, medial])
-
-
-def _need(candidates: FloatArray, vertices: FloatArray, faces: NDArray[np.int64]) -> NDArray:
-    """Radius (m, float32) a sphere at each candidate needs for each triangle, ``(p, t)``."""
-    distance = np.sqrt(np.sum((candidates[:, None, :] - vertices[None, :, :]) ** 2,
-                              axis=-1)).astype(np.float32)
-    return np.maximum(np.maximum(distance[:, faces[:, 0]], distance[:, faces[:, 1]]),
-                      distance[:, faces[:, 2]])
+    medial = depth >= 0.7 * np.tile(steps, len(picked))
+    return (np.concatenate([grid, inward[medial]]),
+            np.concatenate([meshes.signed_depth(grid, original, oriented), depth[medial]]))
 
 
 def _exact_need(center: FloatArray, triangles: FloatArray) -> float:
@@ -263,26 +278,17 @@ def _exact_need(center: FloatArray, triangles: FloatArray) -> float:
     return float(np.max(np.linalg.norm(triangles.reshape(-1, 3) - center, axis=1)))
 
 
-def _greedy(covers: NDArray[np.bool_], budget: int, partial: bool = True) -> list[int] | None:
+def _own_candidates(triangles: FloatArray, oriented: bool) -> FloatArray:
     """
-    Greedy set cover: candidate rows until every coverable column is covered.
+    Centres of each triangle's own, ``(t, 4, 3)``: stepped inward from its centroid.
 
-    :param partial: columns no row covers are left (True), or make it fail (False).
-    :return: the chosen rows, or None when more than ``budget`` are needed (or a column cannot
-        be covered and not ``partial``).
+    Steps of 0.5, 1, 2 and 4 times its circumradius along the inward normal (outward normals
+    assumed); for a soup of untrusted orientation, both ways (0.5 and 2 times).
     """
-    coverable = covers.any(axis=0)
-    if not partial and not np.all(coverable):
-        return None
-    uncovered = coverable.copy()
-    counts = covers.sum(axis=1).astype(np.int64)
-    chosen: list[int] = []
-    while uncovered.any():
-        if len(chosen) == budget:
-            return None
-        best = int(np.argmax(counts))
-        chosen.append(best)
-        newly = covers[best] & uncovered
-        uncovered &= ~newly
-        counts -= covers[:, newly].sum(axis=1)
-    return chosen
+    centre = triangles.mean(axis=1)
+    radius = np.max(np.linalg.norm(triangles - centre[:, None, :], axis=2), axis=1)
+    normal = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    steps = np.array([0.5, 1.0, 2.0, 4.0]) if oriented else np.array([0.5, 2.0, -0.5, -2.0])
+    return centre[:, None, :] - (steps[None, :, None] * radius[:, None, None]) \
+        * normal[:, None, :]

@@ -7,6 +7,16 @@ answers the planner's questions: forward kinematics, clearance (a lower bound of
 from collision, self-collision included) and the continuous certificate of joint-space
 segments (:mod:`.certificate`), compiled (:mod:`trajga_ros.fast.chain_kernels`) when the
 kernels are available, else the numpy reference.
+
+**Two coverings.** The fine covering (:attr:`ChainRobot.spheres`, bounds of 1.5-5 mm, some
+thousand spheres) is what the robot is; a coarse one (tens of spheres per link, bounds up to
+a few centimetres) is a fast first test. Both hold the geometry, so each one's distances are
+lower bounds of the true ones, and so is the larger of the two. :meth:`ChainRobot.clearance`
+computes the coarse clearance and, where it is below :attr:`ChainRobot.fine_band` (m), the
+fine one, and returns the larger: below the band every value is at least the fine model's.
+:meth:`ChainRobot.certify` certifies with the coarse model and certifies again with the fine
+one the segments the coarse model leaves: a segment either model proves keeps the clearance
+throughout does.
 """
 
 from __future__ import annotations
@@ -27,19 +37,30 @@ class ChainRobot:
     :param chain: the kinematic model (:func:`trajga_ros.robot.chain.model.build`).
     :param spheres: its covering (:func:`trajga_ros.robot.chain.collision.build`).
     :param compiled: use the compiled kernels (None: when they are available).
+    :param coarse: a coarser covering of the same links, the first test (module docstring);
+        None: the one covering only.
     """
 
     def __init__(self, chain: model.ChainModel, spheres: collision.SphereModel,
-                 compiled: bool | None = None) -> None:
+                 compiled: bool | None = None,
+                 coarse: collision.SphereModel | None = None) -> None:
         self.model = chain
         self.spheres = spheres
+        self.coarse = coarse
+        #: Below this coarse clearance (m) the fine one is computed: twice the largest coarse
+        #: bound (two links) and a millimetre, so that the fine model decides every
+        #: clearance below what the coarse one may hide.
+        self.fine_band = (2.0 * float(np.max(coarse.bounds, initial=0.0)) + 0.001
+                          if coarse is not None else np.inf)
         if compiled is None:
             from trajga_ros import fast
             compiled = fast.available()
-        self._kernels = None
+        self._kernels = self._coarse_kernels = None
         if compiled:
             from trajga_ros.robot.chain import compiled as packing
             self._kernels = packing.Packed(chain, spheres)
+            if coarse is not None:
+                self._coarse_kernels = packing.Packed(chain, coarse)
         self._bound: dict[int, tuple[Obstacles, object]] = {}
 
     @classmethod
@@ -60,7 +81,10 @@ class ChainRobot:
         chain = model.build(description, base_link, tip_link, joints, fixed_joints,
                             urdf.read_srdf_disabled(srdf))
         covers = [cache.cover_link(part, max_spheres) for part in chain.links]
-        return cls(chain, collision.build(chain, covers), compiled)
+        coarse = [cache.cover_link(part, cache.COARSE_MAX_SPHERES, target=cache.COARSE_TARGET)
+                  for part in chain.links]
+        return cls(chain, collision.build(chain, covers), compiled,
+                   collision.build(chain, coarse))
 
     @property
     def name(self) -> str:
@@ -162,15 +186,32 @@ class ChainRobot:
         Bound (m, from below) each configuration's distance from collision, ``(...)``.
 
         The least distance from a covering sphere to an obstacle or to a sphere of a link it
-        may collide with; negative on overlap.
+        may collide with; negative on overlap. With a coarse covering, the larger of its
+        value and the fine one's, the fine one computed where the coarse is below
+        :attr:`fine_band` (module docstring).
 
         :param clearance_cutoff: compiled only: where a link's bounding sphere is this far
             (m) from an obstacle or another link, its distance stands (a lower bound, faster).
         """
         q = np.asarray(q, dtype=float)
-        if self._kernels is not None:
-            return self._kernels.clearance(q, self.bind(obstacles), clearance_cutoff)
-        values = collision.distances(self.model, self.spheres, q, obstacles)
+        if self.coarse is None:
+            return self._clearance(q, obstacles, clearance_cutoff, False)
+        flat = q.reshape(-1, self.dof)
+        out = np.asarray(self._clearance(flat, obstacles, clearance_cutoff, True), dtype=float)
+        near = np.flatnonzero(out < self.fine_band)
+        if len(near):
+            out[near] = np.maximum(out[near], self._clearance(flat[near], obstacles,
+                                                              clearance_cutoff, False))
+        return out.reshape(q.shape[:-1])
+
+    def _clearance(self, q: FloatArray, obstacles: Obstacles, cutoff: float,
+                   coarse: bool) -> FloatArray:
+        """One covering's clearance (m) of configurations ``(..., n)``."""
+        kernels = self._coarse_kernels if coarse else self._kernels
+        spheres = self.coarse if coarse else self.spheres
+        if kernels is not None:
+            return kernels.clearance(q, self.bind(obstacles), cutoff)
+        values = collision.distances(self.model, spheres, q, obstacles)
         return np.min(values, axis=-1) if values.shape[-1] else np.full(q.shape[:-1], np.inf)
 
     def certify(self, q_path: ArrayLike, obstacles: Obstacles, clearance: float,
@@ -178,14 +219,33 @@ class ChainRobot:
         """
         Certify each straight segment of ``(..., steps + 1, n)``.
 
+        With a coarse covering, the segments it leaves are certified again with the fine one
+        (module docstring).
+
         :return: ``(..., steps)``: True where proven to keep ``clearance`` (m) throughout.
         """
         q_path = np.asarray(q_path, dtype=float)
-        if self._kernels is not None:
-            return self._kernels.certify(q_path, self.bind(obstacles), float(clearance),
-                                         int(max_depth))
-        return certificate.certify(self.model, self.spheres, q_path, obstacles,
-                                   float(clearance), max_depth)
+        if self.coarse is None:
+            return self._certify(q_path, obstacles, clearance, max_depth, False)
+        out = np.asarray(self._certify(q_path, obstacles, clearance, max_depth, True))
+        left = np.argwhere(~out)
+        if len(left):
+            index = tuple(left.T)
+            ends = np.stack([q_path[index[:-1] + (index[-1],)],
+                             q_path[index[:-1] + (index[-1] + 1,)]], axis=1)
+            out = out.copy()
+            out[index] = self._certify(ends, obstacles, clearance, max_depth, False)[:, 0]
+        return out
+
+    def _certify(self, q_path: FloatArray, obstacles: Obstacles, clearance: float,
+                 max_depth: int, coarse: bool) -> NDArray[np.bool_]:
+        """One covering's certificate of each segment of ``(..., steps + 1, n)``."""
+        kernels = self._coarse_kernels if coarse else self._kernels
+        if kernels is not None:
+            return kernels.certify(q_path, self.bind(obstacles), float(clearance),
+                                   int(max_depth))
+        return certificate.certify(self.model, self.coarse if coarse else self.spheres,
+                                   q_path, obstacles, float(clearance), max_depth)
 
     def colliding_pairs(self, q: ArrayLike, obstacles: Obstacles,
                         clearance: float = 0.0) -> list[str]:
