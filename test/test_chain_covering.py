@@ -3,7 +3,7 @@ The sphere covering of a link: it holds the geometry, and its stated bound holds
 
 Checks independent of the fitting code: every triangle has a sphere holding its three vertices
 (the proof), dense surface samples (``trimesh``) lie in the union, and points of the union
-outside the solid (a ray-parity test written here) are within the bound of the mesh (``coal``'s
+outside the solid (signed ray crossings, written here) are within the bound of the mesh (``coal``'s
 distances, else brute force).
 """
 
@@ -38,7 +38,13 @@ CASES = {
 
 
 def inside_by_rays(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """Ray parity (Moller-Trumbore) along a fixed odd direction: True inside a closed mesh."""
+    """
+    Signed ray crossings (Moller-Trumbore) along a fixed odd direction: True inside.
+
+    Each crossing counts +1 where the ray leaves through a face (outward normal along the ray)
+    and -1 where it enters: the winding number of a closed, outward mesh, so points inside
+    two overlapping shells (winding 2, which a parity count calls outside) are inside.
+    """
     direction = np.array([0.5773, 0.5774, 0.5776])
     direction /= np.linalg.norm(direction)
     a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
@@ -56,8 +62,8 @@ def inside_by_rays(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
         v = np.sum(qv * direction, axis=2) * inv
         t = np.sum(qv * e2, axis=2) * inv
         hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-        counts[start:start + 200] = hit.sum(axis=1)
-    return counts % 2 == 1
+        counts[start:start + 200] = np.sum(hit * -np.sign(det), axis=1)  # det < 0: leaving
+    return counts > 0
 
 
 def surface_distance(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:

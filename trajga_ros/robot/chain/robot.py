@@ -15,8 +15,9 @@ lower bounds of the true ones, and so is the larger of the two. :meth:`ChainRobo
 computes the coarse clearance and, where it is below :attr:`ChainRobot.fine_band` (m), the
 fine one, and returns the larger: below the band every value is at least the fine model's.
 :meth:`ChainRobot.certify` certifies with the coarse model and certifies again with the fine
-one the segments the coarse model leaves: a segment either model proves keeps the clearance
-throughout does.
+one the segments the coarse model leaves, those it certifies at the clearance less the band (a
+segment the fine model can certify nearly always is one of them): a segment either model
+proves keeps the clearance throughout does.
 """
 
 from __future__ import annotations
@@ -199,9 +200,9 @@ class ChainRobot:
         flat = q.reshape(-1, self.dof)
         out = np.asarray(self._clearance(flat, obstacles, clearance_cutoff, True), dtype=float)
         near = np.flatnonzero(out < self.fine_band)
-        if len(near):
-            out[near] = np.maximum(out[near], self._clearance(flat[near], obstacles,
-                                                              clearance_cutoff, False))
+        if len(near):  # beyond the band the fine values need not be exact (the cutoff)
+            out[near] = np.maximum(out[near], self._clearance(
+                flat[near], obstacles, min(clearance_cutoff, self.fine_band), False))
         return out.reshape(q.shape[:-1])
 
     def _clearance(self, q: FloatArray, obstacles: Obstacles, cutoff: float,
@@ -233,17 +234,31 @@ class ChainRobot:
             index = tuple(left.T)
             ends = np.stack([q_path[index[:-1] + (index[-1],)],
                              q_path[index[:-1] + (index[-1] + 1,)]], axis=1)
+            # Only where the coarse model certifies the clearance less its band can the fine
+            # one certify the clearance (the coarse distances are at most the band below the
+            # true ones); the others stay refused, which is never unsafe.
+            hopeful = self._certify(ends, obstacles, clearance - self.fine_band, max_depth,
+                                    True)[:, 0]
             out = out.copy()
-            out[index] = self._certify(ends, obstacles, clearance, max_depth, False)[:, 0]
+            if hopeful.any():
+                chosen = tuple(axis[hopeful] for axis in index)
+                out[chosen] = self._certify(ends[hopeful], obstacles, clearance, max_depth,
+                                            False, clearance + self.fine_band)[:, 0]
         return out
 
     def _certify(self, q_path: FloatArray, obstacles: Obstacles, clearance: float,
-                 max_depth: int, coarse: bool) -> NDArray[np.bool_]:
-        """One covering's certificate of each segment of ``(..., steps + 1, n)``."""
+                 max_depth: int, coarse: bool, cutoff: float | None = None) -> NDArray[np.bool_]:
+        """
+        One covering's certificate of each segment of ``(..., steps + 1, n)``.
+
+        :param cutoff: compiled only: the distance (m) from which bounding spheres stand for
+            their spheres (:meth:`trajga_ros.robot.chain.compiled.Packed.certify`; default
+            there).
+        """
         kernels = self._coarse_kernels if coarse else self._kernels
         if kernels is not None:
             return kernels.certify(q_path, self.bind(obstacles), float(clearance),
-                                   int(max_depth))
+                                   int(max_depth), cutoff)
         return certificate.certify(self.model, self.coarse if coarse else self.spheres,
                                    q_path, obstacles, float(clearance), max_depth)
 
