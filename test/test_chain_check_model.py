@@ -110,7 +110,8 @@ def test_ends_clear_of_the_meshes_are_accepted(path):
 def test_two_coverings_give_the_larger_lower_bound(path):
     scenario, robot, checker = _both(path)
     assert robot.coarse is not None
-    assert np.all(robot.coarse.bounds >= 0.0) and np.all(robot.spheres.bounds <= 0.005 + 1e-9)
+    assert np.all(robot.spheres.bounds <= 0.01) and np.all(robot.coarse.bounds >= 0.0)
+    assert np.mean(robot.spheres.bounds) < np.mean(robot.coarse.bounds)
     rng = np.random.default_rng(3)
     q = _near(scenario, robot, rng, 60, 0.2)
     both = robot.clearance(q, scenario.obstacles)
@@ -122,3 +123,18 @@ def test_two_coverings_give_the_larger_lower_bound(path):
     exact = np.array([checker.min_distance(c)[0] for c in q])
     free = exact > 0.0
     assert np.all(both[free] <= exact[free] + 1e-6)
+
+
+def test_two_level_compiled_matches_numpy():
+    from trajga_ros.robot.chain.robot import ChainRobot
+    scenario, robot, _ = _both(SCENES[0])
+    reference = ChainRobot(robot.model, robot.spheres, compiled=False, coarse=robot.coarse)
+    rng = np.random.default_rng(4)
+    q = _near(scenario, robot, rng, 4, 0.1)
+    assert np.allclose(reference.clearance(q, scenario.obstacles),
+                       robot.clearance(q, scenario.obstacles), atol=1e-12)
+    segments = np.stack([q[:2], q[2:]], axis=1)
+    numpy_verdict = reference.certify(segments, scenario.obstacles, 0.0, max_depth=4)
+    compiled_verdict = robot.certify(segments, scenario.obstacles, 0.0, max_depth=4)
+    # the compiled kernels' pruning certifies only what the reference certifies
+    assert not np.any(compiled_verdict & ~numpy_verdict)

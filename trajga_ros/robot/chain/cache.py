@@ -31,7 +31,7 @@ MAX_SPHERES = 768
 TARGET = 0.0015
 #: Spheres allowed per element and excess (m) good enough, for the coarse covering: the fast
 #: first test, which the fine one refines near contact (:class:`.robot.ChainRobot`).
-COARSE_MAX_SPHERES, COARSE_TARGET = 96, 0.005
+COARSE_MAX_SPHERES, COARSE_TARGET = 192, 0.004
 #: Longest triangle edge (m) after subdivision, by default.
 EDGE = 0.003
 

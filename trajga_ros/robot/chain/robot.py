@@ -8,10 +8,10 @@ from collision, self-collision included) and the continuous certificate of joint
 segments (:mod:`.certificate`), compiled (:mod:`trajga_ros.fast.chain_kernels`) when the
 kernels are available, else the numpy reference.
 
-**Two coverings.** The fine covering (:attr:`ChainRobot.spheres`, bounds of 1.5-5 mm, some
-thousand spheres) is what the robot is; a coarse one (tens of spheres per link, bounds up to
-a few centimetres) is a fast first test. Both hold the geometry, so each one's distances are
-lower bounds of the true ones, and so is the larger of the two. :meth:`ChainRobot.clearance`
+**Two coverings.** The fine covering (:attr:`ChainRobot.spheres`, bounds of 1.5-9 mm, some
+thousand spheres) is what the robot is; a coarse one (up to a few hundred spheres per link,
+bounds up to a centimetre or two) is a fast first test. Both hold the geometry, so each one's
+distances are lower bounds of the true ones, and so is the larger of the two. :meth:`ChainRobot.clearance`
 computes the coarse clearance and, where it is below :attr:`ChainRobot.fine_band` (m), the
 fine one, and returns the larger: below the band every value is at least the fine model's.
 :meth:`ChainRobot.certify` certifies with the coarse model and certifies again with the fine
