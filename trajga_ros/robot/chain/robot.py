@@ -13,7 +13,8 @@ thousand spheres) is what the robot is; a coarse one (up to a few hundred sphere
 bounds up to a centimetre or two) is a fast first test. Both hold the geometry, so each one's
 distances are lower bounds of the true ones, and so is the larger of the two.
 :meth:`ChainRobot.clearance` computes the coarse clearance and, where it is below
-:attr:`ChainRobot.fine_band` (m), the fine one, and returns the larger: below the band every value is at least the fine model's.
+:attr:`ChainRobot.fine_band` (m), the fine one, and returns the larger: below the band
+every value is at least the fine model's.
 :meth:`ChainRobot.certify` certifies with the coarse model and certifies again with the fine
 one the segments the coarse model leaves, those it certifies at the clearance less the band (a
 segment the fine model can certify nearly always is one of them): a segment either model
