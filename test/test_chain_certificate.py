@@ -31,7 +31,7 @@ SPECS = {
 _FAST = {}
 #: Segments per trial, (numpy, compiled), and dense samples per segment: fewer for the arms,
 #: whose numpy reference costs ~75 ms a configuration (the compiled twin is held to it below).
-SIZES = {'panda': (8, 60, 257), 'ur5': (8, 60, 257), 'planar3': (25, 150, 513)}
+SIZES = {'panda': (12, 60, 257), 'ur5': (8, 60, 257), 'planar3': (25, 150, 513)}
 
 
 def fast_of(robot: ChainRobot) -> ChainRobot:

@@ -117,9 +117,11 @@ def test_two_coverings_give_the_larger_lower_bound(path):
     both = robot.clearance(q, scenario.obstacles)
     coarse = robot._clearance(q, scenario.obstacles, np.inf, True)
     fine = robot._clearance(q, scenario.obstacles, np.inf, False)
-    assert np.allclose(both, np.where(coarse < robot.fine_band, np.maximum(coarse, fine),
-                                      coarse))
-    assert np.all(both[both < robot.fine_band] >= fine[both < robot.fine_band])
+    # the larger of two lower bounds; the fine one exact below the band (its cutoff there)
+    assert np.all(both >= coarse - 1e-12) and np.all(both <= np.maximum(coarse, fine) + 1e-12)
+    below = (coarse < robot.fine_band) & (fine < robot.fine_band)
+    assert below.any()
+    assert np.allclose(both[below], np.maximum(coarse, fine)[below], atol=1e-12)
     exact = np.array([checker.min_distance(c)[0] for c in q])
     free = exact > 0.0
     assert np.all(both[free] <= exact[free] + 1e-6)
