@@ -23,7 +23,10 @@ from trajga_ros.robot.obstacles import Obstacles
 @pytest.fixture(scope='module', params=['panda', 'planar3'])
 def robots(request):
     source, base, tip, srdf = SPECS[request.param]
-    numpy_robot = ChainRobot.from_urdf(source, base, tip, srdf=srdf, compiled=False)
+    loaded = ChainRobot.from_urdf(source, base, tip, srdf=srdf, compiled=False)
+    # One covering, the coarse one (as test_chain_certificate.py: the fine one's thousands of
+    # spheres make the numpy reference too slow; the kernels are the same for any covering).
+    numpy_robot = ChainRobot(loaded.model, loaded.coarse, compiled=False)
     return request.param, numpy_robot, fast_of(numpy_robot)
 
 

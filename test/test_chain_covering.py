@@ -3,17 +3,19 @@ The sphere covering of a link: it holds the geometry, and its stated bound holds
 
 Checks independent of the fitting code: every triangle has a sphere holding its three vertices
 (the proof), dense surface samples (``trimesh``) lie in the union, and points of the union
-outside the solid (a ray-parity test written here) are within the bound of the mesh (``coal``'s
+outside the solid (signed ray crossings, written here) are within the bound of the mesh (``coal``'s
 distances, else brute force).
 """
 
 from __future__ import annotations
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 from support.kernels import COMPILED
 from trajga_ros.io.paths import config_path
-from trajga_ros.robot.chain import covering, meshes, urdf
+from trajga_ros.robot.chain import cover_sets, covering, meshes, urdf
 from trajga_ros.robot.chain.cache import cover_element, EDGE
 
 ROBOTS = str(config_path('robots'))
@@ -36,7 +38,13 @@ CASES = {
 
 
 def inside_by_rays(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """Ray parity (Moller-Trumbore) along a fixed odd direction: True inside a closed mesh."""
+    """
+    Signed ray crossings (Moller-Trumbore) along a fixed odd direction: True inside.
+
+    Each crossing counts +1 where the ray leaves through a face (outward normal along the ray)
+    and -1 where it enters: the winding number of a closed, outward mesh, so points inside
+    two overlapping shells (winding 2, which a parity count calls outside) are inside.
+    """
     direction = np.array([0.5773, 0.5774, 0.5776])
     direction /= np.linalg.norm(direction)
     a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
@@ -54,8 +62,8 @@ def inside_by_rays(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
         v = np.sum(qv * direction, axis=2) * inv
         t = np.sum(qv * e2, axis=2) * inv
         hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-        counts[start:start + 200] = hit.sum(axis=1)
-    return counts % 2 == 1
+        counts[start:start + 200] = np.sum(hit * -np.sign(det), axis=1)  # det < 0: leaving
+    return counts > 0
 
 
 def surface_distance(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -109,7 +117,8 @@ def test_every_triangle_in_one_sphere(case):
         return
     # The pieces the fit assigned (same bisection): each within one sphere, so the union holds
     # every piece, and the pieces tile the element's triangles.
-    pieces = meshes.subdivide(triangles, max(EDGE, np.sqrt(covering._area(triangles) / 2e4)))
+    pieces = covering.pieces(triangles, EDGE)
+    assert np.isclose(covering._area(pieces), covering._area(triangles), rtol=1e-9)
     gap = (np.linalg.norm(pieces[:, :, None, :] - cover.centers[None, None], axis=3)
            - cover.radii)
     holds = np.all(gap <= 1e-12, axis=1)  # (t, s): the sphere holds all three vertices
@@ -170,3 +179,55 @@ def test_signed_depth_compiled_matches_reference():
     assert np.allclose(reference, compiled, atol=1e-12)
     # and the inside test agrees with an independent ray-parity one
     assert np.array_equal(reference > 0, inside_by_rays(points, triangles))
+
+
+@COMPILED
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), balls=st.integers(1, 40), faces=st.integers(1, 60))
+def test_held_sets_and_greedy_compiled_match_reference(seed, balls, faces):
+    from trajga_ros.fast import chain_mesh
+    rng = np.random.default_rng(seed)
+    vertices = rng.uniform(-0.05, 0.05, (faces + 2, 3))
+    triangles = np.stack([rng.choice(len(vertices), 3, replace=False) for _ in range(faces)])
+    centres = rng.uniform(-0.05, 0.05, (balls, 3))
+    radii = rng.uniform(0.0, 0.08, balls)
+    indptr, index, need = cover_sets.held_sets_reference(centres, radii, vertices, triangles)
+    fast_sets = cover_sets.held_sets(centres, radii, vertices, triangles)
+    assert np.array_equal(indptr, fast_sets[0])
+    for p in range(balls):
+        row = slice(indptr[p], indptr[p + 1])
+        order = np.argsort(fast_sets[1][row])
+        assert np.array_equal(index[row], fast_sets[1][row][order])
+        assert np.allclose(need[row], fast_sets[2][row][order], atol=1e-15)
+        assert np.all(need[row] <= radii[p])
+    for budget in (1, 3, balls):
+        reference = cover_sets.greedy_reference(indptr, index, faces, budget)
+        rows = chain_mesh.greedy_cover(indptr, index, faces, budget)
+        assert (reference is None) == (len(rows) == 1 and rows[0] < 0)
+        if reference is not None:
+            assert reference == rows.tolist()
+            taken = np.zeros(faces, dtype=bool)
+            for row in reference:
+                taken[index[indptr[row]:indptr[row + 1]]] = True
+            assert np.array_equal(taken, np.isin(np.arange(faces), index))
+
+
+def test_cache_key_changes_with_the_fit(tmp_path):
+    from trajga_ros.robot.chain import cache
+    geometry = CASES['box']
+    key = cache._key(geometry, 64, 0.003, 0.002)
+    assert key != cache._key(geometry, 65, 0.003, 0.002)
+    assert key != cache._key(geometry, 64, 0.003, 0.0025)
+    assert key != cache._key(geometry, 64, 0.004, 0.002)
+    names = [p.split('/')[-1] for p in cache.sources()]
+    assert names == ['covering.py', 'cover_sets.py', 'meshes.py', 'chain_mesh.py']
+    copies = []
+    for k, path in enumerate(cache.sources()):
+        copy = tmp_path / f'{k}.py'
+        copy.write_bytes(open(path, 'rb').read())
+        copies.append(str(copy))
+    before = cache.hash_files(tuple(copies))
+    assert before == cache._code_hash()
+    with open(copies[1], 'a') as stream:
+        stream.write('# a changed fit\n')
+    assert cache.hash_files(tuple(copies)) != before

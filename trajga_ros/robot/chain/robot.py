@@ -7,6 +7,18 @@ answers the planner's questions: forward kinematics, clearance (a lower bound of
 from collision, self-collision included) and the continuous certificate of joint-space
 segments (:mod:`.certificate`), compiled (:mod:`trajga_ros.fast.chain_kernels`) when the
 kernels are available, else the numpy reference.
+
+**Two coverings.** The fine covering (:attr:`ChainRobot.spheres`, bounds of 1.5-9 mm, some
+thousand spheres) is what the robot is; a coarse one (up to a few hundred spheres per link,
+bounds up to a centimetre or two) is a fast first test. Both hold the geometry, so each one's
+distances are lower bounds of the true ones, and so is the larger of the two.
+:meth:`ChainRobot.clearance` computes the coarse clearance and, where it is below
+:attr:`ChainRobot.fine_band` (m), the fine one, and returns the larger: below the band
+every value is at least the fine model's.
+:meth:`ChainRobot.certify` certifies with the coarse model and certifies again with the fine
+one the segments the coarse model leaves, those it certifies at the clearance less the band (a
+segment the fine model can certify nearly always is one of them): a segment either model
+proves keeps the clearance throughout does.
 """
 
 from __future__ import annotations
@@ -27,19 +39,30 @@ class ChainRobot:
     :param chain: the kinematic model (:func:`trajga_ros.robot.chain.model.build`).
     :param spheres: its covering (:func:`trajga_ros.robot.chain.collision.build`).
     :param compiled: use the compiled kernels (None: when they are available).
+    :param coarse: a coarser covering of the same links, the first test (module docstring);
+        None: the one covering only.
     """
 
     def __init__(self, chain: model.ChainModel, spheres: collision.SphereModel,
-                 compiled: bool | None = None) -> None:
+                 compiled: bool | None = None,
+                 coarse: collision.SphereModel | None = None) -> None:
         self.model = chain
         self.spheres = spheres
+        self.coarse = coarse
+        #: Below this coarse clearance (m) the fine one is computed: twice the largest coarse
+        #: bound (two links) and a millimetre, so that the fine model decides every
+        #: clearance below what the coarse one may hide.
+        self.fine_band = (2.0 * float(np.max(coarse.bounds, initial=0.0)) + 0.001
+                          if coarse is not None else np.inf)
         if compiled is None:
             from trajga_ros import fast
             compiled = fast.available()
-        self._kernels = None
+        self._kernels = self._coarse_kernels = None
         if compiled:
             from trajga_ros.robot.chain import compiled as packing
             self._kernels = packing.Packed(chain, spheres)
+            if coarse is not None:
+                self._coarse_kernels = packing.Packed(chain, coarse)
         self._bound: dict[int, tuple[Obstacles, object]] = {}
 
     @classmethod
@@ -60,7 +83,10 @@ class ChainRobot:
         chain = model.build(description, base_link, tip_link, joints, fixed_joints,
                             urdf.read_srdf_disabled(srdf))
         covers = [cache.cover_link(part, max_spheres) for part in chain.links]
-        return cls(chain, collision.build(chain, covers), compiled)
+        coarse = [cache.cover_link(part, cache.COARSE_MAX_SPHERES, target=cache.COARSE_TARGET)
+                  for part in chain.links]
+        return cls(chain, collision.build(chain, covers), compiled,
+                   collision.build(chain, coarse))
 
     @property
     def name(self) -> str:
@@ -162,15 +188,32 @@ class ChainRobot:
         Bound (m, from below) each configuration's distance from collision, ``(...)``.
 
         The least distance from a covering sphere to an obstacle or to a sphere of a link it
-        may collide with; negative on overlap.
+        may collide with; negative on overlap. With a coarse covering, the larger of its
+        value and the fine one's, the fine one computed where the coarse is below
+        :attr:`fine_band` (module docstring).
 
         :param clearance_cutoff: compiled only: where a link's bounding sphere is this far
             (m) from an obstacle or another link, its distance stands (a lower bound, faster).
         """
         q = np.asarray(q, dtype=float)
-        if self._kernels is not None:
-            return self._kernels.clearance(q, self.bind(obstacles), clearance_cutoff)
-        values = collision.distances(self.model, self.spheres, q, obstacles)
+        if self.coarse is None:
+            return self._clearance(q, obstacles, clearance_cutoff, False)
+        flat = q.reshape(-1, self.dof)
+        out = np.asarray(self._clearance(flat, obstacles, clearance_cutoff, True), dtype=float)
+        near = np.flatnonzero(out < self.fine_band)
+        if len(near):  # beyond the band the fine values need not be exact (the cutoff)
+            out[near] = np.maximum(out[near], self._clearance(
+                flat[near], obstacles, min(clearance_cutoff, self.fine_band), False))
+        return out.reshape(q.shape[:-1])
+
+    def _clearance(self, q: FloatArray, obstacles: Obstacles, cutoff: float,
+                   coarse: bool) -> FloatArray:
+        """One covering's clearance (m) of configurations ``(..., n)``."""
+        kernels = self._coarse_kernels if coarse else self._kernels
+        spheres = self.coarse if coarse else self.spheres
+        if kernels is not None:
+            return kernels.clearance(q, self.bind(obstacles), cutoff)
+        values = collision.distances(self.model, spheres, q, obstacles)
         return np.min(values, axis=-1) if values.shape[-1] else np.full(q.shape[:-1], np.inf)
 
     def certify(self, q_path: ArrayLike, obstacles: Obstacles, clearance: float,
@@ -178,17 +221,59 @@ class ChainRobot:
         """
         Certify each straight segment of ``(..., steps + 1, n)``.
 
+        With a coarse covering, the segments it refuses are certified again with the fine one
+        (module docstring).
+
         :param span: the compiled kernels may stop at the first refused segment from each end
             of a path (those between are then False, not certified); for callers that need
-            only whether a path is whole, or how far from its ends it is certified.
+            only whether a path is whole, or how far from its ends it is certified. With a
+            coarse covering only those two refused segments of a path are certified again with
+            the fine one (the ones between may be untested).
         :return: ``(..., steps)``: True where proven to keep ``clearance`` (m) throughout.
         """
         q_path = np.asarray(q_path, dtype=float)
-        if self._kernels is not None:
-            return self._kernels.certify(q_path, self.bind(obstacles), float(clearance),
-                                         int(max_depth), span=span)
-        return certificate.certify(self.model, self.spheres, q_path, obstacles,
-                                   float(clearance), max_depth)
+        if self.coarse is None:
+            return self._certify(q_path, obstacles, clearance, max_depth, False, span=span)
+        out = np.asarray(self._certify(q_path, obstacles, clearance, max_depth, True,
+                                       span=span))
+        refused = ~out
+        if span and refused.any():
+            refused = _span_ends(refused)
+        left = np.argwhere(refused)
+        if len(left):
+            index = tuple(left.T)
+            ends = np.stack([q_path[index[:-1] + (index[-1],)],
+                             q_path[index[:-1] + (index[-1] + 1,)]], axis=1)
+            # Only where the coarse model certifies the clearance less its band can the fine
+            # one certify the clearance (the coarse distances are at most the band below the
+            # true ones); the others stay refused, which is never unsafe.
+            hopeful = self._certify(ends, obstacles, clearance - self.fine_band, max_depth,
+                                    True)[:, 0]
+            out = out.copy()
+            if hopeful.any():
+                chosen = tuple(axis[hopeful] for axis in index)
+                out[chosen] = self._certify(ends[hopeful], obstacles, clearance, max_depth,
+                                            False, clearance + self.fine_band)[:, 0]
+        return out
+
+    def _certify(self, q_path: FloatArray, obstacles: Obstacles, clearance: float,
+                 max_depth: int, coarse: bool, cutoff: float | None = None,
+                 span: bool = False) -> NDArray[np.bool_]:
+        """
+        One covering's certificate of each segment of ``(..., steps + 1, n)``.
+
+        :param cutoff: compiled only: the distance (m) from which bounding spheres stand for
+            their spheres (:meth:`trajga_ros.robot.chain.compiled.Packed.certify`; default
+            there).
+        :param span: compiled only: as :meth:`certify`'s (the numpy reference tests every
+            segment, which certifies at least as much).
+        """
+        kernels = self._coarse_kernels if coarse else self._kernels
+        if kernels is not None:
+            return kernels.certify(q_path, self.bind(obstacles), float(clearance),
+                                   int(max_depth), cutoff, span=span)
+        return certificate.certify(self.model, self.coarse if coarse else self.spheres,
+                                   q_path, obstacles, float(clearance), max_depth)
 
     def colliding_pairs(self, q: ArrayLike, obstacles: Obstacles,
                         clearance: float = 0.0) -> list[str]:
@@ -213,3 +298,21 @@ class ChainRobot:
             if value < clearance:
                 found[f'{self.link_names[first]} - {self.link_names[second]}'] = value
         return sorted(found, key=found.get)
+
+
+def _span_ends(refused: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """
+    Keep, per path of ``(..., steps)``, only its first and last refused segment.
+
+    A span certificate tests from each end up to its first refused segment; the False entries
+    between may be untested, so only those two are known refusals.
+    """
+    flat = refused.reshape(-1, refused.shape[-1])
+    keep = np.zeros_like(flat)
+    rows = np.flatnonzero(flat.any(axis=1))
+    if len(rows):
+        first = flat[rows].argmax(axis=1)
+        last = flat.shape[1] - 1 - flat[rows][:, ::-1].argmax(axis=1)
+        keep[rows, first] = True
+        keep[rows, last] = True
+    return keep.reshape(refused.shape)
