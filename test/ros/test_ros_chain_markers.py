@@ -89,12 +89,19 @@ def test_a_success_draws_scene_coverings_and_path(robot: ChainRobot) -> None:
     assert cloud.type == Marker.SPHERE_LIST and len(cloud.points) > chain_markers.SPHERE_LIST_FROM
     [points] = grouped['points']
     assert points.scale.x == pytest.approx(0.06) and len(points.points) == 1
-    centers, radii, _ = robot.covering(joint_path[0])
+    centers, radii, _ = robot.covering(joint_path[0], coarse=True)
     start = grouped['covering_start']
-    assert len(start) == len(radii) == len(grouped['covering_goal'])
-    assert_allclose([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in start],
-                    centers)
-    assert_allclose([m.scale.x for m in start], 2 * radii)
+    assert all(m.type == Marker.SPHERE_LIST for m in start + grouped['covering_goal'])
+    drawn = np.array([[p.x, p.y, p.z] for m in start for p in m.points])
+    sizes = np.concatenate([[m.scale.x] * len(m.points) for m in start])
+    assert len(drawn) == len(radii) and len(start) <= len(radii)
+    # Every covering sphere is drawn at its centre, a little larger, never smaller.
+    order = np.lexsort(drawn.T)
+    expected = np.lexsort(centers.T)
+    assert_allclose(drawn[order], centers[expected], atol=1e-12)
+    assert np.all(sizes[order] >= 2 * radii[expected] - 1e-12)
+    assert np.all(sizes[order] <= 2 * radii[expected] + 2 * chain_markers.COVERING_RADIUS_STEP)
+    top = max(p.z for m in start + grouped['covering_goal'] for p in m.points)
     [path] = grouped['path']
     assert_allclose([[p.x, p.y, p.z] for p in path.points], ee_path)
     ends = grouped['endpoints']
@@ -104,7 +111,6 @@ def test_a_success_draws_scene_coverings_and_path(robot: ChainRobot) -> None:
     assert text.text.startswith('request 7\nSUCCEEDED')
     assert tuple(text.color.__getattribute__(c) for c in 'rgba') == \
         pytest.approx(chain_markers.COLOURS['status_ok'])
-    top = max(m.pose.position.z + m.scale.z / 2 for m in start + grouped['covering_goal'])
     assert text.pose.position.z > top
 
 

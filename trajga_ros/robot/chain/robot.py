@@ -145,15 +145,18 @@ class ChainRobot:
         from trajga_ros.robot.chain import inverse
         return inverse.solve(self, goal, seeds=seeds)
 
-    def covering(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
+    def covering(self, q: ArrayLike, coarse: bool = False
+                 ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
         """
         Return the covering spheres at configurations ``(..., n)``, for plots and markers.
 
+        :param coarse: the coarse covering (the first test; fewer spheres) when there is one.
         :return: world centres ``(..., S, 3)`` (m), radii ``(S,)`` (m), and each sphere's
             index into :attr:`link_names` ``(S,)``.
         """
-        return (collision.centers(self.model, self.spheres, q), self.spheres.radii.copy(),
-                self.spheres.link.copy())
+        spheres = self.coarse if coarse and self.coarse is not None else self.spheres
+        return (collision.centers(self.model, spheres, q), spheres.radii.copy(),
+                spheres.link.copy())
 
     def covering_bounds(self) -> dict[str, float]:
         """How far (m) each link's covering may reach beyond its geometry (an upper bound)."""

@@ -37,6 +37,8 @@ FloatArray = NDArray[np.float64]
 #: The namespaces, in the order their markers come after the DELETEALL.
 NAMESPACES = ('boxes', 'cylinders', 'spheres', 'cloud', 'points', 'covering_start',
               'covering_goal', 'endpoints', 'path', 'status')
+#: A covering's radii are drawn rounded up to a multiple of this (m), one SPHERE_LIST each.
+COVERING_RADIUS_STEP = 0.005
 #: Spheres of one radius drawn as one SPHERE_LIST from this many on (a reduced cloud's cells).
 SPHERE_LIST_FROM = 16
 #: Smallest diameter (m) of a point obstacle's sphere.
@@ -119,15 +121,27 @@ def obstacle_markers(obstacles: Obstacles, frame_id: str, clearance: float = 0.0
 
 def covering_markers(robot: Any, q: ArrayLike, frame_id: str, ns: str) -> list[Marker]:
     """
-    Draw a robot's collision covering at one configuration: a sphere per covering sphere.
+    Draw a robot's collision covering at one configuration: a few ``SPHERE_LIST`` markers.
 
-    :param robot: has ``covering(q) -> (centres (S, 3) m, radii (S,) m, links (S,))`` like
-        :meth:`trajga_ros.robot.chain.robot.ChainRobot.covering`.
+    The coarse covering when the robot has one (``robot.coarse``: the model the planner tests
+    first; the fine one has thousands of spheres), else its covering; radii are rounded up to
+    :data:`COVERING_RADIUS_STEP` and the spheres of one rounded radius are one ``SPHERE_LIST``
+    (a picture a little larger than the model, never smaller; tens of markers, not thousands,
+    so that building and sending it costs milliseconds).
+
+    :param robot: has ``covering(q, coarse=...) -> (centres (S, 3) m, radii (S,) m, links
+        (S,))`` like :meth:`trajga_ros.robot.chain.robot.ChainRobot.covering`.
     :param ns: ``covering_start`` or ``covering_goal`` (also the colour).
     """
-    centers, radii, _ = robot.covering(np.asarray(q, dtype=float))
-    return [_solid(frame_id, ns, i, Marker.SPHERE, center, None, [2.0 * radius] * 3, ns)
-            for i, (center, radius) in enumerate(zip(centers, radii))]
+    q = np.asarray(q, dtype=float)
+    coarse = getattr(robot, 'coarse', None) is not None
+    centers, radii, _ = robot.covering(q, coarse=True) if coarse else robot.covering(q)
+    steps = np.ceil(np.asarray(radii) / COVERING_RADIUS_STEP - 1e-9).astype(np.int64)
+    markers = []
+    for i, step in enumerate(np.unique(steps)):
+        diameter = 2.0 * COVERING_RADIUS_STEP * max(int(step), 1)
+        markers.append(_sphere_list(frame_id, ns, i, centers[steps == step], diameter, ns))
+    return markers
 
 
 def status_text(result: PlanResult | None, title: str = '') -> str:
@@ -170,7 +184,7 @@ def chain_plan_markers(robot: Any, obstacles: Obstacles, frame_id: str, *,
     for name, q in ends.items():
         covering = covering_markers(robot, q, frame_id, f'covering_{name}')
         markers += covering
-        top = max([top] + [m.pose.position.z + m.scale.z / 2 for m in covering])
+        top = max([top] + [p.z + m.scale.z / 2 for m in covering for p in m.points])
     markers += [_solid(frame_id, 'endpoints', i, Marker.SPHERE, robot.tip_position(q), None,
                        [POINT_DIAMETER] * 3, 'start' if name == 'start' else 'target')
                 for i, (name, q) in enumerate(ends.items())]

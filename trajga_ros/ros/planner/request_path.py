@@ -18,6 +18,7 @@ and ``/diagnostics`` status, and its markers.
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 import dataclasses
 import time
 import traceback
@@ -96,6 +97,9 @@ class RequestPath:
         #: Publishes a chain request's markers (the lead wires chain_markers here); None:
         #: a chain request publishes none.
         self.chain_markers: Callable[[Request, PlanResult], None] | None = None
+        # A serial arm's picture (the scene, two coverings, the path) takes milliseconds to
+        # build and send: a thread of its own draws it after the caller was answered.
+        self._drawing = ThreadPoolExecutor(max_workers=1, thread_name_prefix='chain_markers')
         self.worker = PlanWorker(self._on_plan_finished,
                                  plan_function=dispatch(plan_function, chain_plan_function),
                                  log_error=self._log.error, warm_up=_warm_up,
@@ -156,6 +160,7 @@ class RequestPath:
     def stop(self, timeout: float) -> bool:
         """Stop following and planning (answered PREEMPTED); return True once joined."""
         self.executions.stop_all('the planner is shutting down')
+        self._drawing.shutdown(wait=False, cancel_futures=True)
         return self.worker.stop(timeout)
 
     def _answer(self, call: Request, result: PlanResult) -> PlanResult:
@@ -226,8 +231,15 @@ class RequestPath:
             if call.chain is None:
                 self.outputs.publish_markers(call, result)
             elif self.chain_markers is not None:
-                self.chain_markers(call, result)
+                self._drawing.submit(self._draw_chain, call, result)
         except Exception as exc:  # noqa: BLE001 - a picture must not cost the caller an answer
+            self._log.error(f'request {call.number}: the markers failed: {exc!r}')
+
+    def _draw_chain(self, call: Request, result: PlanResult) -> None:
+        """Publish a serial arm's markers (the drawing thread; a newer picture wins)."""
+        try:
+            self.chain_markers(call, result)
+        except Exception as exc:  # noqa: BLE001 - a picture must not end the drawing thread
             self._log.error(f'request {call.number}: the markers failed: {exc!r}')
 
     def _on_progress(self, job: PlanJob, progress: Progress) -> None:
