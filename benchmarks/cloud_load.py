@@ -1,0 +1,346 @@
+"""
+``python -m benchmarks.cloud_load``: a Panda node planning goals while a large cloud streams in.
+
+Issue 19's target: a 300,000-point cloud refreshed at 10 Hz while goals are planned, every goal
+answered, the plan time within 2 x that without the cloud, the node's memory stable over 200
+goals. Through the node's public interface only: ``planner_node`` runs as a child process
+(:func:`benchmarks.panda_graph.start_panda_node`); ``--baseline`` goals are planned through
+``compute_trajectory`` without a cloud, then a publisher thread sends ``obstacle_cloud``
+(sensor_msgs/PointCloud2, sensor-data QoS, unorganised, fields x, y, z float32 and 4 bytes of
+padding: ``point_step`` 16, like PCL's PointXYZ) at ``--rate`` Hz, ``--points`` points of a
+wall, a floor and a table clear of the arm's motions (:func:`benchmarks.cloud.synthetic_points`:
+3 mm noise, 5 % NaN; ``--variants`` noise samples in turn), and ``--goals`` goals are planned
+one after another, from the ready pose to seeded joint goals near one whose straight joint line
+is free (the baseline's goals are the first of the same sequence).
+
+Printed: every goal's outcome (answered by outcome, unanswered), the median and p90 of
+``planning_time`` and of the round trip, without and with the cloud (and their ratio over the
+goals planned both ways), the node's VmRSS (``/proc/<pid>/status``) idle, after the baseline
+and at the start, middle and end of the cloud's goals, and the clouds published and delivered:
+a probe process (``--probe``: this module in a child process, subscribed like the node, best
+effort, depth 1) counts the clouds DDS delivers to another process. Bounded: every call has its
+timeout, the node and the probe die with this process. Exit status 0 when every goal succeeded.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter
+import dataclasses
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from typing import Any, Callable
+
+import numpy as np
+from trajga_ros.ros.support.processes import isolate_ros_graph
+
+from benchmarks.cloud import synthetic_points
+from benchmarks.load.report import process_status
+from benchmarks.panda_graph import GOAL, joint_request, READY, start_panda_node
+
+#: Half-width (rad) of the joint goals drawn around GOAL.
+GOAL_SPREAD = 0.15
+#: Seconds the probe may take to see the first cloud (its start and discovery included).
+PROBE_WAIT = 30.0
+
+
+def cloud_bytes(points: np.ndarray) -> bytes:
+    """Pack ``(n, 3)`` points (m) as x, y, z float32 and 4 bytes of padding (16 per point)."""
+    records = np.zeros((len(points), 4), dtype='<f4')
+    records[:, :3] = points
+    return records.tobytes()
+
+
+def cloud_message(data: bytes, count: int) -> Any:
+    """Build the PointCloud2 of ``count`` points packed by :func:`cloud_bytes` (panda_link0)."""
+    import array
+
+    from sensor_msgs.msg import PointCloud2, PointField
+    msg = PointCloud2(height=1, width=count, point_step=16, row_step=16 * count,
+                      is_bigendian=False, is_dense=False)
+    msg.header.frame_id = 'panda_link0'
+    msg.fields = [PointField(name=name, offset=4 * i, datatype=PointField.FLOAT32, count=1)
+                  for i, name in enumerate('xyz')]
+    msg.data = array.array('B', data)
+    return msg
+
+
+def goals(count: int, seed: int) -> np.ndarray:
+    """Draw ``count`` joint goals (rad) uniformly within :data:`GOAL_SPREAD` of GOAL."""
+    rng = np.random.default_rng(seed)
+    return np.array(GOAL) + rng.uniform(-GOAL_SPREAD, GOAL_SPREAD, (count, len(GOAL)))
+
+
+@dataclasses.dataclass
+class Phase:
+    """The goals of one phase: outcome names, planning times and round trips (s)."""
+
+    outcomes: list[str] = dataclasses.field(default_factory=list)
+    planning_times: list[float] = dataclasses.field(default_factory=list)
+    round_trips: list[float] = dataclasses.field(default_factory=list)
+
+    def line(self, name: str) -> str:
+        """Describe the phase in a few lines (times in ms)."""
+        counts = Counter(self.outcomes)
+        text = [f'{name}: {len(self.outcomes)} goals, ' + ', '.join(
+            f'{outcome} {n}' for outcome, n in counts.most_common())]
+        for label, values in (('planning_time', self.planning_times),
+                              ('round trip', self.round_trips)):
+            if values:
+                p50, p90 = np.percentile(1e3 * np.array(values), [50, 90])
+                text.append(f'  {label:<14} median {p50:8.2f} ms, p90 {p90:8.2f} ms')
+        return '\n'.join(text)
+
+
+@dataclasses.dataclass
+class CloudLoadReport:
+    """
+    What :func:`run_cloud_load` measured.
+
+    :ivar baseline: the goals without a cloud.
+    :ivar loaded: the goals while the cloud streams.
+    :ivar rss_kb: the node's VmRSS (kB) by moment (``idle``, ``baseline``, ``start``...).
+    :ivar published: clouds published; ``publish_s`` the seconds they were published over.
+    :ivar delivered: the probe's count and seconds from its first to its last cloud.
+    """
+
+    baseline: Phase = dataclasses.field(default_factory=Phase)
+    loaded: Phase = dataclasses.field(default_factory=Phase)
+    rss_kb: dict[str, int] = dataclasses.field(default_factory=dict)
+    published: int = 0
+    publish_s: float = 0.0
+    delivered: dict[str, float] = dataclasses.field(default_factory=dict)
+    problems: list[str] = dataclasses.field(default_factory=list)
+    log: str = ''
+
+    def ok(self) -> bool:
+        """Tell whether every goal of both phases succeeded and nothing else went wrong."""
+        every = self.baseline.outcomes + self.loaded.outcomes
+        return bool(every) and not self.problems and all(o == 'SUCCEEDED' for o in every)
+
+    def summary(self) -> str:
+        """Describe the run in a few lines."""
+        lines = [self.baseline.line('without the cloud'), self.loaded.line('with the cloud')]
+        both = min(len(self.baseline.planning_times), len(self.loaded.planning_times))
+        if both:
+            ratio = np.median(self.loaded.planning_times[:both]) / \
+                np.median(self.baseline.planning_times[:both])
+            lines.append(f'planning_time median with / without the cloud over the same {both} '
+                         f'goals: {ratio:.2f} (target <= 2)')
+        lines.append('node VmRSS: ' + ', '.join(f'{moment} {kb / 1024:.1f} MB'
+                                                for moment, kb in self.rss_kb.items()))
+        rate = self.published / self.publish_s if self.publish_s > 0 else 0.0
+        lines.append(f'clouds published: {self.published} in {self.publish_s:.1f} s '
+                     f'({rate:.1f} Hz)')
+        count, span = self.delivered.get('count', 0), self.delivered.get('span_s', 0.0)
+        lines.append(f'clouds delivered to the probe process: {int(count)}'
+                     + (f' ({(count - 1) / span:.1f} Hz)' if count > 1 and span > 0 else ''))
+        lines.extend(f'problem: {problem}' for problem in self.problems)
+        return '\n'.join(lines)
+
+
+class CloudStream:
+    """Publish the cloud's variants in turn at a rate, in a thread, until stopped."""
+
+    def __init__(self, publisher: Any, messages: list[Any], rate: float) -> None:
+        self._publisher, self._messages, self._period = publisher, messages, 1.0 / rate
+        self._stop = threading.Event()
+        self.published, self.started, self.ended = 0, 0.0, 0.0
+        self._thread = threading.Thread(target=self._run, name='cloud_stream', daemon=True)
+
+    def start(self) -> None:
+        """Start publishing."""
+        self._thread.start()
+
+    def _run(self) -> None:
+        self.started = next_time = time.monotonic()
+        while not self._stop.is_set():
+            msg = self._messages[self.published % len(self._messages)]
+            now = time.time_ns()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10**9)
+            self._publisher.publish(msg)
+            self.published += 1
+            next_time += self._period
+            self._stop.wait(max(0.0, next_time - time.monotonic()))
+        self.ended = time.monotonic()
+
+    def stop(self) -> None:
+        """Stop publishing and join the thread."""
+        self._stop.set()
+        self._thread.join(10.0)
+
+
+def _plan(graph: Any, goal: np.ndarray, phase: Phase, timeout: float) -> None:
+    response, round_trip = graph.compute(joint_request(goal, READY), timeout)
+    if response is None:
+        phase.outcomes.append('NO_ANSWER')
+        return
+    phase.outcomes.append(response.outcome.name)
+    if response.outcome.name == 'SUCCEEDED':
+        phase.planning_times.append(response.planning_time)
+        phase.round_trips.append(round_trip)
+
+
+def _start_probe(seconds: float) -> subprocess.Popen:
+    """Start the probe process; its output lines are gathered in its ``lines`` by a thread."""
+    process = subprocess.Popen([sys.executable, '-m', 'benchmarks.cloud_load', '--probe',
+                                str(seconds)], stdout=subprocess.PIPE, text=True,
+                               cwd=Path(__file__).resolve().parent.parent)
+    process.lines = []
+    process.first = threading.Event()
+
+    def read() -> None:
+        for line in process.stdout:
+            process.lines.append(line.strip())
+            if line.startswith('first'):
+                process.first.set()
+    threading.Thread(target=read, name='cloud_probe_output', daemon=True).start()
+    return process
+
+
+def _first_cloud(process: subprocess.Popen, timeout: float) -> bool:
+    """Wait up to ``timeout`` (s) for the probe's first cloud."""
+    return process.first.wait(timeout)
+
+
+def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 200,
+                   baseline: int = 50, variants: int = 3, seed: int = 0,
+                   call_timeout: float = 30.0, log_dir: Path | None = None,
+                   progress: Callable[[str], None] | None = None) -> CloudLoadReport:
+    """Run the benchmark (see the module docstring) and return what it measured."""
+    isolate_ros_graph()
+    from benchmarks.panda_graph import PandaGraph
+
+    say = progress or (lambda text: None)
+    report = CloudLoadReport()
+    rng = np.random.default_rng(seed)
+    packed = [cloud_bytes(synthetic_points(rng, points)) for _ in range(max(1, variants))]
+    targets = goals(max(goal_count, baseline), seed + 1)
+    with tempfile.TemporaryDirectory(prefix='trajga_cloud_load_') as scratch:
+        node = start_panda_node(Path(log_dir) if log_dir is not None else Path(scratch))
+        say(f'planner_node pid {node.pid}')
+        graph, stream, probe = None, None, None
+        try:
+            graph = PandaGraph()
+            missing = graph.wait_ready(node.alive)
+            if missing:
+                report.problems.append(missing)
+                return report
+            report.rss_kb['idle'] = process_status(node.pid)[0]
+            for goal in targets[:baseline]:
+                _plan(graph, goal, report.baseline, call_timeout)
+            report.rss_kb['after baseline'] = process_status(node.pid)[0]
+            say(f'baseline done: {len(report.baseline.outcomes)} goals')
+            # The probe listens for the whole loaded phase (bounded by the calls' timeouts).
+            probe = _start_probe(goal_count * call_timeout + 60.0)
+            stream = CloudStream(graph.cloud_publisher,
+                                 [cloud_message(data, points) for data in packed], rate)
+            stream.start()
+            if not _first_cloud(probe, PROBE_WAIT):
+                report.problems.append(f'the probe saw no cloud within {PROBE_WAIT:g} s')
+            for number, goal in enumerate(targets[:goal_count]):
+                _plan(graph, goal, report.loaded, call_timeout)
+                if number in (0, goal_count // 2, goal_count - 1):
+                    moment = {0: 'start', goal_count - 1: 'end'}.get(number, 'middle')
+                    report.rss_kb[moment] = process_status(node.pid)[0]
+            say(f'loaded phase done: {len(report.loaded.outcomes)} goals')
+            if not node.alive():
+                report.problems.append('the node process ended')
+        finally:
+            if stream is not None:
+                stream.stop()
+                report.published = stream.published
+                report.publish_s = stream.ended - stream.started
+            if probe is not None:
+                probe.send_signal(signal.SIGINT)
+                try:
+                    probe.wait(20.0)
+                except subprocess.TimeoutExpired:
+                    probe.kill()
+                    probe.wait(10.0)
+                last = [line for line in probe.lines if line.startswith('{')]
+                report.delivered = json.loads(last[-1]) if last else {}
+            if graph is not None:
+                graph.close()
+            status = node.stop()
+            if status not in (0, None):
+                report.problems.append(f'planner_node exited with status {status}')
+            report.log = node.output()
+    return report
+
+
+def probe(seconds: float) -> int:
+    """
+    Count the clouds delivered to this process, for up to ``seconds`` or until SIGINT.
+
+    Prints ``first`` at the first cloud, then at the end a JSON line: ``count`` and ``span_s``
+    (s from the first cloud to the last).
+    """
+    isolate_ros_graph()
+    import rclpy
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import PointCloud2
+
+    arrivals: list[float] = []
+
+    def on_cloud(_: bytes) -> None:
+        arrivals.append(time.monotonic())
+        if len(arrivals) == 1:
+            print('first', flush=True)
+    rclpy.init(args=[])
+    node = rclpy.create_node('bench_cloud_probe')
+    qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+                     durability=DurabilityPolicy.VOLATILE)
+    node.create_subscription(PointCloud2, 'obstacle_cloud', on_cloud, qos, raw=True)
+    limit = time.monotonic() + seconds
+    try:
+        while time.monotonic() < limit:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        span = arrivals[-1] - arrivals[0] if arrivals else 0.0
+        print(json.dumps({'count': len(arrivals), 'span_s': span}), flush=True)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark, or the probe with ``--probe``; return the exit status."""
+    parser = argparse.ArgumentParser(prog='python -m benchmarks.cloud_load',
+                                     description=__doc__.split('\n\n')[0].strip())
+    parser.add_argument('--points', type=int, default=300_000, help='cloud points (300000)')
+    parser.add_argument('--rate', type=float, default=10.0, help='clouds per second (10)')
+    parser.add_argument('--goals', type=int, default=200, help='goals with the cloud (200)')
+    parser.add_argument('--baseline', type=int, default=50, help='goals without it (50)')
+    parser.add_argument('--variants', type=int, default=3, help='noise samples in turn (3)')
+    parser.add_argument('--seed', type=int, default=0, help='seed of cloud and goals (0)')
+    parser.add_argument('--probe', type=float, default=None, help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.probe is not None:
+        return probe(args.probe)
+    if args.points < 1 or args.goals < 1 or args.baseline < 0 or not args.rate > 0:
+        parser.error('--points and --goals must be >= 1, --baseline >= 0, --rate > 0')
+    load = ' '.join(Path('/proc/loadavg').read_text().split()[:3])
+    print(f'cloud load benchmark (Panda, {args.points} points at {args.rate:g} Hz), '
+          f'{time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}, load average {load}, '
+          f'ROS_DOMAIN_ID {os.environ.get("ROS_DOMAIN_ID", "?")}')
+    report = run_cloud_load(args.points, args.rate, args.goals, args.baseline, args.variants,
+                            args.seed, progress=lambda text: print(f'cloud_load: {text}',
+                                                                   file=sys.stderr, flush=True))
+    print(report.summary())
+    if not report.ok():
+        print('\n'.join(report.log.splitlines()[-30:]), file=sys.stderr)
+    return 0 if report.ok() else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
