@@ -109,6 +109,8 @@ class CloudLoadReport:
     :ivar rss_kb: the node's VmRSS (kB) by moment (``idle``, ``baseline``, ``start``...).
     :ivar published: clouds published; ``publish_s`` the seconds they were published over.
     :ivar delivered: the probe's count and seconds from its first to its last cloud.
+    :ivar scene_markers: the obstacles the node drew on ``planner_markers`` for the last goal,
+        by namespace (:func:`scene_markers`; None: no markers came).
     """
 
     baseline: Phase = dataclasses.field(default_factory=Phase)
@@ -117,6 +119,7 @@ class CloudLoadReport:
     published: int = 0
     publish_s: float = 0.0
     delivered: dict[str, float] = dataclasses.field(default_factory=dict)
+    scene_markers: dict[str, int] | None = None
     problems: list[str] = dataclasses.field(default_factory=list)
     log: str = ''
 
@@ -142,8 +145,30 @@ class CloudLoadReport:
         count, span = self.delivered.get('count', 0), self.delivered.get('span_s', 0.0)
         lines.append(f'clouds delivered to the probe process: {int(count)}'
                      + (f' ({(count - 1) / span:.1f} Hz)' if count > 1 and span > 0 else ''))
+        drawn = 'none came' if self.scene_markers is None else ', '.join(
+            f'{ns} {n}' for ns, n in sorted(self.scene_markers.items())) or 'no obstacle'
+        lines.append(f"obstacles drawn in the last goal's planner_markers: {drawn}")
         lines.extend(f'problem: {problem}' for problem in self.problems)
         return '\n'.join(lines)
+
+
+#: The marker namespaces of a scene's obstacles (trajga_ros.ros.planner.chain_markers).
+SCENE_NAMESPACES = ('boxes', 'cylinders', 'spheres', 'cloud', 'points')
+
+
+def scene_markers(markers: Any) -> dict[str, int] | None:
+    """
+    Count the obstacles drawn in a MarkerArray by namespace (None: no markers).
+
+    A marker with points (a sphere list) counts its points, another one counts 1.
+    """
+    if markers is None:
+        return None
+    counts: Counter = Counter()
+    for m in markers.markers:
+        if m.ns in SCENE_NAMESPACES and m.action == 0:
+            counts[m.ns] += len(m.points) or 1
+    return dict(counts)
 
 
 class CloudStream:
@@ -251,6 +276,7 @@ def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 
                     moment = {0: 'start', goal_count - 1: 'end'}.get(number, 'middle')
                     report.rss_kb[moment] = process_status(node.pid)[0]
             say(f'loaded phase done: {len(report.loaded.outcomes)} goals')
+            report.scene_markers = scene_markers(graph.latest_markers())
             if not node.alive():
                 report.problems.append('the node process ended')
         finally:

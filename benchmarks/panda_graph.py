@@ -126,7 +126,7 @@ class PandaGraph:
         self._lock = threading.Lock()
         self.arm = ''
         self._nodes = []
-        prefix = f'/{namespace.strip("/")}/' if namespace.strip('/') else ''
+        self._prefix = prefix = f'/{namespace.strip("/")}/' if namespace.strip('/') else ''
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.node = self._add(rclpy.create_node('bench_client', context=self.context))
@@ -185,6 +185,30 @@ class PandaGraph:
             time.sleep(0.1)
         return f'the Panda model is not ready (heartbeat arm: {self.arm!r})' if alive() \
             else 'the node process ended'
+
+    def latest_markers(self, timeout: float = 10.0) -> Any:
+        """
+        Return the latched ``planner_markers`` (the latest request's picture), None in time.
+
+        Subscribed only for this call: a MarkerArray of a covering is large to deserialise.
+        """
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from visualization_msgs.msg import MarkerArray
+        got: list[Any] = []
+        arrived = threading.Event()
+
+        def on_markers(msg: Any) -> None:
+            got.append(msg)
+            arrived.set()
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        subscription = self.node.create_subscription(MarkerArray, self._prefix + 'planner_markers',
+                                                     on_markers, latched)
+        try:
+            arrived.wait(timeout)
+        finally:
+            self.node.destroy_subscription(subscription)
+        return got[0] if got else None
 
     def compute(self, request: Any, timeout: float = 60.0) -> tuple[Any, float]:
         """
