@@ -51,6 +51,12 @@ GOAL_SPREAD = 0.15
 PROBE_WAIT = 30.0
 
 
+def process_cpu_s(pid: int) -> float:
+    """Return a process's CPU time so far (user + system, s) from ``/proc/<pid>/stat``."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rpartition(')')[2].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
 def cloud_bytes(points: np.ndarray) -> bytes:
     """Pack ``(n, 3)`` points (m) as x, y, z float32 and 4 bytes of padding (16 per point)."""
     records = np.zeros((len(points), 4), dtype='<f4')
@@ -107,6 +113,7 @@ class CloudLoadReport:
     :ivar baseline: the goals without a cloud.
     :ivar loaded: the goals while the cloud streams.
     :ivar rss_kb: the node's VmRSS (kB) by moment (``idle``, ``baseline``, ``start``...).
+    :ivar cpu: by phase, the node's CPU seconds and the phase's wall seconds.
     :ivar published: clouds published; ``publish_s`` the seconds they were published over.
     :ivar delivered: the probe's count and seconds from its first to its last cloud.
     :ivar scene_markers: the obstacles the node drew on ``planner_markers`` for the last goal,
@@ -116,6 +123,7 @@ class CloudLoadReport:
     baseline: Phase = dataclasses.field(default_factory=Phase)
     loaded: Phase = dataclasses.field(default_factory=Phase)
     rss_kb: dict[str, int] = dataclasses.field(default_factory=dict)
+    cpu: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
     published: int = 0
     publish_s: float = 0.0
     delivered: dict[str, float] = dataclasses.field(default_factory=dict)
@@ -137,6 +145,9 @@ class CloudLoadReport:
                 np.median(self.baseline.planning_times[:both])
             lines.append(f'planning_time median with / without the cloud over the same {both} '
                          f'goals: {ratio:.2f} (target <= 2)')
+        lines.append('node CPU: ' + ', '.join(
+            f'{phase} {cpu:.1f} s in {wall:.1f} s ({100 * cpu / wall:.0f} % of a core)'
+            for phase, (cpu, wall) in self.cpu.items() if wall > 0))
         lines.append('node VmRSS: ' + ', '.join(f'{moment} {kb / 1024:.1f} MB'
                                                 for moment, kb in self.rss_kb.items()))
         rate = self.published / self.publish_s if self.publish_s > 0 else 0.0
@@ -259,8 +270,10 @@ def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 
                 report.problems.append(missing)
                 return report
             report.rss_kb['idle'] = process_status(node.pid)[0]
+            began, cpu = time.monotonic(), process_cpu_s(node.pid)
             for goal in targets[:baseline]:
                 _plan(graph, goal, report.baseline, call_timeout)
+            report.cpu['without'] = (process_cpu_s(node.pid) - cpu, time.monotonic() - began)
             report.rss_kb['after baseline'] = process_status(node.pid)[0]
             say(f'baseline done: {len(report.baseline.outcomes)} goals')
             # The probe listens for the whole loaded phase (bounded by the calls' timeouts).
@@ -270,11 +283,14 @@ def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 
             stream.start()
             if not _first_cloud(probe, PROBE_WAIT):
                 report.problems.append(f'the probe saw no cloud within {PROBE_WAIT:g} s')
+            began, cpu = time.monotonic(), process_cpu_s(node.pid)
             for number, goal in enumerate(targets[:goal_count]):
                 _plan(graph, goal, report.loaded, call_timeout)
                 if number in (0, goal_count // 2, goal_count - 1):
                     moment = {0: 'start', goal_count - 1: 'end'}.get(number, 'middle')
                     report.rss_kb[moment] = process_status(node.pid)[0]
+            report.cpu['with the cloud'] = (process_cpu_s(node.pid) - cpu,
+                                            time.monotonic() - began)
             say(f'loaded phase done: {len(report.loaded.outcomes)} goals')
             report.scene_markers = scene_markers(graph.latest_markers())
             if not node.alive():
