@@ -47,6 +47,8 @@ from benchmarks.panda_graph import GOAL, joint_request, READY, start_panda_node
 
 #: Half-width (rad) of the joint goals drawn around GOAL.
 GOAL_SPREAD = 0.15
+#: A Fast DDS profile whose shared-memory segment holds a 300,000-point cloud.
+BIG_SHM_PROFILE = Path(__file__).with_name('fastdds_big_shm.xml')
 #: Seconds the probe may take to see the first cloud (its start and discovery included).
 PROBE_WAIT = 30.0
 
@@ -113,6 +115,7 @@ class CloudLoadReport:
     :ivar baseline: the goals without a cloud.
     :ivar loaded: the goals while the cloud streams.
     :ivar rss_kb: the node's VmRSS (kB) by moment (``idle``, ``baseline``, ``start``...).
+    :ivar rss_series: the node's VmRSS (kB) after each goal with the cloud.
     :ivar cpu: by phase, the node's CPU seconds and the phase's wall seconds.
     :ivar published: clouds published; ``publish_s`` the seconds they were published over.
     :ivar delivered: the probe's count and seconds from its first to its last cloud.
@@ -124,6 +127,7 @@ class CloudLoadReport:
     loaded: Phase = dataclasses.field(default_factory=Phase)
     rss_kb: dict[str, int] = dataclasses.field(default_factory=dict)
     cpu: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
+    rss_series: list[int] = dataclasses.field(default_factory=list)
     published: int = 0
     publish_s: float = 0.0
     delivered: dict[str, float] = dataclasses.field(default_factory=dict)
@@ -150,6 +154,12 @@ class CloudLoadReport:
             for phase, (cpu, wall) in self.cpu.items() if wall > 0))
         lines.append('node VmRSS: ' + ', '.join(f'{moment} {kb / 1024:.1f} MB'
                                                 for moment, kb in self.rss_kb.items()))
+        if len(self.rss_series) >= 4:
+            half = np.array(self.rss_series[len(self.rss_series) // 2:]) / 1024
+            slope = np.polyfit(np.arange(len(half)), half, 1)[0]
+            lines.append(f"  VmRSS over the cloud's goals {min(self.rss_series) / 1024:.1f}-"
+                         f'{max(self.rss_series) / 1024:.1f} MB; trend over the second half '
+                         f'{100 * slope:+.1f} MB per 100 goals')
         rate = self.published / self.publish_s if self.publish_s > 0 else 0.0
         lines.append(f'clouds published: {self.published} in {self.publish_s:.1f} s '
                      f'({rate:.1f} Hz)')
@@ -286,6 +296,7 @@ def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 
             began, cpu = time.monotonic(), process_cpu_s(node.pid)
             for number, goal in enumerate(targets[:goal_count]):
                 _plan(graph, goal, report.loaded, call_timeout)
+                report.rss_series.append(process_status(node.pid)[0])
                 if number in (0, goal_count // 2, goal_count - 1):
                     moment = {0: 'start', goal_count - 1: 'end'}.get(number, 'middle')
                     report.rss_kb[moment] = process_status(node.pid)[0]
@@ -365,16 +376,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--baseline', type=int, default=50, help='goals without it (50)')
     parser.add_argument('--variants', type=int, default=3, help='noise samples in turn (3)')
     parser.add_argument('--seed', type=int, default=0, help='seed of cloud and goals (0)')
+    parser.add_argument('--big-shm', action='store_true',
+                        help='Fast DDS with a shared-memory segment that holds the cloud '
+                        '(benchmarks/fastdds_big_shm.xml), for this process, the node and '
+                        'the probe')
     parser.add_argument('--probe', type=float, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.probe is not None:
         return probe(args.probe)
+    if args.big_shm:  # before any participant: read when the first one is created
+        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(BIG_SHM_PROFILE)
     if args.points < 1 or args.goals < 1 or args.baseline < 0 or not args.rate > 0:
         parser.error('--points and --goals must be >= 1, --baseline >= 0, --rate > 0')
     load = ' '.join(Path('/proc/loadavg').read_text().split()[:3])
     print(f'cloud load benchmark (Panda, {args.points} points at {args.rate:g} Hz), '
           f'{time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}, load average {load}, '
-          f'ROS_DOMAIN_ID {os.environ.get("ROS_DOMAIN_ID", "?")}')
+          f'ROS_DOMAIN_ID {os.environ.get("ROS_DOMAIN_ID", "?")}, DDS profile '
+          f'{os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE") or "default"}')
     report = run_cloud_load(args.points, args.rate, args.goals, args.baseline, args.variants,
                             args.seed, progress=lambda text: print(f'cloud_load: {text}',
                                                                    file=sys.stderr, flush=True))
