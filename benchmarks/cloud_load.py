@@ -5,21 +5,23 @@ Issue 19's target: a 300,000-point cloud refreshed at 10 Hz while goals are plan
 answered, the plan time within 2 x that without the cloud, the node's memory stable over 200
 goals. Through the node's public interface only: ``planner_node`` runs as a child process
 (:func:`benchmarks.panda_graph.start_panda_node`); ``--baseline`` goals are planned through
-``compute_trajectory`` without a cloud, then a publisher thread sends ``obstacle_cloud``
-(sensor_msgs/PointCloud2, sensor-data QoS, unorganised, fields x, y, z float32 and 4 bytes of
-padding: ``point_step`` 16, like PCL's PointXYZ) at ``--rate`` Hz, ``--points`` points of a
-wall, a floor and a table clear of the arm's motions (:func:`benchmarks.cloud.synthetic_points`:
-3 mm noise, 5 % NaN; ``--variants`` noise samples in turn), and ``--goals`` goals are planned
-one after another, from the ready pose to seeded joint goals near one whose straight joint line
-is free (the baseline's goals are the first of the same sequence).
+``compute_trajectory`` without a cloud, then a publisher process
+(:mod:`benchmarks.cloud_stream`) sends ``obstacle_cloud`` (sensor-data QoS, x, y, z float32,
+``point_step`` 16) at ``--rate`` Hz, ``--points`` points of a wall, a floor and a table clear of
+the arm's motions (3 mm noise, 5 % NaN; ``--variants`` noise samples in turn), and ``--goals``
+goals are planned one after another, from the ready pose to seeded joint goals near one whose
+straight joint line is free (the baseline's goals are the first of the same sequence).
 
 Printed: every goal's outcome (answered by outcome, unanswered), the median and p90 of
 ``planning_time`` and of the round trip, without and with the cloud (and their ratio over the
-goals planned both ways), the node's VmRSS (``/proc/<pid>/status``) idle, after the baseline
-and at the start, middle and end of the cloud's goals, and the clouds published and delivered:
-a probe process (``--probe``: this module in a child process, subscribed like the node, best
-effort, depth 1) counts the clouds DDS delivers to another process. Bounded: every call has its
-timeout, the node and the probe die with this process. Exit status 0 when every goal succeeded.
+goals planned both ways), the node's CPU time per phase (``/proc/<pid>/stat``), its VmRSS
+(``/proc/<pid>/status``) idle, after the baseline, at the start, middle and end of the cloud's
+goals and its trend, the clouds published and those delivered to a probe process subscribed as
+the node is (best effort, depth 1: the node's own count is not public), and the obstacles the
+node drew for the last goal on ``planner_markers`` (the cloud's boxes: it reached the node's
+scene). ``--big-shm`` runs everything with a Fast DDS profile whose shared-memory segment holds
+the cloud. Bounded: every call has its timeout, the children die with this process. Exit status
+0 when every goal succeeded.
 """
 
 from __future__ import annotations
@@ -27,21 +29,17 @@ from __future__ import annotations
 import argparse
 from collections import Counter
 import dataclasses
-import json
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 import tempfile
-import threading
 import time
 from typing import Any, Callable
 
 import numpy as np
 from trajga_ros.ros.support.processes import isolate_ros_graph
 
-from benchmarks.cloud import synthetic_points
+from benchmarks.cloud_stream import Child
 from benchmarks.load.report import process_status
 from benchmarks.panda_graph import GOAL, joint_request, READY, start_panda_node
 
@@ -57,27 +55,6 @@ def process_cpu_s(pid: int) -> float:
     """Return a process's CPU time so far (user + system, s) from ``/proc/<pid>/stat``."""
     fields = Path(f'/proc/{pid}/stat').read_text().rpartition(')')[2].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-
-
-def cloud_bytes(points: np.ndarray) -> bytes:
-    """Pack ``(n, 3)`` points (m) as x, y, z float32 and 4 bytes of padding (16 per point)."""
-    records = np.zeros((len(points), 4), dtype='<f4')
-    records[:, :3] = points
-    return records.tobytes()
-
-
-def cloud_message(data: bytes, count: int) -> Any:
-    """Build the PointCloud2 of ``count`` points packed by :func:`cloud_bytes` (panda_link0)."""
-    import array
-
-    from sensor_msgs.msg import PointCloud2, PointField
-    msg = PointCloud2(height=1, width=count, point_step=16, row_step=16 * count,
-                      is_bigendian=False, is_dense=False)
-    msg.header.frame_id = 'panda_link0'
-    msg.fields = [PointField(name=name, offset=4 * i, datatype=PointField.FLOAT32, count=1)
-                  for i, name in enumerate('xyz')]
-    msg.data = array.array('B', data)
-    return msg
 
 
 def goals(count: int, seed: int) -> np.ndarray:
@@ -192,37 +169,6 @@ def scene_markers(markers: Any) -> dict[str, int] | None:
     return dict(counts)
 
 
-class CloudStream:
-    """Publish the cloud's variants in turn at a rate, in a thread, until stopped."""
-
-    def __init__(self, publisher: Any, messages: list[Any], rate: float) -> None:
-        self._publisher, self._messages, self._period = publisher, messages, 1.0 / rate
-        self._stop = threading.Event()
-        self.published, self.started, self.ended = 0, 0.0, 0.0
-        self._thread = threading.Thread(target=self._run, name='cloud_stream', daemon=True)
-
-    def start(self) -> None:
-        """Start publishing."""
-        self._thread.start()
-
-    def _run(self) -> None:
-        self.started = next_time = time.monotonic()
-        while not self._stop.is_set():
-            msg = self._messages[self.published % len(self._messages)]
-            now = time.time_ns()
-            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10**9)
-            self._publisher.publish(msg)
-            self.published += 1
-            next_time += self._period
-            self._stop.wait(max(0.0, next_time - time.monotonic()))
-        self.ended = time.monotonic()
-
-    def stop(self) -> None:
-        """Stop publishing and join the thread."""
-        self._stop.set()
-        self._thread.join(10.0)
-
-
 def _plan(graph: Any, goal: np.ndarray, phase: Phase, timeout: float) -> None:
     response, round_trip = graph.compute(joint_request(goal, READY), timeout)
     if response is None:
@@ -232,28 +178,6 @@ def _plan(graph: Any, goal: np.ndarray, phase: Phase, timeout: float) -> None:
     if response.outcome.name == 'SUCCEEDED':
         phase.planning_times.append(response.planning_time)
         phase.round_trips.append(round_trip)
-
-
-def _start_probe(seconds: float) -> subprocess.Popen:
-    """Start the probe process; its output lines are gathered in its ``lines`` by a thread."""
-    process = subprocess.Popen([sys.executable, '-m', 'benchmarks.cloud_load', '--probe',
-                                str(seconds)], stdout=subprocess.PIPE, text=True,
-                               cwd=Path(__file__).resolve().parent.parent)
-    process.lines = []
-    process.first = threading.Event()
-
-    def read() -> None:
-        for line in process.stdout:
-            process.lines.append(line.strip())
-            if line.startswith('first'):
-                process.first.set()
-    threading.Thread(target=read, name='cloud_probe_output', daemon=True).start()
-    return process
-
-
-def _first_cloud(process: subprocess.Popen, timeout: float) -> bool:
-    """Wait up to ``timeout`` (s) for the probe's first cloud."""
-    return process.first.wait(timeout)
 
 
 def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 200,
@@ -266,8 +190,6 @@ def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 
 
     say = progress or (lambda text: None)
     report = CloudLoadReport()
-    rng = np.random.default_rng(seed)
-    packed = [cloud_bytes(synthetic_points(rng, points)) for _ in range(max(1, variants))]
     targets = goals(max(goal_count, baseline), seed + 1)
     with tempfile.TemporaryDirectory(prefix='trajga_cloud_load_') as scratch:
         node = start_panda_node(Path(log_dir) if log_dir is not None else Path(scratch))
@@ -286,13 +208,15 @@ def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 
             report.cpu['without'] = (process_cpu_s(node.pid) - cpu, time.monotonic() - began)
             report.rss_kb['after baseline'] = process_status(node.pid)[0]
             say(f'baseline done: {len(report.baseline.outcomes)} goals')
-            # The probe listens for the whole loaded phase (bounded by the calls' timeouts).
-            probe = _start_probe(goal_count * call_timeout + 60.0)
-            stream = CloudStream(graph.cloud_publisher,
-                                 [cloud_message(data, points) for data in packed], rate)
-            stream.start()
-            if not _first_cloud(probe, PROBE_WAIT):
-                report.problems.append(f'the probe saw no cloud within {PROBE_WAIT:g} s')
+            # Both children run for the whole loaded phase (bounded by the calls' timeouts).
+            bound = ['--seconds', str(goal_count * call_timeout + 120.0)]
+            probe = Child(['probe', *bound])
+            stream = Child(['publish', '--points', str(points), '--rate', str(rate),
+                            '--variants', str(variants), '--seed', str(seed), *bound])
+            if not stream.wait_for('ready', PROBE_WAIT) or \
+                    not probe.wait_for('first', PROBE_WAIT):
+                report.problems.append(f'the probe saw no cloud within {PROBE_WAIT:g} s of '
+                                       f"the publisher's start")
             began, cpu = time.monotonic(), process_cpu_s(node.pid)
             for number, goal in enumerate(targets[:goal_count]):
                 _plan(graph, goal, report.loaded, call_timeout)
@@ -308,18 +232,11 @@ def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 
                 report.problems.append('the node process ended')
         finally:
             if stream is not None:
-                stream.stop()
-                report.published = stream.published
-                report.publish_s = stream.ended - stream.started
+                sent = stream.stop()
+                report.published, report.publish_s = int(sent.get('count', 0)), \
+                    sent.get('span_s', 0.0)
             if probe is not None:
-                probe.send_signal(signal.SIGINT)
-                try:
-                    probe.wait(20.0)
-                except subprocess.TimeoutExpired:
-                    probe.kill()
-                    probe.wait(10.0)
-                last = [line for line in probe.lines if line.startswith('{')]
-                report.delivered = json.loads(last[-1]) if last else {}
+                report.delivered = probe.stop()
             if graph is not None:
                 graph.close()
             status = node.stop()
@@ -327,43 +244,6 @@ def run_cloud_load(points: int = 300_000, rate: float = 10.0, goal_count: int = 
                 report.problems.append(f'planner_node exited with status {status}')
             report.log = node.output()
     return report
-
-
-def probe(seconds: float) -> int:
-    """
-    Count the clouds delivered to this process, for up to ``seconds`` or until SIGINT.
-
-    Prints ``first`` at the first cloud, then at the end a JSON line: ``count`` and ``span_s``
-    (s from the first cloud to the last).
-    """
-    isolate_ros_graph()
-    import rclpy
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from sensor_msgs.msg import PointCloud2
-
-    arrivals: list[float] = []
-
-    def on_cloud(_: bytes) -> None:
-        arrivals.append(time.monotonic())
-        if len(arrivals) == 1:
-            print('first', flush=True)
-    rclpy.init(args=[])
-    node = rclpy.create_node('bench_cloud_probe')
-    qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
-                     durability=DurabilityPolicy.VOLATILE)
-    node.create_subscription(PointCloud2, 'obstacle_cloud', on_cloud, qos, raw=True)
-    limit = time.monotonic() + seconds
-    try:
-        while time.monotonic() < limit:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except KeyboardInterrupt:
-        pass
-    finally:
-        span = arrivals[-1] - arrivals[0] if arrivals else 0.0
-        print(json.dumps({'count': len(arrivals), 'span_s': span}), flush=True)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -380,10 +260,7 @@ def main(argv: list[str] | None = None) -> int:
                         help='Fast DDS with a shared-memory segment that holds the cloud '
                         '(benchmarks/fastdds_big_shm.xml), for this process, the node and '
                         'the probe')
-    parser.add_argument('--probe', type=float, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    if args.probe is not None:
-        return probe(args.probe)
     if args.big_shm:  # before any participant: read when the first one is created
         os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(BIG_SHM_PROFILE)
     if args.points < 1 or args.goals < 1 or args.baseline < 0 or not args.rate > 0:

@@ -8,8 +8,8 @@ node through its public ROS interface only (issue 19): :func:`start_panda_node` 
 Panda's URDF (mesh names made absolute: a URDF on a topic has no directory) on
 ``robot_description`` and its SRDF on ``robot_description_semantic`` (both latched), waits for
 the heartbeat on ``/diagnostics`` to name the Panda's model as ready, calls
-``compute_trajectory`` and publishes ``obstacle_cloud`` (sensor-data QoS). Importing this module
-needs no rclpy; :class:`PandaGraph` imports it when built.
+``compute_trajectory`` and reads the latched ``planner_markers``. Importing this module needs no
+rclpy; :class:`PandaGraph` imports it when built.
 """
 
 from __future__ import annotations
@@ -110,11 +110,9 @@ class PandaGraph:
         from rclpy.context import Context
         from rclpy.qos import (
             DurabilityPolicy,
-            qos_profile_sensor_data,
             QoSProfile,
             ReliabilityPolicy,
         )
-        from sensor_msgs.msg import PointCloud2
         from std_msgs.msg import String
         from trajga_interfaces.srv import ComputeTrajectory
         from trajga_ros.ros.support.executor import ThreadedExecutor
@@ -134,8 +132,6 @@ class PandaGraph:
                                                        latched)
         self._semantic = self.node.create_publisher(
             String, prefix + 'robot_description_semantic', latched)
-        self.cloud_publisher = self.node.create_publisher(PointCloud2, prefix + 'obstacle_cloud',
-                                                          qos_profile_sensor_data)
         self._compute = self.node.create_client(ComputeTrajectory,
                                                 prefix + 'compute_trajectory')
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 100)

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.cloud_load import cloud_bytes, run_cloud_load
+from benchmarks.cloud_load import run_cloud_load
+from benchmarks.cloud_stream import cloud_bytes
 
 
 def test_cloud_bytes_are_x_y_z_float32_with_padding() -> None:
