@@ -65,11 +65,19 @@ def goals(count: int, seed: int) -> np.ndarray:
 
 @dataclasses.dataclass
 class Phase:
-    """The goals of one phase: outcome names, planning times and round trips (s)."""
+    """
+    The goals of one phase.
+
+    :ivar outcomes: every goal's outcome name (``NO_ANSWER``: none within the call's timeout).
+    :ivar planning_times: the successful goals' ``planning_time`` (s).
+    :ivar round_trips: the successful goals' round trips (s).
+    :ivar reasons: the first reason given for each failed outcome.
+    """
 
     outcomes: list[str] = dataclasses.field(default_factory=list)
     planning_times: list[float] = dataclasses.field(default_factory=list)
     round_trips: list[float] = dataclasses.field(default_factory=list)
+    reasons: dict[str, str] = dataclasses.field(default_factory=dict)
 
     def line(self, name: str) -> str:
         """Describe the phase in a few lines (times in ms)."""
@@ -81,6 +89,7 @@ class Phase:
             if values:
                 p50, p90 = np.percentile(1e3 * np.array(values), [50, 90])
                 text.append(f'  {label:<14} median {p50:8.2f} ms, p90 {p90:8.2f} ms')
+        text.extend(f'  first {outcome}: {reason}' for outcome, reason in self.reasons.items())
         return '\n'.join(text)
 
 
@@ -175,7 +184,9 @@ def _plan(graph: Any, goal: np.ndarray, phase: Phase, timeout: float) -> None:
         phase.outcomes.append('NO_ANSWER')
         return
     phase.outcomes.append(response.outcome.name)
-    if response.outcome.name == 'SUCCEEDED':
+    if response.outcome.name != 'SUCCEEDED':
+        phase.reasons.setdefault(response.outcome.name, response.outcome.reason)
+    else:
         phase.planning_times.append(response.planning_time)
         phase.round_trips.append(round_trip)
 
