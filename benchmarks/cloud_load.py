@@ -21,7 +21,7 @@ the node is (best effort, depth 1: the node's own count is not public), and the 
 node drew for the last goal on ``planner_markers`` (the cloud's boxes: it reached the node's
 scene). ``--big-shm`` runs everything with a Fast DDS profile whose shared-memory segment holds
 the cloud. Bounded: every call has its timeout, the children die with this process. Exit status
-0 when every goal succeeded.
+0 when every goal was answered (a goal the cloud's boxes reach is answered GOAL_IN_COLLISION).
 """
 
 from __future__ import annotations
@@ -122,9 +122,9 @@ class CloudLoadReport:
     log: str = ''
 
     def ok(self) -> bool:
-        """Tell whether every goal of both phases succeeded and nothing else went wrong."""
+        """Tell whether every goal of both phases was answered and nothing else went wrong."""
         every = self.baseline.outcomes + self.loaded.outcomes
-        return bool(every) and not self.problems and all(o == 'SUCCEEDED' for o in every)
+        return bool(every) and not self.problems and 'NO_ANSWER' not in every
 
     def summary(self) -> str:
         """Describe the run in a few lines."""
