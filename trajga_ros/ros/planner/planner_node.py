@@ -289,6 +289,7 @@ class PlannerNode(Node):
         return response
 
     def _on_watchdog(self) -> None:
+        self._path.draw_pending()  # a serial arm's picture, once planner_markers is subscribed
         job = self._path.worker.enforce_deadline(WATCHDOG_GRACE)
         if job is not None:
             self.get_logger().warning(

@@ -153,6 +153,10 @@ class PlannerPublishers:
             clearance=request.settings.clearance, title=f'request {request.number}')
         self._send_markers(request, msg)
 
+    def marker_subscribers(self) -> int:
+        """Return how many subscriptions ``planner_markers`` has (RViz, a recorder)."""
+        return self._markers.get_subscription_count()
+
     def _send_markers(self, request: Request, msg: MarkerArray) -> None:
         with self._markers_lock:
             if request.number < self._markers_number:

@@ -97,9 +97,12 @@ class RequestPath:
         #: Publishes a chain request's markers (the lead wires chain_markers here); None:
         #: a chain request publishes none.
         self.chain_markers: Callable[[Request, PlanResult], None] | None = None
-        # A serial arm's picture (the scene, two coverings, the path) takes milliseconds to
-        # build and send: a thread of its own draws it after the caller was answered.
+        # A serial arm's picture (the scene, two coverings, the path: ~20 ms of CPU for the
+        # Panda) is drawn by a thread of its own, and only while planner_markers has a
+        # subscriber; the latest undrawn one waits for the first (draw_pending), so that a late
+        # RViz still gets the latched picture.
         self._drawing = ThreadPoolExecutor(max_workers=1, thread_name_prefix='chain_markers')
+        self._undrawn: tuple[Request, PlanResult] | None = None
         self.worker = PlanWorker(self._on_plan_finished,
                                  plan_function=dispatch(plan_function, chain_plan_function),
                                  log_error=self._log.error, warm_up=_warm_up,
@@ -231,9 +234,21 @@ class RequestPath:
             if call.chain is None:
                 self.outputs.publish_markers(call, result)
             elif self.chain_markers is not None:
-                self._drawing.submit(self._draw_chain, call, result)
+                self._undrawn = (call, result)
+                self.draw_pending()
         except Exception as exc:  # noqa: BLE001 - a picture must not cost the caller an answer
             self._log.error(f'request {call.number}: the markers failed: {exc!r}')
+
+    def draw_pending(self) -> None:
+        """Draw the latest serial arm's picture not drawn yet, once someone subscribes."""
+        pending = self._undrawn
+        if pending is None or self.outputs.marker_subscribers() == 0:
+            return
+        self._undrawn = None
+        try:
+            self._drawing.submit(self._draw_chain, *pending)
+        except RuntimeError:  # shutting down: no more pictures
+            pass
 
     def _draw_chain(self, call: Request, result: PlanResult) -> None:
         """Publish a serial arm's markers (the drawing thread; a newer picture wins)."""
