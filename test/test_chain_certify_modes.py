@@ -110,3 +110,35 @@ def test_model_pieces_certify_only_free_segments(robots):
             assert compiled.clearance(a + t * (b - a), obstacles).min() >= -1e-12
             certified += 1
     assert certified > 0
+
+
+@pytest.fixture(scope='module')
+def two_level_panda():
+    """The shipped Panda as the planner builds it: coarse and fine coverings, compiled."""
+    source, base, tip, srdf = SPECS['panda']
+    robot = ChainRobot.from_urdf(source, base, tip, srdf=srdf, compiled=True)
+    assert robot.coarse is not None
+    return robot
+
+
+def test_two_level_span_is_whole_exactly_when_the_full_certificate_is(two_level_panda):
+    robot = two_level_panda
+    rng = np.random.default_rng(33)
+    obstacles, paths = free_scene(robot, rng, 24, 16)
+    for clearance in (0.0, 0.01):
+        full = robot.certify(paths, obstacles, clearance)
+        span = robot.certify(paths, obstacles, clearance, span=True)
+        assert not np.any(span & ~full)  # span mode certifies nothing the full one refuses
+        assert np.array_equal(span.all(axis=-1), full.all(axis=-1))
+        # Paths that are whole only thanks to the fine covering: the segments the coarse one
+        # refuses and the fine one takes, cut in four (span mode must go past the coarse
+        # refusals, from both ends and in the middle).
+        coarse = ChainRobot(robot.model, robot.coarse, compiled=True)
+        rows, cols = np.nonzero(full & ~coarse.certify(paths, obstacles, clearance))
+        a, b = paths[rows, cols], paths[rows, cols + 1]
+        pieces = a[:, None] + np.linspace(0.0, 1.0, 5)[None, :, None] * (b - a)[:, None]
+        whole = robot.certify(pieces, obstacles, clearance).all(axis=-1)
+        rescued = whole & ~coarse.certify(pieces, obstacles, clearance).all(axis=-1)
+        assert rescued.any()
+        assert np.array_equal(robot.certify(pieces, obstacles, clearance, span=True)
+                              .all(axis=-1), whole)

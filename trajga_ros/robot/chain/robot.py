@@ -230,8 +230,9 @@ class ChainRobot:
         :param span: the compiled kernels may stop at the first refused segment from each end
             of a path (those between are then False, not certified); for callers that need
             only whether a path is whole, or how far from its ends it is certified. With a
-            coarse covering only those two refused segments of a path are certified again with
-            the fine one (the ones between may be untested).
+            coarse covering those two refused segments of a path are certified again with the
+            fine one and, when it takes both, the untested segments between them in turn (a
+            path is whole in span mode exactly when it is whole without).
         :return: ``(..., steps)``: True where proven to keep ``clearance`` (m) throughout.
         """
         q_path = np.asarray(q_path, dtype=float)
@@ -242,22 +243,53 @@ class ChainRobot:
         refused = ~out
         if span and refused.any():
             refused = _span_ends(refused)
+        out = self._refine(q_path, out, refused, obstacles, clearance, max_depth)
+        return self._span_middles(q_path, out, refused, obstacles, clearance, max_depth) \
+            if span and refused.any() else out
+
+    def _refine(self, q_path: FloatArray, out: NDArray[np.bool_], refused: NDArray[np.bool_],
+                obstacles: Obstacles, clearance: float, max_depth: int) -> NDArray[np.bool_]:
+        """Certify again with the fine covering the segments the coarse one refused."""
         left = np.argwhere(refused)
-        if len(left):
-            index = tuple(left.T)
-            ends = np.stack([q_path[index[:-1] + (index[-1],)],
-                             q_path[index[:-1] + (index[-1] + 1,)]], axis=1)
-            # Only where the coarse model certifies the clearance less its band can the fine
-            # one certify the clearance (the coarse distances are at most the band below the
-            # true ones); the others stay refused, which is never unsafe.
-            hopeful = self._certify(ends, obstacles, clearance - self.fine_band, max_depth,
-                                    True)[:, 0]
-            out = out.copy()
-            if hopeful.any():
-                chosen = tuple(axis[hopeful] for axis in index)
-                out[chosen] = self._certify(ends[hopeful], obstacles, clearance, max_depth,
-                                            False, clearance + self.fine_band)[:, 0]
+        if not len(left):
+            return out
+        index = tuple(left.T)
+        ends = np.stack([q_path[index[:-1] + (index[-1],)],
+                         q_path[index[:-1] + (index[-1] + 1,)]], axis=1)
+        # Only where the coarse model certifies the clearance less its band can the fine
+        # one certify the clearance (the coarse distances are at most the band below the
+        # true ones); the others stay refused, which is never unsafe.
+        hopeful = self._certify(ends, obstacles, clearance - self.fine_band, max_depth,
+                                True)[:, 0]
+        out = out.copy()
+        if hopeful.any():
+            chosen = tuple(axis[hopeful] for axis in index)
+            out[chosen] = self._certify(ends[hopeful], obstacles, clearance, max_depth,
+                                        False, clearance + self.fine_band)[:, 0]
         return out
+
+    def _span_middles(self, q_path: FloatArray, out: NDArray[np.bool_],
+                      tested: NDArray[np.bool_], obstacles: Obstacles, clearance: float,
+                      max_depth: int) -> NDArray[np.bool_]:
+        """
+        Span mode: certify the untested middle of a path whose refused ends the fine one took.
+
+        The coarse span certificate stopped at a path's first and last refused segments; when
+        the fine covering certified both, the segments between were never tested: they are
+        certified in turn (span mode again, so this ends within the path's length).
+        """
+        shape = out.shape
+        flat_out = out.reshape(-1, shape[-1]).copy()
+        flat_tested = tested.reshape(-1, shape[-1])
+        flat_q = q_path.reshape(-1, q_path.shape[-2], q_path.shape[-1])
+        for row in np.flatnonzero(flat_tested.any(axis=1)):
+            hits = np.flatnonzero(flat_tested[row])
+            first, last = int(hits[0]), int(hits[-1])
+            if last - first < 2 or not (flat_out[row, first] and flat_out[row, last]):
+                continue
+            flat_out[row, first + 1:last] = self.certify(
+                flat_q[row, first + 1:last + 1], obstacles, clearance, max_depth, span=True)
+        return flat_out.reshape(shape)
 
     def _certify(self, q_path: FloatArray, obstacles: Obstacles, clearance: float,
                  max_depth: int, coarse: bool, cutoff: float | None = None,
