@@ -114,7 +114,7 @@ def test_model_pieces_certify_only_free_segments(robots):
 
 @pytest.fixture(scope='module')
 def two_level_panda():
-    """The shipped Panda as the planner builds it: coarse and fine coverings, compiled."""
+    """Load the shipped Panda as the planner builds it: both coverings, compiled."""
     source, base, tip, srdf = SPECS['panda']
     robot = ChainRobot.from_urdf(source, base, tip, srdf=srdf, compiled=True)
     assert robot.coarse is not None
