@@ -19,6 +19,7 @@ import threading
 import traceback
 from typing import Any
 
+from rclpy.exceptions import InvalidHandle
 from rclpy.executors import (
     ConditionReachedException,
     Executor,
@@ -95,6 +96,10 @@ class ThreadedExecutor(Executor):
                 self._idle.notify_all()
         if handler.done() and handler.exception() is not None:
             error = handler.exception()
+            if self._is_shutdown and isinstance(error, InvalidHandle):
+                # A callback that ended after the shutdown found the executor's or its node's
+                # handles destroyed (rclpy's own executor ignores this case too): not an error.
+                return
             rclpy.logging.get_logger('trajga_executor').error(
                 'a callback raised:\n' + ''.join(traceback.format_exception(error)))
 
