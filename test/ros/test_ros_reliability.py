@@ -363,7 +363,7 @@ def test_a_planner_starts_with_extreme_but_valid_parameters(ros_context: Context
 
 def test_bad_fake_arm_parameters_are_refused(ros_graph: RosGraph) -> None:
     for name, value in (('publish_rate', 0.0), ('time_scale', math.nan),
-                        ('initial_positions', []), ('initial_positions', [math.inf, 0.0]),
+                        ('initial_positions', [0.0]), ('initial_positions', [math.inf, 0.0]),
                         ('start_tolerance', -1.0)):
         with pytest.raises(ConfigurationError):
             FakeArmNode(context=ros_graph.context,
