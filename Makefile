@@ -84,20 +84,36 @@ kernels: $(STAMP)
 		config/scenarios/arms/ur5/box/0001.yaml
 
 # Lint first: it takes a second, the tests take minutes. pytest's thread timeout method is the
-# one that works with ROS executors; no cache so a CI clone stays clean. Two runs: first every
-# test outside test/ros with rclpy and the messages made unimportable (test/support/no_ros.py: a
-# test that needs ROS there fails loudly), then the ROS tests (marker `ros`, test/ros). Exit
-# status 5 (no test collected) fails the run, unless TESTS narrows the selection (pytest options
-# such as `make test TESTS='-k playback'`; a path under test/ros cannot be collected in the first
-# half, whose rclpy is blocked) and the other half ran tests.
+# one that works with ROS executors; no cache so a CI clone stays clean. Two runs, at the same
+# time on the two cores (each with its own log, printed when it ends): every test outside
+# test/ros with rclpy and the messages made unimportable (test/support/no_ros.py: a test that
+# needs ROS there fails loudly), and the ROS tests (marker `ros`, test/ros), which hold on a busy
+# machine (the other run keeps one core busy, as CI's neighbours may). SERIAL=1 runs them one
+# after the other, the output as it comes. Exit status 5 (no test collected) fails the run,
+# unless TESTS narrows the selection (pytest options such as `make test TESTS='-k playback'`; a
+# path under test/ros cannot be collected in the first half, whose rclpy is blocked) and the
+# other half ran tests.
 PYTEST := $(BIN)/pytest -p no:cacheprovider --timeout=300 --timeout-method=thread
 TESTS ?=
+SERIAL ?=
 test: lint kernels
 	@set +e; \
-	echo 'test: 1/2 the tests without ROS (rclpy blocked)'; \
-	PYTHONPATH=test$${PYTHONPATH:+:$$PYTHONPATH} $(PYTEST) -p support.no_ros -m 'not ros' $(TESTS); plain=$$?; \
-	echo 'test: 2/2 the ROS tests (ROS_DOMAIN_ID=$(ROS_DOMAIN_ID))'; \
-	$(PYTEST) -m ros $(TESTS); ros=$$?; \
+	plain_log=$$(mktemp); ros_log=$$(mktemp); trap 'rm -f $$plain_log $$ros_log' EXIT; \
+	run_plain() { PYTHONPATH=test$${PYTHONPATH:+:$$PYTHONPATH} $(PYTEST) -p support.no_ros \
+		-m 'not ros' $(TESTS); }; \
+	run_ros() { $(PYTEST) -m ros $(TESTS); }; \
+	if [ -n "$(SERIAL)" ]; then \
+		echo 'test: 1/2 the tests without ROS (rclpy blocked)'; run_plain; plain=$$?; \
+		echo 'test: 2/2 the ROS tests (ROS_DOMAIN_ID=$(ROS_DOMAIN_ID))'; run_ros; ros=$$?; \
+	else \
+		echo 'test: the tests without ROS (rclpy blocked) and the ROS tests' \
+			'(ROS_DOMAIN_ID=$(ROS_DOMAIN_ID)) at once; each log follows when both ended'; \
+		run_plain > $$plain_log 2>&1 & plain_pid=$$!; \
+		run_ros > $$ros_log 2>&1 & ros_pid=$$!; \
+		wait $$plain_pid; plain=$$?; wait $$ros_pid; ros=$$?; \
+		echo 'test: 1/2 the tests without ROS (rclpy blocked)'; cat $$plain_log; \
+		echo 'test: 2/2 the ROS tests (ROS_DOMAIN_ID=$(ROS_DOMAIN_ID))'; cat $$ros_log; \
+	fi; \
 	echo "test: exit status $$plain without ROS, $$ros with ROS"; \
 	if [ $$plain -eq 5 ] && [ $$ros -eq 5 ]; then echo 'test: no test selected'; exit 5; fi; \
 	for status in $$plain $$ros; do \
