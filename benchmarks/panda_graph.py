@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-import re
 import sys
 import threading
 import time
 from typing import Any
 
 from trajga_ros.io.paths import config_path
+from trajga_ros.ros.client.demo_setup import urdf_text
 from trajga_ros.ros.support.processes import NodeProcess
 
 PANDA = config_path('robots', 'panda')
@@ -48,9 +48,7 @@ os.execv(sys.argv[2], sys.argv[2:])
 
 def panda_urdf() -> str:
     """Return the shipped Panda's URDF with every mesh name absolute (``file://``)."""
-    text = (PANDA / 'panda.urdf').read_text(encoding='utf-8')
-    return re.sub(r'filename="(?!/|file://|package://)([^"]+)"',
-                  lambda m: f'filename="file://{(PANDA / m.group(1)).resolve()}"', text)
+    return urdf_text(PANDA / 'panda.urdf')
 
 
 def panda_srdf() -> str:

@@ -10,7 +10,6 @@ a fraction of a second; :data:`MODEL_WAIT` bounds a cold fit.
 
 from __future__ import annotations
 
-import re
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped
@@ -19,6 +18,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajga_ros.io.paths import config_path
 from trajga_ros.robot.chain.robot import ChainRobot
+from trajga_ros.ros.client.demo_setup import urdf_text
 from trajga_ros.ros.messages import conversions
 
 from support.ros_graph import LATCHED, RosGraph
@@ -37,9 +37,7 @@ PANDA_PARAMETERS = {'frame_id': 'panda_link0', 'tip_link': 'panda_hand', 'cleara
 
 def panda_urdf() -> str:
     """Return the shipped Panda's URDF with every mesh name absolute (``file://``)."""
-    text = (PANDA / 'panda.urdf').read_text(encoding='utf-8')
-    return re.sub(r'filename="(?!/|file://|package://)([^"]+)"',
-                  lambda m: f'filename="file://{(PANDA / m.group(1)).resolve()}"', text)
+    return urdf_text(PANDA / 'panda.urdf')
 
 
 def panda_srdf() -> str:
