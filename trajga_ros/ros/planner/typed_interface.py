@@ -67,9 +67,10 @@ from trajga_ros.ros.execution.execution import execution_limits, ExecutionFollow
 from trajga_ros.ros.execution.replan import Replanning
 from trajga_ros.ros.execution.replan_stop import follow_to_rest, halt, ReplanEvent, track
 from trajga_ros.ros.planner.request_path import RequestPath
+from trajga_ros.ros.requests.chain_freshness import SCENE_REPLANS, stale_reason
 from trajga_ros.ros.requests.chain_request import read_chain_typed, restart_chain
 from trajga_ros.ros.requests.inputs import Snapshot
-from trajga_ros.ros.requests.job import internal_error
+from trajga_ros.ros.requests.job import internal_error, without_path
 from trajga_ros.ros.requests.progress import Progress, PROGRESS_PERIOD
 from trajga_ros.ros.requests.request import Request, START_TOLERANCE
 from trajga_ros.ros.requests.typed_messages import (
@@ -231,6 +232,27 @@ class TypedInterface:
         job = self._path.submit(call)
         run.attach(job)
         result = self._path.wait(job)
+        replans = 0
+        while result.outcome is Outcome.SUCCEEDED and call.follow:
+            # A serial arm's scene may have changed under the plan: never send a path into it.
+            stale = stale_reason(call, result, goal, self._path.inputs.snapshot(), self.scene)
+            if not stale:
+                break
+            if replans == SCENE_REPLANS:
+                result = without_path(result, Outcome.NO_VALID_PATH,
+                                      f'{stale}, after {replans} plans more')
+                break
+            replans += 1
+            self._node.get_logger().warning(f'request {call.number}: {stale}: planned again')
+            call, refused = self._path.prepare('plan_trajectory', reader,
+                                               stamp=goal.goal.header.stamp, send=True,
+                                               follow=True, on_progress=feedback)
+            run.call = call
+            if refused is not None:
+                return self._finish(run, call, refused)
+            job = self._path.submit(call)
+            run.attach(job)
+            result = self._path.wait(job)
         executed = False
         if result.outcome is Outcome.SUCCEEDED and call.follow:
             result, executed = self._execute_plan(run, call, result, goal)
