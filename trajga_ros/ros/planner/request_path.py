@@ -103,6 +103,7 @@ class RequestPath:
         # RViz still gets the latched picture.
         self._drawing = ThreadPoolExecutor(max_workers=1, thread_name_prefix='chain_markers')
         self._undrawn: tuple[Request, PlanResult] | None = None
+        self._stopping = False
         self.worker = PlanWorker(self._on_plan_finished,
                                  plan_function=dispatch(plan_function, chain_plan_function),
                                  log_error=self._log.error, warm_up=_warm_up,
@@ -163,6 +164,7 @@ class RequestPath:
     def stop(self, timeout: float) -> bool:
         """Stop following and planning (answered PREEMPTED); return True once joined."""
         self.executions.stop_all('the planner is shutting down')
+        self._stopping = True  # a picture being drawn may find the node's handles gone
         self._drawing.shutdown(wait=False, cancel_futures=True)
         return self.worker.stop(timeout)
 
@@ -253,9 +255,11 @@ class RequestPath:
     def _draw_chain(self, call: Request, result: PlanResult) -> None:
         """Publish a serial arm's markers (the drawing thread; a newer picture wins)."""
         try:
-            self.chain_markers(call, result)
+            if not self._stopping:
+                self.chain_markers(call, result)
         except Exception as exc:  # noqa: BLE001 - a picture must not end the drawing thread
-            self._log.error(f'request {call.number}: the markers failed: {exc!r}')
+            if not self._stopping:
+                self._log.error(f'request {call.number}: the markers failed: {exc!r}')
 
     def _on_progress(self, job: PlanJob, progress: Progress) -> None:
         """Publish where the running plan stands (worker thread, a few times a second)."""

@@ -45,7 +45,6 @@ from collections import deque
 from collections.abc import Callable, Mapping
 import dataclasses
 import threading
-import time
 import traceback
 from typing import Any
 
@@ -64,15 +63,16 @@ from trajga_ros.robot.two_link.collision import Scene
 from trajga_ros.ros.execution.chain_execution import follow_chain
 from trajga_ros.ros.execution.chain_replan import ChainReplanning
 from trajga_ros.ros.execution.execution import execution_limits, ExecutionFollower, GoalRun
+from trajga_ros.ros.execution.goal_steps import await_controller, word_execution
 from trajga_ros.ros.execution.replan import Replanning
 from trajga_ros.ros.execution.replan_stop import follow_to_rest, halt, ReplanEvent, track
 from trajga_ros.ros.planner.request_path import RequestPath
-from trajga_ros.ros.requests.chain_freshness import SCENE_REPLANS, stale_reason
+from trajga_ros.ros.requests.chain_freshness import plan_in_current_scene
 from trajga_ros.ros.requests.chain_request import read_chain_typed, restart_chain
 from trajga_ros.ros.requests.inputs import Snapshot
-from trajga_ros.ros.requests.job import internal_error, without_path
+from trajga_ros.ros.requests.job import internal_error
 from trajga_ros.ros.requests.progress import Progress, PROGRESS_PERIOD
-from trajga_ros.ros.requests.request import Request, START_TOLERANCE
+from trajga_ros.ros.requests.request import Request
 from trajga_ros.ros.requests.typed_messages import (
     execution_feedback,
     fill_result,
@@ -84,8 +84,6 @@ from trajga_ros.ros.requests.typed_messages import (
 
 #: Seconds between two feedback messages while executing (as the GA's progress: 5 Hz).
 FEEDBACK_PERIOD = PROGRESS_PERIOD
-#: Seconds between two looks for the controller's subscription before a plan is sent.
-CONTROLLER_POLL = 0.05
 #: Stops of replanning goals kept for :attr:`TypedInterface.replan_events`.
 REPLAN_EVENTS_KEPT = 200
 #: ``start_source`` of a goal that starts where the arm's stop ends (replanning, cancel...).
@@ -229,34 +227,32 @@ class TypedInterface:
                                                            run.elapsed))
         if run.goal_handle.is_cancel_requested:
             run.interrupt(Outcome.CANCELED, 'canceled by the client')
-        job = self._path.submit(call)
-        run.attach(job)
-        result = self._path.wait(job)
-        replans = 0
-        while result.outcome is Outcome.SUCCEEDED and call.follow:
-            # A serial arm's scene may have changed under the plan: never send a path into it.
-            stale = stale_reason(call, result, goal, self._path.inputs.snapshot(), self.scene)
-            if not stale:
-                break
-            if replans == SCENE_REPLANS:
-                result = without_path(result, Outcome.NO_VALID_PATH,
-                                      f'{stale}, after {replans} plans more')
-                break
-            replans += 1
-            self._node.get_logger().warning(f'request {call.number}: {stale}: planned again')
-            call, refused = self._path.prepare('plan_trajectory', reader,
-                                               stamp=goal.goal.header.stamp, send=True,
-                                               follow=True, on_progress=feedback)
-            run.call = call
-            if refused is not None:
-                return self._finish(run, call, refused)
-            job = self._path.submit(call)
-            run.attach(job)
-            result = self._path.wait(job)
+        result = self._plan(run, call)
+
+        def plan_again() -> tuple[Request, PlanResult, bool]:
+            again, refused = self._path.prepare('plan_trajectory', reader,
+                                                stamp=goal.goal.header.stamp, send=True,
+                                                follow=True, on_progress=feedback)
+            run.call = again
+            return (again, refused, True) if refused is not None \
+                else (again, self._plan(run, again), False)
+
+        # A serial arm's scene may have changed under the plan: never send a path into it.
+        call, result, refused = plan_in_current_scene(
+            call, result, goal, plan_again, self._path.inputs.snapshot, self.scene,
+            self._node.get_logger().warning)
+        if refused:
+            return self._finish(run, call, result)
         executed = False
         if result.outcome is Outcome.SUCCEEDED and call.follow:
             result, executed = self._execute_plan(run, call, result, goal)
         return self._finish(run, call, result, executed)
+
+    def _plan(self, run: GoalRun, call: Request) -> PlanResult:
+        """Plan ``call`` in the worker for the goal ``run`` and wait for its result."""
+        job = self._path.submit(call)
+        run.attach(job)
+        return self._path.wait(job)
 
     def _execute_plan(self, run: GoalRun, call: Request, result: PlanResult,
                       goal: PlanTrajectory.Goal) -> tuple[PlanResult, bool]:
@@ -298,23 +294,8 @@ class TypedInterface:
         return self._follow(run, call, result, follower, heard)
 
     def _await_controller(self, run: GoalRun, timeout: float) -> bool:
-        """
-        Wait (up to ``timeout`` s) for a subscriber of ``joint_trajectory``.
-
-        A command is volatile: sent before the controller's subscription is matched (a
-        controller starting, discovery under load), it is lost. Polled every
-        :data:`CONTROLLER_POLL` s, since the match has no event here; a cancel ends the wait.
-
-        :return: True when there is one.
-        """
-        deadline = time.monotonic() + timeout
-        while self._path.trajectory_subscribers() == 0:
-            if run.goal_handle.is_cancel_requested:
-                run.interrupt(Outcome.CANCELED, 'canceled by the client')
-            if run.interruption is not None or time.monotonic() > deadline:
-                return False
-            time.sleep(CONTROLLER_POLL)
-        return True
+        """Wait for a subscriber of ``joint_trajectory`` (:func:`.goal_steps.await_controller`)."""
+        return await_controller(self._path.trajectory_subscribers, run, timeout)
 
     def _follow(self, run: GoalRun, call: Request, result: PlanResult,
                 follower: ExecutionFollower, heard: bool) -> tuple[PlanResult, bool]:
@@ -344,25 +325,9 @@ class TypedInterface:
 
     def _word(self, call: Request, result: PlanResult, follower: ExecutionFollower,
               verdict: Any, heard: bool, note: str = '') -> tuple[PlanResult, bool]:
-        """Word how a followed execution ended: arrived, stopped early (``note``: the stop)."""
-        logger = self._node.get_logger()
-        if verdict.state is Execution.ARRIVED:
-            logger.info(f'request {call.number} ({call.source}): executed, the arm arrived')
-            return result, True
-        if follower.stopped is not None:
-            outcome, why = follower.stopped
-            reason = f'{why} at {100 * verdict.progress:.0f}% of the execution{note}'
-        else:
-            outcome, reason = Outcome.CONTROL_FAILED, verdict.reason
-            if follower.start_offset > START_TOLERANCE:
-                reason += (f"; the trajectory started {follower.start_offset:.3f} rad from the "
-                           f"arm's state, which a controller may refuse")
-            if not heard:
-                reason += ('; nobody subscribed joint_trajectory when the plan was sent (is the '
-                           "arm's controller running?)")
-        logger.warning(f'request {call.number} ({call.source}): execution: '
-                       f'{outcome.name}: {reason}')
-        return dataclasses.replace(result, outcome=outcome, reason=reason, note=''), False
+        """Word how a followed execution ended (:func:`.execution.word_execution`)."""
+        return word_execution(self._node.get_logger(), call, result, follower, verdict, heard,
+                              note)
 
     def _finish(self, run: GoalRun, call: Request, result: PlanResult,
                 executed: bool = False) -> PlanTrajectory.Result:

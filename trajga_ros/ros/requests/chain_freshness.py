@@ -11,14 +11,17 @@ clearance): a path that meets what arrived is not sent (the caller plans again).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import dataclasses
 from typing import Any
 
 import numpy as np
+from trajga_ros.core.outcome import Outcome
 from trajga_ros.planning import PlanResult
 from trajga_ros.robot.obstacles import Obstacles
 from trajga_ros.ros.requests.chain_request import chain_obstacles, SceneSnapshot
 from trajga_ros.ros.requests.inputs import Snapshot
+from trajga_ros.ros.requests.job import without_path
 from trajga_ros.ros.requests.request import Request, RequestRefused
 
 #: How many times a goal is planned again when its scene changed under its plan.
@@ -61,3 +64,35 @@ def stale_reason(call: Request, result: PlanResult, msg: Any, inputs: Snapshot,
     return (f'the scene changed while the plan was made ({now.count} obstacles now, '
             f'{call.chain_obstacles.count} when the request was read) and the path meets it '
             f'(segment {first} of {len(certified)})')
+
+
+def plan_in_current_scene(call: Request, result: PlanResult, msg: Any,
+                          plan_again: Callable[[], tuple[Request, PlanResult, bool]],
+                          inputs: Callable[[], Snapshot], scene: SceneSnapshot | None,
+                          log: Callable[[str], None]) -> tuple[Request, PlanResult, bool]:
+    """
+    Keep planning an executed goal until its plan is free in the scene as it is now.
+
+    A success to be executed (``call.follow``) whose scene changed under it and whose path
+    meets the new scene (:func:`stale_reason`) is planned again (logged), at most
+    :data:`SCENE_REPLANS` times; then it becomes NO_VALID_PATH with the reason.
+
+    :param plan_again: reads and plans the goal anew: ``(call, result, refused)``.
+    :param inputs: returns the latest input messages.
+    :param log: takes a warning line.
+    :return: the request and result to answer with, and whether the last read was refused.
+    """
+    for replans in range(SCENE_REPLANS + 1):
+        if result.outcome is not Outcome.SUCCEEDED or not call.follow:
+            break
+        stale = stale_reason(call, result, msg, inputs(), scene)
+        if not stale:
+            break
+        if replans == SCENE_REPLANS:
+            return call, without_path(result, Outcome.NO_VALID_PATH,
+                                      f'{stale}, after {replans} plans more'), False
+        log(f'request {call.number}: {stale}: planned again')
+        call, result, refused = plan_again()
+        if refused:
+            return call, result, True
+    return call, result, False
