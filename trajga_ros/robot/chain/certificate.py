@@ -84,3 +84,21 @@ def certify(model: ChainModel, spheres: SphereModel, q_path: FloatArray,
         alive = result[owner]
         owner, qa, qb, fa, fb = owner[alive], qa[alive], qb[alive], fa[alive], fb[alive]
     return result.reshape(batch + (steps,))
+
+
+def span_ends(refused: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """
+    Keep, per path of ``(..., steps)``, only its first and last refused segment.
+
+    A span certificate tests from each end up to its first refused segment; the False entries
+    between may be untested, so only those two are known refusals.
+    """
+    flat = refused.reshape(-1, refused.shape[-1])
+    keep = np.zeros_like(flat)
+    rows = np.flatnonzero(flat.any(axis=1))
+    if len(rows):
+        first = flat[rows].argmax(axis=1)
+        last = flat.shape[1] - 1 - flat[rows][:, ::-1].argmax(axis=1)
+        keep[rows, first] = True
+        keep[rows, last] = True
+    return keep.reshape(refused.shape)

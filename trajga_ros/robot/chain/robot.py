@@ -242,7 +242,7 @@ class ChainRobot:
                                        span=span))
         refused = ~out
         if span and refused.any():
-            refused = _span_ends(refused)
+            refused = certificate.span_ends(refused)
         out = self._refine(q_path, out, refused, obstacles, clearance, max_depth)
         return self._span_middles(q_path, out, refused, obstacles, clearance, max_depth) \
             if span and refused.any() else out
@@ -333,21 +333,3 @@ class ChainRobot:
             if value < clearance:
                 found[f'{self.link_names[first]} - {self.link_names[second]}'] = value
         return sorted(found, key=found.get)
-
-
-def _span_ends(refused: NDArray[np.bool_]) -> NDArray[np.bool_]:
-    """
-    Keep, per path of ``(..., steps)``, only its first and last refused segment.
-
-    A span certificate tests from each end up to its first refused segment; the False entries
-    between may be untested, so only those two are known refusals.
-    """
-    flat = refused.reshape(-1, refused.shape[-1])
-    keep = np.zeros_like(flat)
-    rows = np.flatnonzero(flat.any(axis=1))
-    if len(rows):
-        first = flat[rows].argmax(axis=1)
-        last = flat.shape[1] - 1 - flat[rows][:, ::-1].argmax(axis=1)
-        keep[rows, first] = True
-        keep[rows, last] = True
-    return keep.reshape(refused.shape)
