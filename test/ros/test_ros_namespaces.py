@@ -183,8 +183,9 @@ class Watcher(Node):
         Call ``/<ns>/plan`` from the arm's state to the target; return the response.
 
         The planner hears the fake arm a moment after this node does (discovery between two
-        other processes): a request answered "no joint_states message has been received" is
-        asked again, within a liveness bound.
+        other processes): a request answered "no joint_states message has been received", or
+        refused because the state names the URDF's joints while the planner has not read that
+        URDF yet ("lacks joint(s)"), is asked again, within a liveness bound.
         """
         deadline = time.monotonic() + STARTUP
         while True:
@@ -198,7 +199,8 @@ class Watcher(Node):
             found = wait_for(lambda: [values_of(s) for s in list(self.plan_statuses)
                                       if values_of(s).get('request_stamp') == key])
             assert found, f'no plan_status of /{ns}/plan'
-            if 'no joint_states message' not in found[0]['reason'] \
+            early = ('no joint_states message', 'lacks joint(s)')
+            if not any(words in found[0]['reason'] for words in early) \
                     or time.monotonic() > deadline:
                 return response
             time.sleep(0.2)
